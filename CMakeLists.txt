@@ -1,0 +1,27 @@
+cmake_minimum_required(VERSION 3.25)
+project(massx VERSION 0.1.0 LANGUAGES CXX)
+
+option(MASSX_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MASSX_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt 2.7 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+find_package(fmt REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(lib)
+add_subdirectory(app)
+
+if(MASSX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MASSX_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,165 @@
+// massx command-line front end: parses arguments, reads a scenario, calls the library, prints.
+// Exit codes: 0 success, 1 a valid question with no answer, 2 bad input or usage, 3 internal.
+
+#include "massx/drift_stop.hpp"
+#include "massx/report.hpp"
+#include "massx/scenario.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+
+namespace {
+
+enum Exit : int { ok = 0, no_answer = 1, bad_input = 2, internal = 3 };
+
+struct Common {
+    std::string scenario;
+    bool json = false;
+};
+
+massx::Format format_of(bool json, bool csv = false) {
+    return json ? massx::Format::json : csv ? massx::Format::csv : massx::Format::text;
+}
+
+std::optional<double> opt(CLI::Option* o, double v) {
+    return o->count() ? std::optional<double>(v) : std::nullopt;
+}
+
+void print(const std::string& s) { std::fwrite(s.data(), 1, s.size(), stdout); }
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"massx: satellite formation flying control by mass exchange.\n"
+                 "One satellite throws a payload that another catches; both get an impulse.\n"
+                 "Scenarios are JSON files (see README.md). Units: SI (m, m/s, s, kg, rad).\n"
+                 "Exit codes: 0 ok, 1 no answer (e.g. no root in the window), 2 bad input or "
+                 "usage, 3 internal error.",
+                 "massx"};
+    app.set_version_flag("--version", std::string("massx ") + MASSX_VERSION);
+    app.require_subcommand(1);
+
+    // propagate
+    auto* prop = app.add_subcommand("propagate", "Propagate one satellite's CW orbit (paper 1.1)");
+    Common prop_c;
+    std::string body = "thrower";
+    double to = 0.0, step = 0.0;
+    bool csv = false;
+    prop->add_option("scenario", prop_c.scenario, "Scenario file (JSON)")->required();
+    prop->add_option("--body", body, "Which satellite: thrower or catcher")
+        ->check(CLI::IsMember({"thrower", "catcher"}));
+    auto* to_opt = prop->add_option("--to", to, "End time, absolute [s] (default: epoch + 1 period)");
+    auto* step_opt =
+        prop->add_option("--step", step, "Sampling step [s] (default: 1/24 period)");
+    auto* pj = prop->add_flag("--json", prop_c.json, "Print JSON");
+    prop->add_flag("--csv", csv, "Print CSV")->excludes(pj);
+
+    // exchange
+    auto* exch = app.add_subcommand("exchange", "One throw and catch: dv and the orbits after (1.2-1.3)");
+    Common ex_c;
+    double ex_te = 0.0, ex_tm = 0.0;
+    exch->add_option("scenario", ex_c.scenario, "Scenario file (JSON)")->required();
+    auto* ex_te_o = exch->add_option("--te", ex_te, "Throw time, absolute [s] (default: throw.t_e)");
+    auto* ex_tm_o = exch->add_option("--tm", ex_tm, "Catch time, absolute [s] (default: throw.t_m)");
+    exch->add_flag("--json", ex_c.json, "Print JSON");
+
+    // solve-drift-stop
+    auto* ds = app.add_subcommand("solve-drift-stop",
+                                  "Catch times that stop the relative drift (2.1) or close both orbits (2.2)");
+    Common ds_c;
+    int roots = 3;
+    double window = 0.0, ds_te = 0.0;
+    bool both = false;
+    ds->add_option("scenario", ds_c.scenario, "Scenario file (JSON)")->required();
+    ds->add_option("--roots", roots, "How many roots, in increasing t_m (default 3)")
+        ->check(CLI::Range(1, 1000));
+    auto* win_o = ds->add_option("--window", window,
+                                 "Longest flight time t_m - t_e searched [s] (default: "
+                                 "search.flight_time's upper bound, else until --roots are found)");
+    auto* ds_te_o = ds->add_option("--te", ds_te, "Throw time, absolute [s] (default: throw.t_e, else epoch)");
+    ds->add_flag("--both-closed", both, "Close both orbits in the frame (paper 2.2)");
+    ds->add_flag("--json", ds_c.json, "Print JSON");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        (void)app.exit(e);
+        return Exit::bad_input;
+    }
+
+    try {
+        using namespace massx;
+        if (*prop) {
+            const Scenario sc = load_scenario(prop_c.scenario);
+            const ExchangeProblem& p = sc.problem;
+            const Body& b = body == "catcher" ? p.catcher : p.thrower;
+            const double per = period(p.omega);
+            const double t_end = to_opt->count() ? to : p.epoch + per;
+            const double dt = step_opt->count() ? step : per / 24.0;
+            if (!std::isfinite(t_end)) throw InputError("--to: must be a finite number");
+            if (!(t_end >= p.epoch))
+                throw InputError("--to: must not precede the epoch " + std::to_string(p.epoch) + " s");
+            if (!std::isfinite(dt) || !(dt > 0.0)) throw InputError("--step: must be a positive number of seconds");
+            if ((t_end - p.epoch) / dt + 1.0 > static_cast<double>(max_samples))
+                throw InputError("--step: too small for this span, at most " +
+                                 std::to_string(max_samples) + " samples");
+            const auto states = sample_trajectory(b.state, p.epoch, p.epoch, t_end, dt, p.omega);
+            print(render_propagate(sc, body, constants_from_state(b.state, p.epoch, p.omega), states,
+                                   format_of(prop_c.json, csv)));
+            return Exit::ok;
+        }
+        if (*exch) {
+            const Scenario sc = load_scenario(ex_c.scenario);
+            const ThrowTimes t = resolve_throw_times(sc, opt(ex_te_o, ex_te), opt(ex_tm_o, ex_tm));
+            const ExchangeResult r = exchange(sc.problem, t.t_e, t.t_m);
+            print(render_exchange(sc, r, format_of(ex_c.json)));
+            if (!r.ok()) {
+                std::cerr << "massx exchange: no throw reaches the catcher at t_m = " << t.t_m
+                          << " s: " << explain(r.thrown.status) << "\n";
+                return Exit::no_answer;
+            }
+            return Exit::ok;
+        }
+        if (*ds) {
+            const Scenario sc = load_scenario(ds_c.scenario);
+            const double t_e = resolve_throw_time(sc, opt(ds_te_o, ds_te));
+            double w = 0.0;
+            if (win_o->count()) {
+                if (!std::isfinite(window) || !(window > 0.0))
+                    throw InputError("--window: must be a positive number of seconds");
+                if (window > max_window_periods * period(sc.problem.omega))
+                    throw InputError("--window: longer than " + std::to_string(int(max_window_periods)) +
+                                     " periods");
+                w = window;
+            } else if (sc.search.flight_time) {
+                w = sc.search.flight_time->hi;
+            }
+            const auto n = static_cast<std::size_t>(roots);
+            const DriftStopResult r = both ? solve_both_closed(sc.problem, t_e, n, w)
+                                           : solve_drift_stop(sc.problem, t_e, n, w);
+            print(render_drift_stop(sc, r, both, format_of(ds_c.json)));
+            if (r.status != DriftStopStatus::ok) {
+                std::cerr << "massx solve-drift-stop: " << r.reason << "\n";
+                return Exit::no_answer;
+            }
+            return Exit::ok;
+        }
+    } catch (const std::invalid_argument& e) {
+        std::cerr << "massx: error: " << e.what() << "\n";
+        return Exit::bad_input;
+    } catch (const std::exception& e) {
+        std::cerr << "massx: internal error: " << e.what() << "\n";
+        return Exit::internal;
+    }
+    return Exit::internal;
+}

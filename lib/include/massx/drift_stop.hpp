@@ -1,0 +1,62 @@
+#pragma once
+/// Stopping the relative drift (paper §2.1) and closing both orbits (§2.2).
+///
+/// C̄1 = 0 holds exactly when the along-track ejection velocity equals the closed-form δẋ*
+/// (exchange.hpp). δẋ(t_m) has poles where Δ = 0, so roots are bracketed on the smooth
+/// function g(u) = Δ(u)·(δẋ(u) − δẋ*)/ω (m), which has no poles; zeros of g where the throw is
+/// singular (Δ = 0 too) are not roots and are counted as rejected.
+
+#include "massx/exchange.hpp"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace massx {
+
+/// Drift-stop residual g(u) for a throw at t_e with flight u/ω, given the thrower's and the
+/// catcher's states at t_e (m). Smooth in u; zero at every drift-stopping flight.
+[[nodiscard]] double drift_stop_residual(const State& thrower_te, const State& catcher_te,
+                                         double dvx_star, double u, double omega);
+
+/// Flights u ∈ (u_lo, u_hi] (rad) of a throw at t_e whose exchange has C̄1 = 0 and whose throw
+/// is not singular, in increasing order, at most max_roots of them. `step` is the scan step in
+/// u (rad); tangential double roots between samples are caught by a local-minimum check.
+/// `rejected`, when given, receives the number of zeros of g dropped as singular throws.
+[[nodiscard]] std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e,
+                                                     double u_lo, double u_hi,
+                                                     std::size_t max_roots, double step,
+                                                     std::size_t* rejected = nullptr);
+
+/// Default scan step in u, rad.
+inline constexpr double drift_stop_step = 2.0 * pi / 256.0;
+
+enum class DriftStopStatus {
+    ok,
+    no_root_in_window, ///< no drift-stopping catch time in the window
+    system_drifts,     ///< both orbits closed asked for, but the system's centre of mass drifts
+};
+
+[[nodiscard]] std::string_view to_string(DriftStopStatus s);
+
+struct DriftStopResult {
+    DriftStopStatus status = DriftStopStatus::ok;
+    std::string reason;                  ///< why, when status is not ok
+    double flight_max = 0.0;             ///< the window searched: t_m − t_e ∈ (0, flight_max], s
+    std::size_t rejected_singular = 0;   ///< zeros of g dropped as singular throws
+    std::vector<ExchangeResult> solutions; ///< in increasing t_m
+};
+
+/// §2.1: the first max_roots catch times t_m ∈ (t_e, t_e + flight_max] with C̄1 = 0. When
+/// flight_max ≤ 0, searches period by period up to 100 periods until max_roots are found.
+[[nodiscard]] DriftStopResult solve_drift_stop(const ExchangeProblem& p, double t_e,
+                                               std::size_t max_roots, double flight_max = 0.0);
+
+/// §2.2: throws after which both satellites' orbits are closed (C1 = 0 for each). An exchange
+/// conserves the mass-weighted C1 of the system, so this is possible only if system_c1 = 0
+/// (the paper's case: the catcher at rest and the thrower's orbit closed); then the roots are
+/// those of §2.1. Otherwise status system_drifts with the reason.
+[[nodiscard]] DriftStopResult solve_both_closed(const ExchangeProblem& p, double t_e,
+                                                std::size_t max_roots, double flight_max = 0.0);
+
+} // namespace massx

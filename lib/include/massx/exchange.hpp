@@ -1,0 +1,74 @@
+#pragma once
+/// The exchange (paper §1.3): momentum at the throw and at the catch, the orbits afterwards.
+///
+/// Generalised to both satellites on arbitrary CW trajectories and three independent masses:
+/// thrower M_t and catcher M_c (each without the payload) and payload m. The paper's case is
+/// M_t = M_c = M, m = kM, catcher at rest at the origin.
+///   throw, at t_e: (M_t + m) v_t0 = M_t v_t + m (v_t0 + δv)  ⇒  v_t = v_t0 − (m/M_t) δv
+///   catch, at t_m: M_c v_c0 + m v_s(t_m) = (M_c + m) v_c      (inelastic, central)
+/// The relative orbit is the thrower's minus the catcher's (catcher including the payload).
+/// Frame: the paper's (cw.hpp). Units: kg, m, m/s, s.
+
+#include "massx/throw.hpp"
+
+namespace massx {
+
+/// A satellite: its mass without the payload and its state at the problem's epoch.
+struct Body {
+    double mass = 0.0; ///< kg
+    State state = State::Zero();
+};
+
+/// Two satellites and a payload on the reference orbit; the payload starts on the thrower.
+struct ExchangeProblem {
+    double omega = 0.0; ///< mean motion of the reference orbit, s⁻¹
+    double epoch = 0.0; ///< absolute time at which the states hold, s
+    Body thrower;
+    Body catcher;
+    double payload_mass = 0.0; ///< kg
+};
+
+/// Throws std::invalid_argument naming the field when a mass, ω or a state is not finite and
+/// positive (masses, ω) or not finite (states).
+void validate(const ExchangeProblem& p);
+
+/// State of the thrower (with its payload) and of the catcher at absolute time t, before any
+/// exchange.
+[[nodiscard]] State thrower_state(const ExchangeProblem& p, double t);
+[[nodiscard]] State catcher_state(const ExchangeProblem& p, double t);
+
+/// Constants (eq. 4) of thrower and catcher before the exchange.
+[[nodiscard]] Constants thrower_constants(const ExchangeProblem& p);
+[[nodiscard]] Constants catcher_constants(const ExchangeProblem& p);
+
+struct ExchangeResult {
+    double t_e = 0.0, t_m = 0.0;
+    ThrowSolution thrown;             ///< δv and its status; nothing below is set unless ok
+    State thrower_before, thrower_after; ///< at t_e (thrower_before carries the payload)
+    State payload_release;            ///< at t_e
+    State payload_arrival;            ///< at t_m
+    State catcher_before, catcher_after; ///< at t_m (catcher_after carries the payload)
+    Constants thrower = Constants::Zero();  ///< thrower's constants after the throw
+    Constants catcher = Constants::Zero();  ///< catcher's (with payload) after the catch
+    Constants relative = Constants::Zero(); ///< thrower − catcher after the exchange
+    [[nodiscard]] bool ok() const { return thrown.status == ThrowStatus::ok; }
+};
+
+/// The whole exchange for a throw at t_e caught at t_m (absolute times, s).
+[[nodiscard]] ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m);
+
+/// Constants of the relative orbit after an exchange whose ejection velocity is δv at t_e, by
+/// linearity of eq. (4): C̄ = (1 − μ)(C_t0 − C_c0) − (m/M_t + μ) G(t_e) δv, μ = m/(M_c + m),
+/// G = impulse_map. Valid for any δv that reaches the catcher.
+[[nodiscard]] Constants relative_constants(const ExchangeProblem& p, double t_e, const Vec3& dv);
+
+/// The along-track ejection velocity that makes C̄1 = 0, in closed form:
+///     δẋ* = ω M_t M_c (C1_t0 − C1_c0) / (m (M_t + M_c + m)).
+/// It depends only on the initial orbits and the masses, not on t_e or t_m.
+[[nodiscard]] double drift_stop_dvx(const ExchangeProblem& p);
+
+/// C1 of the system's centre of mass weighted by mass, (M_t + m) C1_t0 + M_c C1_c0, divided by
+/// the total mass: an exchange conserves it, so both orbits can be closed only when it is 0.
+[[nodiscard]] double system_c1(const ExchangeProblem& p);
+
+} // namespace massx

@@ -1,0 +1,26 @@
+#pragma once
+/// Rendering results for people (text) and programs (JSON, CSV). JSON numbers are printed with
+/// 17 significant digits, so they read back to the same doubles. Vectors are given in the
+/// scenario's frame; constants C1..C6 are always those of eq. (4) in the paper's frame.
+
+#include "massx/drift_stop.hpp"
+#include "massx/scenario.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace massx {
+
+enum class Format { text, json, csv };
+
+[[nodiscard]] std::string render_propagate(const Scenario& sc, std::string_view body,
+                                           const Constants& c, const std::vector<Sample>& states,
+                                           Format f);
+
+[[nodiscard]] std::string render_exchange(const Scenario& sc, const ExchangeResult& r, Format f);
+
+[[nodiscard]] std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
+                                            bool both_closed, Format f);
+
+} // namespace massx

@@ -1,0 +1,81 @@
+#pragma once
+/// Scenario files (JSON): reading and validation. Every message names the JSON path and value.
+///
+/// Format (SI units everywhere; vectors in the scenario's `frame`):
+///   name         string, required
+///   description  string
+///   frame        "paper" (default) | "rsw" (alias "qsw") | "lvlh"
+///   orbit        {"mean_motion": ω [1/s]}  or  {"radius": ρ [m], "mu": μ [m³/s², default Earth]}
+///   epoch        s, absolute time at which the states hold (default 0)
+///   thrower      {"mass" [kg, without payload], "position" [m] ×3, "velocity" [m/s] ×3}
+///   catcher      same keys, each optional: defaults to rest at the origin, thrower's mass
+///   payload      {"mass" [kg]}
+///   throw        {"t_e" [s], "t_m" [s]}, both optional
+///   search       {"t_e": [lo, hi] s, "flight_time": [lo, hi] s, "max_throw_speed": m/s}
+///   errors       {...} (error-budget; see README)
+
+#include "massx/exchange.hpp"
+#include "massx/frames.hpp"
+
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace massx {
+
+/// Bad input: a scenario field, a file, or a command-line value. The message names it.
+class InputError : public std::invalid_argument {
+  public:
+    using std::invalid_argument::invalid_argument;
+};
+
+/// Longest window accepted for a search or a propagation, in periods of the reference orbit.
+inline constexpr double max_window_periods = 100.0;
+
+struct Window {
+    double lo = 0.0, hi = 0.0; ///< s
+};
+
+struct SearchSpec {
+    std::optional<Window> t_e;          ///< throw-time window, absolute s
+    std::optional<Window> flight_time;  ///< t_m − t_e window, s
+    std::optional<double> max_throw_speed; ///< |δv| bound, m/s
+};
+
+struct ThrowSpec {
+    std::optional<double> t_e, t_m; ///< absolute s
+};
+
+struct Scenario {
+    std::string source; ///< file name, for messages
+    std::string name, description;
+    Frame frame = Frame::paper;
+    ExchangeProblem problem; ///< states in the paper's frame
+    ThrowSpec throw_spec;
+    SearchSpec search;
+};
+
+/// Parses and validates scenario text; `source` names it in messages. Throws InputError.
+[[nodiscard]] Scenario parse_scenario(std::string_view text, std::string_view source);
+
+/// Reads and validates a scenario file. Throws InputError.
+[[nodiscard]] Scenario load_scenario(const std::string& path);
+
+/// The nearest of `candidates` to `word` by edit distance, if close enough to suggest.
+[[nodiscard]] std::optional<std::string> nearest_name(std::string_view word,
+                                                      std::span<const std::string_view> candidates);
+
+/// Throw and catch times: the command-line values when given, else the scenario's; checks that
+/// both exist, are finite and t_m > t_e. Throws InputError naming the option or field.
+struct ThrowTimes {
+    double t_e, t_m;
+};
+[[nodiscard]] ThrowTimes resolve_throw_times(const Scenario& s, std::optional<double> te,
+                                             std::optional<double> tm);
+
+/// The throw time: the command-line value, else the scenario's, else the epoch.
+[[nodiscard]] double resolve_throw_time(const Scenario& s, std::optional<double> te);
+
+} // namespace massx

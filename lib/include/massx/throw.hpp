@@ -1,0 +1,57 @@
+#pragma once
+/// The throw (paper §1.2): the payload velocity that makes it reach the catcher at t_m.
+///
+/// Generalises eq. (8) to a catcher on an arbitrary CW trajectory: with τ = t_m − t_e and
+/// u = ωτ, the payload leaves the thrower's position r_t(t_e) and must arrive at the catcher's
+/// position r_c(t_m), so
+///     Φ_rv(τ) · v_s = r_c(t_m) − Φ_rr(τ) · r_t(t_e),
+/// where Φ_rr, Φ_rv are blocks of the state transition matrix. In-plane (x, z) the determinant
+/// of Φ_rv is −Δ/ω² with Δ = 3u sin u − 8(1 − cos u); out of plane it is sin u / ω.
+/// Frame: the paper's (cw.hpp). Units: m, m/s, s.
+
+#include "massx/cw.hpp"
+
+#include <string_view>
+
+namespace massx {
+
+enum class ThrowStatus {
+    ok,
+    nonpositive_flight_time, ///< t_m ≤ t_e (u ≤ 0): no flight
+    in_plane_singular,       ///< Δ = 0: no in-plane velocity reaches the catcher (or not uniquely)
+    out_of_plane_singular,   ///< sin u = 0 with a cross-track offset to make up
+};
+
+/// Short machine-readable name of a status ("ok", "nonpositive_flight_time", ...).
+[[nodiscard]] std::string_view to_string(ThrowStatus s);
+
+/// One sentence saying why a throw with this status has no solution.
+[[nodiscard]] std::string_view explain(ThrowStatus s);
+
+/// Δ = 3u sin u − 8(1 − cos u), the in-plane determinant of eq. (8) (times −ω²).
+[[nodiscard]] double throw_determinant(double u);
+
+/// Relative tolerance under which Φ_rv counts as singular: the ratio of its smallest to its
+/// largest singular value in-plane, |sin u| out of plane.
+inline constexpr double singular_tolerance = 1e-10;
+
+struct ThrowSolution {
+    ThrowStatus status = ThrowStatus::ok;
+    double u = 0.0;     ///< ω (t_m − t_e), rad
+    double delta = 0.0; ///< Δ(u)
+    Vec3 payload_velocity = Vec3::Zero(); ///< payload velocity just after release, m/s
+    Vec3 dv = Vec3::Zero();               ///< ejection velocity relative to the thrower, m/s
+    State arrival = State::Zero();        ///< payload state at t_m (position = catcher's)
+    Vec3 ddv_dte = Vec3::Zero();          ///< ∂δv/∂t_e at fixed t_m, m/s²
+    Vec3 ddv_dtm = Vec3::Zero();          ///< ∂δv/∂t_m at fixed t_e, m/s²
+};
+
+/// Ejection velocity that makes the payload reach the catcher at t_m = t_e + flight_time,
+/// eq. (8) generalised. `thrower` is the state of thrower-plus-payload just before release and
+/// `catcher` the catcher's state, both at t_e. When sin u = 0 and there is no cross-track
+/// offset, every ẏ reaches the catcher: the one with δẏ = 0 (least |δv|) is returned.
+/// A singular or non-positive flight returns its status and zero vectors, never NaN.
+[[nodiscard]] ThrowSolution solve_throw(const State& thrower, const State& catcher,
+                                        double flight_time, double omega);
+
+} // namespace massx

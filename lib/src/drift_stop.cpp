@@ -1,0 +1,205 @@
+#include "massx/drift_stop.hpp"
+
+#include <boost/math/tools/toms748_solve.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <stdexcept>
+
+namespace massx {
+
+std::string_view to_string(DriftStopStatus s) {
+    switch (s) {
+    case DriftStopStatus::ok: return "ok";
+    case DriftStopStatus::no_root_in_window: return "no_root_in_window";
+    case DriftStopStatus::system_drifts: return "system_drifts";
+    }
+    return "ok";
+}
+
+double drift_stop_residual(const State& thrower_te, const State& catcher_te, double dvx_star,
+                           double u, double omega) {
+    const double s = std::sin(u);
+    const double h = std::sin(0.5 * u);
+    const double omc = 2.0 * h * h;
+    const double delta = 3.0 * u * s - 8.0 * omc;
+    const double drx = catcher_te[0] - thrower_te[0];
+    const double drz = catcher_te[2] - thrower_te[2];
+    const double vcx = catcher_te[3] / omega, vcz = catcher_te[5] / omega;
+    // w = Φ_rr (r_c − r_t) + Φ_rv v_c: where the payload must go, less where it drifts to
+    const double wx = drx + 6.0 * (s - u) * drz + (4.0 * s - 3.0 * u) * vcx - 2.0 * omc * vcz;
+    const double wz = (1.0 + 3.0 * omc) * drz + 2.0 * omc * vcx + s * vcz;
+    // Δ·v_sx/ω = −(s w_x + 2(1 − cos u) w_z)
+    return -(s * wx + 2.0 * omc * wz) - delta * (thrower_te[3] + dvx_star) / omega;
+}
+
+namespace {
+
+/// Golden-section search for the minimum of sign·g on [a, b]; returns the abscissa.
+template <class F> double golden_min(F&& f, double a, double b) {
+    const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+    double c = b - r * (b - a), d = a + r * (b - a);
+    double fc = f(c), fd = f(d);
+    for (int i = 0; i < 60 && b - a > 1e-14 * std::max(1.0, std::abs(b)); ++i) {
+        if (fc < fd) {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    return 0.5 * (a + b);
+}
+
+} // namespace
+
+std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, double u_lo,
+                                       double u_hi, std::size_t max_roots, double step,
+                                       std::size_t* rejected) {
+    std::vector<double> roots;
+    if (rejected) *rejected = 0;
+    if (!(u_hi > u_lo) || max_roots == 0) return roots;
+    if (!(step > 0.0) || !std::isfinite(step))
+        throw std::invalid_argument("drift_stop_flights: step must be positive");
+    const State xt = thrower_state(p, t_e), xc = catcher_state(p, t_e);
+    const double dvx = drift_stop_dvx(p);
+    const double w = p.omega;
+    auto g = [&](double u) { return drift_stop_residual(xt, xc, dvx, u, w); };
+
+    // Accept a zero of g if the throw there is regular; bracket [a, b] has g(a)·g(b) ≤ 0.
+    auto accept = [&](double a, double b, double ga, double gb) {
+        double root;
+        if (ga == 0.0) {
+            root = a;
+        } else if (gb == 0.0) {
+            root = b;
+        } else {
+            std::uintmax_t iters = 200;
+            const auto br = boost::math::tools::toms748_solve(
+                g, a, b, ga, gb, boost::math::tools::eps_tolerance<double>(), iters);
+            root = 0.5 * (br.first + br.second);
+        }
+        if (!(root > u_lo) || root > u_hi) return;
+        if (!roots.empty() && root <= roots.back()) return; // an endpoint seen twice
+        const ThrowSolution th = solve_throw(xt, xc, root / w, w);
+        if (th.status != ThrowStatus::ok) {
+            if (rejected) ++*rejected;
+            return;
+        }
+        roots.push_back(root);
+    };
+
+    const auto n = static_cast<std::size_t>(std::ceil((u_hi - u_lo) / step));
+    double a = u_lo, ga = g(a);
+    double prev_g = ga; // g one sample before a, for the local-minimum test
+    bool have_prev = false;
+    for (std::size_t i = 1; i <= n && roots.size() < max_roots; ++i) {
+        const double b = (i == n) ? u_hi : u_lo + static_cast<double>(i) * step;
+        const double gb = g(b);
+        if (ga == 0.0 || (ga < 0.0) != (gb < 0.0)) {
+            accept(a, b, ga, gb);
+        } else if (have_prev && std::abs(ga) < std::abs(prev_g) && std::abs(ga) <= std::abs(gb)) {
+            // |g| has a local minimum near a without a sign change: look for a double crossing.
+            const double sgn = ga > 0.0 ? 1.0 : -1.0;
+            const double lo = a - step, um = golden_min([&](double u) { return sgn * g(u); },
+                                                        std::max(lo, u_lo), b);
+            const double gm = g(um);
+            if (gm == 0.0 || (gm < 0.0) != (ga < 0.0)) {
+                const double glo = g(std::max(lo, u_lo));
+                if ((glo < 0.0) != (gm < 0.0)) accept(std::max(lo, u_lo), um, glo, gm);
+                if (roots.size() < max_roots && (gm < 0.0) != (gb < 0.0)) accept(um, b, gm, gb);
+            }
+        }
+        prev_g = ga;
+        have_prev = true;
+        a = b;
+        ga = gb;
+    }
+    std::sort(roots.begin(), roots.end());
+    if (roots.size() > max_roots) roots.resize(max_roots);
+    return roots;
+}
+
+namespace {
+
+DriftStopResult collect(const ExchangeProblem& p, double t_e, std::size_t max_roots,
+                        double flight_max) {
+    validate(p);
+    if (!std::isfinite(t_e)) throw std::invalid_argument("solve_drift_stop: t_e must be finite");
+    if (!std::isfinite(flight_max))
+        throw std::invalid_argument("solve_drift_stop: the window must be finite");
+    DriftStopResult res;
+    const double w = p.omega;
+    const double per = period(w);
+    std::vector<double> us;
+    if (flight_max > 0.0) {
+        res.flight_max = flight_max;
+        us = drift_stop_flights(p, t_e, 0.0, w * flight_max, max_roots, drift_stop_step,
+                                &res.rejected_singular);
+    } else {
+        // Period by period until enough roots are found.
+        constexpr int max_periods = 100;
+        for (int k = 0; k < max_periods && us.size() < max_roots; ++k) {
+            std::size_t rej = 0;
+            const auto more = drift_stop_flights(p, t_e, 2.0 * pi * k, 2.0 * pi * (k + 1),
+                                                 max_roots - us.size(), drift_stop_step, &rej);
+            res.rejected_singular += rej;
+            us.insert(us.end(), more.begin(), more.end());
+            res.flight_max = per * (k + 1);
+        }
+    }
+    for (const double u : us) res.solutions.push_back(exchange(p, t_e, t_e + u / w));
+    if (res.solutions.empty()) {
+        res.status = DriftStopStatus::no_root_in_window;
+        std::ostringstream msg;
+        msg.precision(10);
+        msg << "no catch time t_m in (t_e, t_e + " << res.flight_max
+            << " s] stops the relative drift";
+        res.reason = msg.str();
+    }
+    return res;
+}
+
+} // namespace
+
+DriftStopResult solve_drift_stop(const ExchangeProblem& p, double t_e, std::size_t max_roots,
+                                 double flight_max) {
+    return collect(p, t_e, max_roots, flight_max);
+}
+
+DriftStopResult solve_both_closed(const ExchangeProblem& p, double t_e, std::size_t max_roots,
+                                  double flight_max) {
+    validate(p);
+    const double c1 = system_c1(p);
+    // C1 = ẋ/ω + 2z: its rounding error is that of its terms
+    auto terms = [&](const Body& b) {
+        return std::abs(b.state[3] / p.omega) + 2.0 * std::abs(b.state[2]);
+    };
+    const double mt = p.thrower.mass + p.payload_mass, mc = p.catcher.mass;
+    const double scale = (mt * terms(p.thrower) + mc * terms(p.catcher)) / (mt + mc);
+    if (std::abs(c1) > 1e-12 * scale) {
+        DriftStopResult res;
+        res.status = DriftStopStatus::system_drifts;
+        std::ostringstream msg;
+        msg.precision(10);
+        msg << "both orbits cannot be closed: the mass-weighted C1 of the system, "
+               "((M_t + m) C1_t + M_c C1_c)/(M_t + M_c + m) = "
+            << c1 << " m, is conserved by the exchange and is not 0 "
+                     "(with the catcher at rest: the initial relative orbit drifts, C1 = "
+            << thrower_constants(p)[0] - catcher_constants(p)[0] << " m)";
+        res.reason = msg.str();
+        return res;
+    }
+    return collect(p, t_e, max_roots, flight_max);
+}
+
+} // namespace massx

@@ -1,0 +1,106 @@
+#include "massx/exchange.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace massx {
+
+namespace {
+
+void check_positive(double v, const char* name) {
+    if (!std::isfinite(v) || v <= 0.0) {
+        std::ostringstream msg;
+        msg.precision(17);
+        msg << "exchange: " << name << " must be positive and finite, got " << v;
+        throw std::invalid_argument(msg.str());
+    }
+}
+
+void check_state(const State& s, const char* name) {
+    if (!s.allFinite()) {
+        std::ostringstream msg;
+        msg << "exchange: " << name << " state must be finite";
+        throw std::invalid_argument(msg.str());
+    }
+}
+
+} // namespace
+
+void validate(const ExchangeProblem& p) {
+    check_mean_motion(p.omega, "exchange");
+    if (!std::isfinite(p.epoch)) throw std::invalid_argument("exchange: epoch must be finite");
+    check_positive(p.thrower.mass, "thrower mass");
+    check_positive(p.catcher.mass, "catcher mass");
+    check_positive(p.payload_mass, "payload mass");
+    check_state(p.thrower.state, "thrower");
+    check_state(p.catcher.state, "catcher");
+}
+
+State thrower_state(const ExchangeProblem& p, double t) {
+    return propagate(p.thrower.state, t - p.epoch, p.omega);
+}
+
+State catcher_state(const ExchangeProblem& p, double t) {
+    return propagate(p.catcher.state, t - p.epoch, p.omega);
+}
+
+Constants thrower_constants(const ExchangeProblem& p) {
+    return constants_from_state(p.thrower.state, p.epoch, p.omega);
+}
+
+Constants catcher_constants(const ExchangeProblem& p) {
+    return constants_from_state(p.catcher.state, p.epoch, p.omega);
+}
+
+Constants relative_constants(const ExchangeProblem& p, double t_e, const Vec3& dv) {
+    const double m = p.payload_mass;
+    const double mu = m / (p.catcher.mass + m);
+    const double kt = m / p.thrower.mass;
+    return (1.0 - mu) * (thrower_constants(p) - catcher_constants(p)) -
+           (kt + mu) * (impulse_map(t_e, p.omega) * dv);
+}
+
+double drift_stop_dvx(const ExchangeProblem& p) {
+    const double mt = p.thrower.mass, mc = p.catcher.mass, m = p.payload_mass;
+    const double dc1 = thrower_constants(p)[0] - catcher_constants(p)[0];
+    return p.omega * mt * mc * dc1 / (m * (mt + mc + m));
+}
+
+double system_c1(const ExchangeProblem& p) {
+    const double mt = p.thrower.mass + p.payload_mass, mc = p.catcher.mass;
+    return (mt * thrower_constants(p)[0] + mc * catcher_constants(p)[0]) / (mt + mc);
+}
+
+ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m) {
+    validate(p);
+    if (!std::isfinite(t_e) || !std::isfinite(t_m))
+        throw std::invalid_argument("exchange: t_e and t_m must be finite");
+    ExchangeResult r;
+    r.t_e = t_e;
+    r.t_m = t_m;
+    r.thrower_before = thrower_state(p, t_e);
+    const State catcher_at_te = catcher_state(p, t_e);
+    r.thrown = solve_throw(r.thrower_before, catcher_at_te, t_m - t_e, p.omega);
+    if (!r.ok()) return r;
+
+    const double m = p.payload_mass, mt = p.thrower.mass, mc = p.catcher.mass;
+    r.payload_release.head<3>() = r.thrower_before.head<3>();
+    r.payload_release.tail<3>() = r.thrown.payload_velocity;
+    r.thrower_after = r.thrower_before;
+    r.thrower_after.tail<3>() -= (m / mt) * r.thrown.dv;
+
+    r.payload_arrival = r.thrown.arrival;
+    r.catcher_before = catcher_state(p, t_m);
+    r.catcher_after.head<3>() = r.catcher_before.head<3>();
+    r.catcher_after.tail<3>() =
+        (mc * r.catcher_before.tail<3>() + m * r.payload_arrival.tail<3>()) / (mc + m);
+
+    r.thrower = constants_from_state(r.thrower_after, t_e, p.omega);
+    r.catcher = constants_from_state(r.catcher_after, t_m, p.omega);
+    r.relative = r.thrower - r.catcher;
+    return r;
+}
+
+} // namespace massx

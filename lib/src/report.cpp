@@ -1,0 +1,193 @@
+#include "massx/report.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+namespace massx {
+
+using json = nlohmann::json;
+
+namespace {
+
+json vec(const Vec3& v) { return json::array({v[0], v[1], v[2]}); }
+
+json consts(const Constants& c) {
+    json a = json::array();
+    for (int i = 0; i < 6; ++i) a.push_back(c[i]);
+    return a;
+}
+
+json orbit_json(const Constants& c, bool with_drift) {
+    const Shape sh = shape(c);
+    json o{{"C", consts(c)}, {"A", sh.A}, {"B", sh.B}, {"phi", sh.phi}, {"psi", sh.psi}};
+    if (with_drift) o["drift_per_rev"] = sh.drift_per_rev;
+    return o;
+}
+
+json header(const Scenario& sc) {
+    return json{{"scenario", sc.name},
+                {"frame", std::string(frame_name(sc.frame))},
+                {"constants_frame", "paper"},
+                {"mean_motion", sc.problem.omega}};
+}
+
+json throw_json(const Scenario& sc, const ExchangeResult& r) {
+    const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
+    json t{{"t_e", r.t_e},
+           {"t_m", r.t_m},
+           {"flight_time", r.t_m - r.t_e},
+           {"u", r.thrown.u},
+           {"s", 0.5 * r.thrown.u},
+           {"delta", r.thrown.delta},
+           {"status", std::string(to_string(r.thrown.status))}};
+    if (r.ok()) {
+        t["dv"] = vec(dv);
+        t["dv_norm"] = dv.norm();
+    }
+    return t;
+}
+
+json after_json(const ExchangeResult& r) {
+    return json{{"thrower", orbit_json(r.thrower, true)},
+                {"catcher", orbit_json(r.catcher, true)},
+                {"relative", orbit_json(r.relative, true)}};
+}
+
+json events_json(const Scenario& sc, const ExchangeResult& r) {
+    auto st = [&](const State& s) {
+        const State f = from_paper(s, sc.frame);
+        return json{{"position", vec(f.head<3>())}, {"velocity", vec(f.tail<3>())}};
+    };
+    return json{{"thrower_before", st(r.thrower_before)}, {"thrower_after", st(r.thrower_after)},
+                {"payload_release", st(r.payload_release)},
+                {"payload_arrival", st(r.payload_arrival)},
+                {"catcher_before", st(r.catcher_before)}, {"catcher_after", st(r.catcher_after)}};
+}
+
+std::string v3(const Vec3& v, int prec = 6) {
+    return fmt::format("({:.{}f}, {:.{}f}, {:.{}f})", v[0], prec, v[1], prec, v[2], prec);
+}
+
+std::string orbit_line(std::string_view who, const Constants& c) {
+    const Shape sh = shape(c);
+    return fmt::format("  {:<9} C = [{:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}] m   "
+                       "A = {:.4f} m  B = {:.4f} m  drift/rev = {:.4f} m\n",
+                       who, c[0], c[1], c[2], c[3], c[4], c[5], sh.A, sh.B, sh.drift_per_rev);
+}
+
+std::string exchange_text(const Scenario& sc, const ExchangeResult& r) {
+    std::string out;
+    const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
+    out += fmt::format("  throw t_e = {:.3f} s, catch t_m = {:.3f} s, flight {:.3f} s "
+                       "(u = {:.6f} rad, s = u/2 = {:.6f})\n",
+                       r.t_e, r.t_m, r.t_m - r.t_e, r.thrown.u, 0.5 * r.thrown.u);
+    out += fmt::format("  dv = {} m/s [{} frame], |dv| = {:.6f} m/s\n", v3(dv),
+                       frame_name(sc.frame), dv.norm());
+    out += "  after the exchange (constants of eq. (4), paper frame):\n";
+    out += orbit_line("thrower", r.thrower);
+    out += orbit_line("catcher", r.catcher);
+    out += orbit_line("relative", r.relative);
+    return out;
+}
+
+std::string dump(const json& j) { return j.dump(2) + "\n"; }
+
+} // namespace
+
+std::string render_propagate(const Scenario& sc, std::string_view body, const Constants& c,
+                             const std::vector<Sample>& states, Format f) {
+    const Shape sh = shape(c);
+    if (f == Format::json) {
+        json j = header(sc);
+        j["body"] = std::string(body);
+        j["C"] = consts(c);
+        j["A"] = sh.A;
+        j["B"] = sh.B;
+        j["phi"] = sh.phi;
+        j["psi"] = sh.psi;
+        j["drift_per_rev"] = sh.drift_per_rev;
+        json arr = json::array();
+        for (const auto& s : states) {
+            const State x = from_paper(s.state, sc.frame);
+            arr.push_back({{"t", s.t}, {"position", vec(x.head<3>())}, {"velocity", vec(x.tail<3>())}});
+        }
+        j["states"] = std::move(arr);
+        return dump(j);
+    }
+    if (f == Format::csv) {
+        std::string out = fmt::format("# massx propagate: {} of scenario {}; frame {}; units s, m, m/s\n"
+                                      "t,x,y,z,vx,vy,vz\n",
+                                      body, sc.name, frame_name(sc.frame));
+        for (const auto& s : states) {
+            const State x = from_paper(s.state, sc.frame);
+            out += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t,
+                               x[0], x[1], x[2], x[3], x[4], x[5]);
+        }
+        return out;
+    }
+    std::string out = fmt::format("{}: {} ({} frame)\n", sc.name, body, frame_name(sc.frame));
+    out += orbit_line("orbit", c);
+    out += fmt::format("  phases: phi = {:.6f} rad, psi = {:.6f} rad\n", sh.phi, sh.psi);
+    out += fmt::format("  {:>12} {:>14} {:>14} {:>14} {:>12} {:>12} {:>12}\n", "t [s]", "x [m]",
+                       "y [m]", "z [m]", "vx [m/s]", "vy [m/s]", "vz [m/s]");
+    for (const auto& s : states) {
+        const State x = from_paper(s.state, sc.frame);
+        out += fmt::format("  {:12.3f} {:14.6f} {:14.6f} {:14.6f} {:12.6f} {:12.6f} {:12.6f}\n", s.t,
+                           x[0], x[1], x[2], x[3], x[4], x[5]);
+    }
+    return out;
+}
+
+std::string render_exchange(const Scenario& sc, const ExchangeResult& r, Format f) {
+    if (f == Format::json) {
+        json j = header(sc);
+        j["throw"] = throw_json(sc, r);
+        if (r.ok()) {
+            j["after"] = after_json(r);
+            j["events"] = events_json(sc, r);
+        } else {
+            j["reason"] = std::string(explain(r.thrown.status));
+        }
+        return dump(j);
+    }
+    std::string out = fmt::format("{}: exchange ({} frame)\n", sc.name, frame_name(sc.frame));
+    if (!r.ok())
+        return out + fmt::format("  no throw reaches the catcher: {} (t_e = {} s, t_m = {} s)\n",
+                                 explain(r.thrown.status), r.t_e, r.t_m);
+    return out + exchange_text(sc, r);
+}
+
+std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r, bool both_closed,
+                              Format f) {
+    if (f == Format::json) {
+        json j = header(sc);
+        j["problem"] = both_closed ? "both-closed" : "drift-stop";
+        j["status"] = std::string(to_string(r.status));
+        j["window"] = json{{"flight_time", json::array({0.0, r.flight_max})}};
+        j["rejected_singular"] = r.rejected_singular;
+        if (!r.reason.empty()) j["reason"] = r.reason;
+        json arr = json::array();
+        for (const auto& s : r.solutions) {
+            json e = throw_json(sc, s);
+            e["after"] = after_json(s);
+            arr.push_back(std::move(e));
+        }
+        j["solutions"] = std::move(arr);
+        return dump(j);
+    }
+    std::string out = fmt::format("{}: {} ({} frame), catch within {:.3f} s of the throw\n", sc.name,
+                                  both_closed ? "close both orbits (paper 2.2)"
+                                              : "stop the relative drift (paper 2.1)",
+                                  frame_name(sc.frame), r.flight_max);
+    if (r.status != DriftStopStatus::ok) return out + "  no solution: " + r.reason + "\n";
+    int i = 0;
+    for (const auto& s : r.solutions) {
+        out += fmt::format("root {}:\n", ++i);
+        out += exchange_text(sc, s);
+    }
+    return out;
+}
+
+} // namespace massx

@@ -1,0 +1,343 @@
+#include "massx/scenario.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace massx {
+
+using json = nlohmann::json;
+
+namespace {
+
+constexpr int max_depth = 64;
+
+std::string quote(const json& v) {
+    std::string s = v.dump();
+    if (s.size() > 60) s = s.substr(0, 57) + "...";
+    return s;
+}
+
+std::string num(double v) {
+    std::ostringstream o;
+    o.precision(17);
+    o << v;
+    return o.str();
+}
+
+[[noreturn]] void fail(const std::string& source, const std::string& path, const std::string& what) {
+    throw InputError(source + ": " + (path.empty() ? "/" : path) + ": " + what);
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        cur[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+        }
+        std::swap(prev, cur);
+    }
+    return prev[b.size()];
+}
+
+/// Reads one JSON object, checking keys against the allowed ones.
+class Reader {
+  public:
+    Reader(const std::string& source, const json& obj, std::string path,
+           std::span<const std::string_view> allowed)
+        : src_(source), obj_(obj), path_(std::move(path)) {
+        if (!obj_.is_object()) fail(src_, path_, "must be an object, got " + quote(obj_));
+        for (const auto& [key, value] : obj_.items()) {
+            if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+            std::string msg = "unknown key \"" + key + "\"";
+            if (auto near = nearest_name(key, allowed)) msg += "; did you mean \"" + *near + "\"?";
+            else {
+                msg += "; valid keys:";
+                for (auto a : allowed) msg += " " + std::string(a);
+            }
+            fail(src_, path_ + "/" + key, msg);
+        }
+    }
+
+    [[nodiscard]] bool has(const char* key) const { return obj_.contains(key); }
+    [[nodiscard]] std::string at(const char* key) const { return path_ + "/" + key; }
+    [[nodiscard]] const json& raw(const char* key) const { return obj_.at(key); }
+
+    [[nodiscard]] const json& need(const char* key) const {
+        if (!obj_.contains(key)) fail(src_, at(key), "required field is missing");
+        return obj_.at(key);
+    }
+
+    [[nodiscard]] double number(const char* key) const { return as_number(need(key), at(key)); }
+
+    [[nodiscard]] std::optional<double> maybe_number(const char* key) const {
+        if (!has(key)) return std::nullopt;
+        return as_number(obj_.at(key), at(key));
+    }
+
+    [[nodiscard]] double positive(const char* key) const {
+        const double v = number(key);
+        if (!(v > 0.0)) fail(src_, at(key), "must be positive, got " + num(v));
+        return v;
+    }
+
+    [[nodiscard]] std::string string(const char* key, bool required) const {
+        if (!has(key)) {
+            if (required) fail(src_, at(key), "required field is missing");
+            return {};
+        }
+        const json& v = obj_.at(key);
+        if (!v.is_string()) fail(src_, at(key), "must be a string, got " + quote(v));
+        return v.get<std::string>();
+    }
+
+    [[nodiscard]] Vec3 vector(const char* key) const {
+        const json& v = need(key);
+        if (!v.is_array() || v.size() != 3)
+            fail(src_, at(key), "must be an array of 3 numbers, got " + quote(v));
+        Vec3 out;
+        for (int i = 0; i < 3; ++i)
+            out[i] = as_number(v[static_cast<std::size_t>(i)], at(key) + "/" + std::to_string(i));
+        return out;
+    }
+
+    [[nodiscard]] Window window(const char* key) const {
+        const json& v = need(key);
+        if (!v.is_array() || v.size() != 2)
+            fail(src_, at(key), "must be an array [lo, hi] of 2 numbers, got " + quote(v));
+        Window w{as_number(v[0], at(key) + "/0"), as_number(v[1], at(key) + "/1")};
+        if (!(w.hi > w.lo))
+            fail(src_, at(key), "empty window: hi must exceed lo, got [" + num(w.lo) + ", " +
+                                    num(w.hi) + "]");
+        return w;
+    }
+
+    [[nodiscard]] double as_number(const json& v, const std::string& path) const {
+        if (!v.is_number()) {
+            std::string what = "must be a number, got " + quote(v);
+            if (v.is_string()) what += " (a string; non-finite values are not accepted)";
+            fail(src_, path, what);
+        }
+        const double d = v.get<double>();
+        if (!std::isfinite(d)) fail(src_, path, "must be a finite number, got " + quote(v));
+        return d;
+    }
+
+    [[nodiscard]] Reader child(const char* key, std::span<const std::string_view> allowed) const {
+        return Reader(src_, need(key), at(key), allowed);
+    }
+
+    [[nodiscard]] const std::string& path() const { return path_; }
+
+  private:
+    const std::string& src_;
+    const json& obj_;
+    std::string path_;
+};
+
+constexpr std::array<std::string_view, 10> top_keys{"name",    "description", "frame",  "orbit",
+                                                   "epoch",   "thrower",     "catcher", "payload",
+                                                   "throw",   "search"};
+constexpr std::array<std::string_view, 3> orbit_keys{"mean_motion", "radius", "mu"};
+constexpr std::array<std::string_view, 3> body_keys{"mass", "position", "velocity"};
+constexpr std::array<std::string_view, 1> payload_keys{"mass"};
+constexpr std::array<std::string_view, 2> throw_keys{"t_e", "t_m"};
+constexpr std::array<std::string_view, 3> search_keys{"t_e", "flight_time", "max_throw_speed"};
+
+json parse_json(std::string_view text, const std::string& source) {
+    // Reject duplicate keys and deep nesting while parsing.
+    std::vector<std::set<std::string>> keys;
+    std::string path_hint;
+    auto cb = [&](int depth, json::parse_event_t ev, json& parsed) {
+        if (depth > max_depth)
+            throw InputError(source + ": nesting deeper than " + std::to_string(max_depth) +
+                             " levels is not a scenario");
+        switch (ev) {
+        case json::parse_event_t::object_start: keys.emplace_back(); break;
+        case json::parse_event_t::object_end:
+            if (!keys.empty()) keys.pop_back();
+            break;
+        case json::parse_event_t::key: {
+            const auto k = parsed.get<std::string>();
+            if (!keys.empty() && !keys.back().insert(k).second)
+                throw InputError(source + ": duplicate key \"" + k + "\" in an object");
+            break;
+        }
+        default: break;
+        }
+        return true;
+    };
+    try {
+        return json::parse(text.begin(), text.end(), cb);
+    } catch (const json::parse_error& e) {
+        throw InputError(source + ": malformed JSON: " + e.what());
+    }
+}
+
+} // namespace
+
+std::optional<std::string> nearest_name(std::string_view word,
+                                        std::span<const std::string_view> candidates) {
+    std::optional<std::string> best;
+    std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
+    for (auto c : candidates) {
+        const std::size_t d = edit_distance(word, c);
+        if (d < best_d) {
+            best_d = d;
+            best = std::string(c);
+        }
+    }
+    return best;
+}
+
+Scenario parse_scenario(std::string_view text, std::string_view source_name) {
+    Scenario sc;
+    sc.source = std::string(source_name);
+    const json doc = parse_json(text, sc.source);
+    const Reader top(sc.source, doc, "", top_keys);
+    sc.name = top.string("name", true);
+    sc.description = top.string("description", false);
+    if (top.has("frame")) {
+        const std::string f = top.string("frame", true);
+        const auto fr = parse_frame(f);
+        if (!fr) {
+            std::string msg = "unknown frame \"" + f + "\"";
+            if (auto near = nearest_name(f, frame_names())) msg += "; did you mean \"" + *near + "\"?";
+            msg += " (one of: paper, rsw, qsw, lvlh)";
+            fail(sc.source, "/frame", msg);
+        }
+        sc.frame = *fr;
+    }
+
+    ExchangeProblem& p = sc.problem;
+    {
+        const Reader orbit = top.child("orbit", orbit_keys);
+        if (orbit.has("mean_motion")) {
+            if (orbit.has("radius") || orbit.has("mu"))
+                fail(sc.source, "/orbit",
+                     "give either \"mean_motion\" or \"radius\" (with optional \"mu\"), not both");
+            p.omega = orbit.positive("mean_motion");
+        } else if (orbit.has("radius")) {
+            const double r = orbit.positive("radius");
+            const double mu = orbit.has("mu") ? orbit.positive("mu") : mu_earth;
+            p.omega = std::sqrt(mu / r / r / r);
+            if (!std::isfinite(p.omega) || !(p.omega > 0.0))
+                fail(sc.source, "/orbit", "radius and mu give a mean motion that is not a "
+                                          "positive finite number: " + num(p.omega));
+        } else {
+            fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
+        }
+    }
+    const double per = 2.0 * pi / p.omega;
+    p.epoch = top.maybe_number("epoch").value_or(0.0);
+
+    auto read_state = [&](const Reader& r, State& s, bool required) {
+        Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
+        if (required || r.has("position")) pos = r.vector("position");
+        if (required || r.has("velocity")) vel = r.vector("velocity");
+        s << to_paper(pos, sc.frame), to_paper(vel, sc.frame);
+    };
+    {
+        const Reader t = top.child("thrower", body_keys);
+        p.thrower.mass = t.positive("mass");
+        read_state(t, p.thrower.state, true);
+    }
+    p.catcher.mass = p.thrower.mass;
+    p.catcher.state.setZero();
+    if (top.has("catcher")) {
+        const Reader c = top.child("catcher", body_keys);
+        if (c.has("mass")) p.catcher.mass = c.positive("mass");
+        read_state(c, p.catcher.state, false);
+    }
+    p.payload_mass = top.child("payload", payload_keys).positive("mass");
+    for (const double m : {p.thrower.mass, p.catcher.mass, p.payload_mass}) {
+        if (m > 1e15 * std::min({p.thrower.mass, p.catcher.mass, p.payload_mass}))
+            fail(sc.source, "/payload/mass",
+                 "mass ratios beyond 1e15 lose all precision (thrower " + num(p.thrower.mass) +
+                     ", catcher " + num(p.catcher.mass) + ", payload " + num(p.payload_mass) +
+                     " kg)");
+    }
+
+    if (top.has("throw")) {
+        const Reader th = top.child("throw", throw_keys);
+        sc.throw_spec.t_e = th.maybe_number("t_e");
+        sc.throw_spec.t_m = th.maybe_number("t_m");
+        if (sc.throw_spec.t_e && sc.throw_spec.t_m && !(*sc.throw_spec.t_m > *sc.throw_spec.t_e))
+            fail(sc.source, "/throw/t_m",
+                 "the catch must come after the throw: t_m = " + num(*sc.throw_spec.t_m) +
+                     " s is not later than t_e = " + num(*sc.throw_spec.t_e) + " s");
+    }
+    if (top.has("search")) {
+        const Reader se = top.child("search", search_keys);
+        auto bounded = [&](const char* key) {
+            const Window w = se.window(key);
+            if (w.hi - w.lo > max_window_periods * per)
+                fail(sc.source, se.at(key),
+                     "window of " + num((w.hi - w.lo) / per) + " periods is longer than the " +
+                         num(max_window_periods) + " periods massx searches");
+            return w;
+        };
+        if (se.has("t_e")) sc.search.t_e = bounded("t_e");
+        if (se.has("flight_time")) {
+            sc.search.flight_time = bounded("flight_time");
+            if (sc.search.flight_time->lo < 0.0)
+                fail(sc.source, se.at("flight_time") + "/0",
+                     "flight time cannot be negative, got " + num(sc.search.flight_time->lo));
+        }
+        if (se.has("max_throw_speed")) sc.search.max_throw_speed = se.positive("max_throw_speed");
+    }
+    return sc;
+}
+
+Scenario load_scenario(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot open the scenario file");
+    std::ostringstream buf;
+    buf << in.rdbuf();
+    if (in.bad()) throw InputError(path + ": cannot read the scenario file");
+    return parse_scenario(buf.str(), path);
+}
+
+ThrowTimes resolve_throw_times(const Scenario& s, std::optional<double> te,
+                               std::optional<double> tm) {
+    auto pick = [&](std::optional<double> cli, std::optional<double> file, const char* opt,
+                    const char* field) {
+        if (cli) {
+            if (!std::isfinite(*cli))
+                throw InputError(std::string(opt) + ": must be a finite number, got " + num(*cli));
+            return *cli;
+        }
+        if (file) return *file;
+        throw InputError(s.source + ": " + field + ": required (or give " + opt + ")");
+    };
+    ThrowTimes t{};
+    t.t_e = pick(te, s.throw_spec.t_e.has_value() ? s.throw_spec.t_e
+                                                 : std::optional<double>(s.problem.epoch),
+                 "--te", "/throw/t_e");
+    t.t_m = pick(tm, s.throw_spec.t_m, "--tm", "/throw/t_m");
+    if (!(t.t_m > t.t_e))
+        throw InputError(std::string(tm ? "--tm" : s.source + ": /throw/t_m") +
+                         ": the catch must come after the throw: t_m = " + num(t.t_m) +
+                         " s is not later than t_e = " + num(t.t_e) + " s");
+    return t;
+}
+
+double resolve_throw_time(const Scenario& s, std::optional<double> te) {
+    if (te) {
+        if (!std::isfinite(*te))
+            throw InputError("--te: must be a finite number, got " + num(*te));
+        return *te;
+    }
+    return s.throw_spec.t_e.value_or(s.problem.epoch);
+}
+
+} // namespace massx

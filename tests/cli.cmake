@@ -1,0 +1,52 @@
+# The command line, tested by running the built binary (STYLE.md: CLI11 examples/CMakeLists.txt).
+set(MASSX_BIN $<TARGET_FILE:massx>)
+set(CFG ${PROJECT_SOURCE_DIR}/configs)
+
+function(massx_cli name exit_code regex)
+  add_test(NAME cli.${name} COMMAND ${CMAKE_COMMAND} -DBIN=${MASSX_BIN} -DEXPECT=${exit_code}
+           "-DREGEX=${regex}" "-DARGS=${ARGN}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+endfunction()
+
+massx_cli(version 0 "massx 0\\.1\\.0" --version)
+massx_cli(help 0 "propagate" --help)
+massx_cli(help_exchange 0 "--tm" exchange --help)
+massx_cli(no_subcommand 2 "subcommand")
+massx_cli(unknown_option 2 "--bogus" exchange ${CFG}/paper-2.1.json --bogus)
+
+# Every bundled scenario through every core subcommand.
+file(GLOB MASSX_CONFIGS ${CFG}/*.json)
+foreach(cfg IN LISTS MASSX_CONFIGS)
+  get_filename_component(stem ${cfg} NAME_WLE)
+  massx_cli(propagate.${stem} 0 "\"states\"" propagate ${cfg} --json)
+  massx_cli(propagate_csv.${stem} 0 "t,x,y,z,vx,vy,vz" propagate ${cfg} --csv --body catcher)
+  massx_cli(exchange.${stem} 0 "\"relative\"" exchange ${cfg} --json)
+  massx_cli(drift_stop.${stem} 0 "\"solutions\"" solve-drift-stop ${cfg} --json)
+endforeach()
+
+# The paper's numbers through the command line.
+massx_cli(paper21_roots 0 "s = u/2 = 4\\.4386.*\\|dv\\| = 0\\.85.*s = u/2 = 7\\.6994.*\\|dv\\| = 1\\.42"
+          solve-drift-stop ${CFG}/paper-2.1.json --roots 2)
+massx_cli(paper22_both_closed 0 "u = 4\\.712389"
+          solve-drift-stop ${CFG}/paper-2.2.json --both-closed --roots 1)
+massx_cli(paper21_both_closed_refused 1 "both orbits cannot be closed.*C1 = 10"
+          solve-drift-stop ${CFG}/paper-2.1.json --both-closed)
+
+# Bad inputs: exit code and a message naming the field (files in tests/data/bad/).
+set(BAD ${CMAKE_CURRENT_SOURCE_DIR}/data/bad)
+file(STRINGS ${BAD}/manifest.txt MASSX_BAD_CASES REGEX "^[^#]")
+foreach(line IN LISTS MASSX_BAD_CASES)
+  # file | command | exit | regex
+  string(REPLACE "|" ";" parts "${line}")
+  list(GET parts 0 file)
+  list(GET parts 1 cmd)
+  list(GET parts 2 code)
+  list(GET parts 3 regex)
+  string(STRIP "${file}" file)
+  string(STRIP "${cmd}" cmd)
+  string(STRIP "${code}" code)
+  string(STRIP "${regex}" regex)
+  separate_arguments(cmd_list UNIX_COMMAND "${cmd}")
+  list(GET cmd_list 0 sub)
+  list(REMOVE_AT cmd_list 0)
+  massx_cli(bad.${file} ${code} "${regex}" ${sub} ${BAD}/${file} ${cmd_list})
+endforeach()

@@ -1,0 +1,12 @@
+# Runs BIN with ARGS; checks the exit code is EXPECT and that stdout+stderr match REGEX.
+execute_process(COMMAND ${BIN} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+set(all "${out}${err}")
+if(NOT "${rc}" STREQUAL "${EXPECT}")
+  message(FATAL_ERROR "exit code ${rc}, expected ${EXPECT}\nargs: ${ARGS}\n--- output ---\n${all}")
+endif()
+if(NOT "${all}" MATCHES "${REGEX}")
+  message(FATAL_ERROR "output does not match '${REGEX}'\nargs: ${ARGS}\n--- output ---\n${all}")
+endif()
+if("${all}" MATCHES "[Nn]a[Nn][^a-zA-Z]|[^a-zA-Z]inf[^a-zA-Z]")
+  message(FATAL_ERROR "output contains NaN or inf\n--- output ---\n${all}")
+endif()

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -30,6 +31,13 @@ std::optional<double> opt(CLI::Option* o, double v) {
 }
 
 void print(const std::string& s) { std::fwrite(s.data(), 1, s.size(), stdout); }
+
+std::string num(double v) {
+    std::ostringstream o;
+    o.precision(17);
+    o << v;
+    return o.str();
+}
 
 } // namespace
 
@@ -106,12 +114,14 @@ int main(int argc, char** argv) {
             const double per = period(p.omega);
             const double t_end = to_opt->count() ? to : p.epoch + per;
             const double dt = step_opt->count() ? step : per / 24.0;
-            if (!std::isfinite(t_end)) throw InputError("--to: must be a finite number");
-            if (!(t_end >= p.epoch))
-                throw InputError("--to: must not precede the epoch " + std::to_string(p.epoch) + " s");
-            if (!std::isfinite(dt) || !(dt > 0.0)) throw InputError("--step: must be a positive number of seconds");
+            if (!std::isfinite(t_end) || !(t_end >= p.epoch) || t_end - p.epoch > max_window_periods * per)
+                throw InputError("--to: must be a finite time from the epoch " + num(p.epoch) +
+                                 " s to at most " + num(max_window_periods) + " periods after it, got " +
+                                 num(t_end));
+            if (!std::isfinite(dt) || !(dt > 0.0))
+                throw InputError("--step: must be a positive number of seconds, got " + num(dt));
             if ((t_end - p.epoch) / dt + 1.0 > static_cast<double>(max_samples))
-                throw InputError("--step: too small for this span, at most " +
+                throw InputError("--step: " + num(dt) + " s is too small for this span, at most " +
                                  std::to_string(max_samples) + " samples");
             const auto states = sample_trajectory(b.state, p.epoch, p.epoch, t_end, dt, p.omega);
             print(render_propagate(sc, body, constants_from_state(b.state, p.epoch, p.omega), states,
@@ -136,10 +146,10 @@ int main(int argc, char** argv) {
             double w = 0.0;
             if (win_o->count()) {
                 if (!std::isfinite(window) || !(window > 0.0))
-                    throw InputError("--window: must be a positive number of seconds");
+                    throw InputError("--window: must be a positive number of seconds, got " + num(window));
                 if (window > max_window_periods * period(sc.problem.omega))
-                    throw InputError("--window: longer than " + std::to_string(int(max_window_periods)) +
-                                     " periods");
+                    throw InputError("--window: " + num(window) + " s is longer than " +
+                                     num(max_window_periods) + " periods");
                 w = window;
             } else if (sc.search.flight_time) {
                 w = sc.search.flight_time->hi;

@@ -24,7 +24,7 @@ foreach(cfg IN LISTS MASSX_CONFIGS)
 endforeach()
 
 # The paper's numbers through the command line.
-massx_cli(paper21_roots 0 "s = u/2 = 4\\.4386.*\\|dv\\| = 0\\.85.*s = u/2 = 7\\.6994.*\\|dv\\| = 1\\.42"
+massx_cli(paper21_roots 0 "s = u/2 = 4\\.4386.*.dv. = 0\\.8476.*s = u/2 = 7\\.6994.*.dv. = 1\\.4244"
           solve-drift-stop ${CFG}/paper-2.1.json --roots 2)
 massx_cli(paper22_both_closed 0 "u = 4\\.712389"
           solve-drift-stop ${CFG}/paper-2.2.json --both-closed --roots 1)

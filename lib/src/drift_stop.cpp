@@ -89,7 +89,7 @@ std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, dou
             root = 0.5 * (br.first + br.second);
         }
         if (!(root > u_lo) || root > u_hi) return;
-        if (!roots.empty() && root <= roots.back()) return; // an endpoint seen twice
+        if (!roots.empty() && root <= roots.back() + 1e-12 * (1.0 + root)) return; // seen
         const ThrowSolution th = solve_throw(xt, xc, root / w, w);
         if (th.status != ThrowStatus::ok) {
             if (rejected) ++*rejected;
@@ -100,6 +100,10 @@ std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, dou
 
     const auto n = static_cast<std::size_t>(std::ceil((u_hi - u_lo) / step));
     double a = u_lo, ga = g(a);
+    if (ga == 0.0) { // g(0) = 0 always (and where Δ = 0 with no offset): start just inside
+        a = u_lo + 1e-6 * step;
+        ga = g(a);
+    }
     double prev_g = ga; // g one sample before a, for the local-minimum test
     bool have_prev = false;
     for (std::size_t i = 1; i <= n && roots.size() < max_roots; ++i) {
@@ -107,7 +111,8 @@ std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, dou
         const double gb = g(b);
         if (ga == 0.0 || (ga < 0.0) != (gb < 0.0)) {
             accept(a, b, ga, gb);
-        } else if (have_prev && std::abs(ga) < std::abs(prev_g) && std::abs(ga) <= std::abs(gb)) {
+        } else if (have_prev && (prev_g < 0.0) == (ga < 0.0) && std::abs(ga) < std::abs(prev_g) &&
+                   std::abs(ga) <= std::abs(gb)) {
             // |g| has a local minimum near a without a sign change: look for a double crossing.
             const double sgn = ga > 0.0 ? 1.0 : -1.0;
             const double lo = a - step, um = golden_min([&](double u) { return sgn * g(u); },

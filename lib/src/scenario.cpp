@@ -154,22 +154,37 @@ constexpr std::array<std::string_view, 2> throw_keys{"t_e", "t_m"};
 constexpr std::array<std::string_view, 3> search_keys{"t_e", "flight_time", "max_throw_speed"};
 
 json parse_json(std::string_view text, const std::string& source) {
-    // Reject duplicate keys and deep nesting while parsing.
-    std::vector<std::set<std::string>> keys;
-    std::string path_hint;
+    // Rejects duplicate keys and deep nesting while parsing, and keeps the path of the value being
+    // read so that a number that overflows a double can be named.
+    struct Level {
+        bool object;
+        std::set<std::string> keys;
+        std::string key;
+    };
+    std::vector<Level> stack;
+    auto path = [&] {
+        std::string out;
+        for (const auto& l : stack) out += "/" + (l.object ? l.key : std::string("#"));
+        return out.empty() ? std::string("/") : out;
+    };
     auto cb = [&](int depth, json::parse_event_t ev, json& parsed) {
         if (depth > max_depth)
-            throw InputError(source + ": nesting deeper than " + std::to_string(max_depth) +
-                             " levels is not a scenario");
+            throw InputError(source + ": " + path() + ": nesting deeper than " +
+                             std::to_string(max_depth) + " levels is not a scenario");
         switch (ev) {
-        case json::parse_event_t::object_start: keys.emplace_back(); break;
+        case json::parse_event_t::object_start: stack.push_back({true, {}, ""}); break;
+        case json::parse_event_t::array_start: stack.push_back({false, {}, ""}); break;
         case json::parse_event_t::object_end:
-            if (!keys.empty()) keys.pop_back();
+        case json::parse_event_t::array_end:
+            if (!stack.empty()) stack.pop_back();
             break;
         case json::parse_event_t::key: {
-            const auto k = parsed.get<std::string>();
-            if (!keys.empty() && !keys.back().insert(k).second)
-                throw InputError(source + ": duplicate key \"" + k + "\" in an object");
+            auto k = parsed.get<std::string>();
+            if (!stack.empty()) {
+                stack.back().key = k;
+                if (!stack.back().keys.insert(k).second)
+                    throw InputError(source + ": " + path() + ": duplicate key \"" + k + "\"");
+            }
             break;
         }
         default: break;
@@ -180,6 +195,11 @@ json parse_json(std::string_view text, const std::string& source) {
         return json::parse(text.begin(), text.end(), cb);
     } catch (const json::parse_error& e) {
         throw InputError(source + ": malformed JSON: " + e.what());
+    } catch (const json::out_of_range& e) {
+        // the lexer reads the value before the callback sees it: the path is that of its key
+        throw InputError(source + ": " + path() + ": not a finite double (" + e.what() + ")");
+    } catch (const json::exception& e) {
+        throw InputError(source + ": invalid JSON: " + e.what());
     }
 }
 
@@ -202,6 +222,12 @@ std::optional<std::string> nearest_name(std::string_view word,
 Scenario parse_scenario(std::string_view text, std::string_view source_name) {
     Scenario sc;
     sc.source = std::string(source_name);
+    auto check_omega = [&](double w, const char* where) {
+        if (!std::isfinite(w) || w < min_mean_motion || w > max_mean_motion)
+            fail(sc.source, where,
+                 "mean motion " + num(w) + " 1/s is outside [" + num(min_mean_motion) + ", " +
+                     num(max_mean_motion) + "] 1/s");
+    };
     const json doc = parse_json(text, sc.source);
     const Reader top(sc.source, doc, "", top_keys);
     sc.name = top.string("name", true);
@@ -226,24 +252,34 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                 fail(sc.source, "/orbit",
                      "give either \"mean_motion\" or \"radius\" (with optional \"mu\"), not both");
             p.omega = orbit.positive("mean_motion");
+            check_omega(p.omega, "/orbit/mean_motion");
         } else if (orbit.has("radius")) {
             const double r = orbit.positive("radius");
             const double mu = orbit.has("mu") ? orbit.positive("mu") : mu_earth;
             p.omega = std::sqrt(mu / r / r / r);
-            if (!std::isfinite(p.omega) || !(p.omega > 0.0))
-                fail(sc.source, "/orbit", "radius and mu give a mean motion that is not a "
-                                          "positive finite number: " + num(p.omega));
+            check_omega(p.omega, "/orbit/radius");
         } else {
             fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
         }
     }
     const double per = 2.0 * pi / p.omega;
     p.epoch = top.maybe_number("epoch").value_or(0.0);
+    if (std::abs(p.epoch) > max_time)
+        fail(sc.source, "/epoch", num(p.epoch) + " s is beyond " + num(max_time) + " s");
 
     auto read_state = [&](const Reader& r, State& s, bool required) {
         Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
-        if (required || r.has("position")) pos = r.vector("position");
-        if (required || r.has("velocity")) vel = r.vector("velocity");
+        auto bounded = [&](const char* key, double limit, const char* unit) {
+            const Vec3 v = r.vector(key);
+            for (int i = 0; i < 3; ++i)
+                if (std::abs(v[i]) > limit)
+                    fail(sc.source, r.at(key) + "/" + std::to_string(i),
+                         num(v[i]) + " " + unit + " is beyond " + num(limit) + " " + unit +
+                             ", far outside where relative (CW) motion means anything");
+            return v;
+        };
+        if (required || r.has("position")) pos = bounded("position", max_position, "m");
+        if (required || r.has("velocity")) vel = bounded("velocity", max_velocity, "m/s");
         s << to_paper(pos, sc.frame), to_paper(vel, sc.frame);
     };
     {
@@ -259,18 +295,25 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         read_state(c, p.catcher.state, false);
     }
     p.payload_mass = top.child("payload", payload_keys).positive("mass");
-    for (const double m : {p.thrower.mass, p.catcher.mass, p.payload_mass}) {
-        if (m > 1e15 * std::min({p.thrower.mass, p.catcher.mass, p.payload_mass}))
-            fail(sc.source, "/payload/mass",
-                 "mass ratios beyond 1e15 lose all precision (thrower " + num(p.thrower.mass) +
-                     ", catcher " + num(p.catcher.mass) + ", payload " + num(p.payload_mass) +
-                     " kg)");
+    {
+        const double lo = std::min({p.thrower.mass, p.catcher.mass, p.payload_mass});
+        const std::array<std::pair<double, const char*>, 3> masses{
+            {{p.thrower.mass, "/thrower/mass"}, {p.catcher.mass, "/catcher/mass"},
+             {p.payload_mass, "/payload/mass"}}};
+        for (const auto& [m, where] : masses)
+            if (m > 1e15 * lo)
+                fail(sc.source, where,
+                     num(m) + " kg is more than 1e15 times the smallest mass (" + num(lo) +
+                         " kg): the exchange would lose all precision");
     }
-
     if (top.has("throw")) {
         const Reader th = top.child("throw", throw_keys);
         sc.throw_spec.t_e = th.maybe_number("t_e");
         sc.throw_spec.t_m = th.maybe_number("t_m");
+        for (const auto& [v, where] : {std::pair{sc.throw_spec.t_e, "/throw/t_e"},
+                                       std::pair{sc.throw_spec.t_m, "/throw/t_m"}})
+            if (v && std::abs(*v) > max_time)
+                fail(sc.source, where, num(*v) + " s is beyond " + num(max_time) + " s");
         if (sc.throw_spec.t_e && sc.throw_spec.t_m && !(*sc.throw_spec.t_m > *sc.throw_spec.t_e))
             fail(sc.source, "/throw/t_m",
                  "the catch must come after the throw: t_m = " + num(*sc.throw_spec.t_m) +
@@ -312,8 +355,9 @@ ThrowTimes resolve_throw_times(const Scenario& s, std::optional<double> te,
     auto pick = [&](std::optional<double> cli, std::optional<double> file, const char* opt,
                     const char* field) {
         if (cli) {
-            if (!std::isfinite(*cli))
-                throw InputError(std::string(opt) + ": must be a finite number, got " + num(*cli));
+            if (!std::isfinite(*cli) || std::abs(*cli) > max_time)
+                throw InputError(std::string(opt) + ": must be a finite time within " +
+                                 num(max_time) + " s, got " + num(*cli));
             return *cli;
         }
         if (file) return *file;
@@ -333,8 +377,9 @@ ThrowTimes resolve_throw_times(const Scenario& s, std::optional<double> te,
 
 double resolve_throw_time(const Scenario& s, std::optional<double> te) {
     if (te) {
-        if (!std::isfinite(*te))
-            throw InputError("--te: must be a finite number, got " + num(*te));
+        if (!std::isfinite(*te) || std::abs(*te) > max_time)
+            throw InputError("--te: must be a finite time within " + num(max_time) + " s, got " +
+                             num(*te));
         return *te;
     }
     return s.throw_spec.t_e.value_or(s.problem.epoch);

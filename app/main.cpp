@@ -92,6 +92,19 @@ int main(int argc, char** argv) {
     ds->add_flag("--both-closed", both, "Close both orbits in the frame (paper 2.2)");
     ds->add_flag("--json", ds_c.json, "Print JSON");
 
+    // optimize
+    auto* opt_cmd = app.add_subcommand("optimize", "Best drift-stopping throw in the scenario's search window (paper 3)");
+    Common op_c;
+    std::string objective;
+    opt_cmd->add_option("objective", objective,
+                        "closest: (Abar - A)^2 + (Bbar - B)^2 [m^2]; min-dv: |dv|^2 [(m/s)^2]; "
+                        "min-time: t_m - t_e [s]")
+        ->required()
+        ->check(CLI::IsMember({"closest", "min-dv", "min-time"}));
+    opt_cmd->add_option("scenario", op_c.scenario, "Scenario file (JSON); its search block is the window")
+        ->required();
+    opt_cmd->add_flag("--json", op_c.json, "Print JSON");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -160,6 +173,18 @@ int main(int argc, char** argv) {
             print(render_drift_stop(sc, r, both, format_of(ds_c.json)));
             if (r.status != DriftStopStatus::ok) {
                 std::cerr << "massx solve-drift-stop: " << r.reason << "\n";
+                return Exit::no_answer;
+            }
+            return Exit::ok;
+        }
+        if (*opt_cmd) {
+            const Scenario sc = load_scenario(op_c.scenario);
+            const bool from_file = sc.search.t_e || sc.search.flight_time || sc.search.max_throw_speed;
+            const OptimizeResult r =
+                optimize(sc.problem, *parse_objective(objective), scenario_window(sc));
+            print(render_optimize(sc, r, from_file ? "scenario" : "default", format_of(op_c.json)));
+            if (r.status != OptimizeStatus::ok) {
+                std::cerr << "massx optimize: " << r.reason << "\n";
                 return Exit::no_answer;
             }
             return Exit::ok;

@@ -4,6 +4,8 @@ add_library(massx_core
   src/throw.cpp
   src/exchange.cpp
   src/drift_stop.cpp
+  src/nlp.cpp
+  src/optimize.cpp
   src/scenario.cpp
   src/report.cpp
 )

@@ -23,6 +23,17 @@ foreach(cfg IN LISTS MASSX_CONFIGS)
   massx_cli(drift_stop.${stem} 0 "\"solutions\"" solve-drift-stop ${cfg} --json)
 endforeach()
 
+foreach(cfg IN LISTS MASSX_CONFIGS)
+  get_filename_component(stem ${cfg} NAME_WLE)
+  massx_cli(optimize_closest.${stem} 0 "\"best\"" optimize closest ${cfg} --json)
+  massx_cli(optimize_min_dv.${stem} 0 "\"best\"" optimize min-dv ${cfg} --json)
+endforeach()
+massx_cli(optimize_min_time_no_minimum 1 "no minimum: at t_e = 768\\.27" optimize min-time ${CFG}/paper-3.json)
+massx_cli(optimize_min_time_bounded 0 "\"flight_time\\.lo\"" optimize min-time ${CFG}/paper-3.3.json --json)
+massx_cli(optimize_infeasible 1 "no throw in the window stops the relative drift"
+          optimize min-dv ${CMAKE_CURRENT_SOURCE_DIR}/data/optimize_infeasible.json)
+massx_cli(optimize_bad_objective 2 "objective" optimize fastest ${CFG}/paper-3.json)
+
 # The paper's numbers through the command line.
 massx_cli(paper21_roots 0 "s = u/2 = 4\\.4386.*.dv. = 0\\.8476.*s = u/2 = 7\\.6994.*.dv. = 1\\.4244"
           solve-drift-stop ${CFG}/paper-2.1.json --roots 2)

@@ -62,74 +62,98 @@ template <class F> double golden_min(F&& f, double a, double b) {
 
 } // namespace
 
-std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, double u_lo,
-                                       double u_hi, std::size_t max_roots, double step,
-                                       std::size_t* rejected) {
+std::vector<double> bracket_roots(const std::function<double(double)>& f_in, double lo, double hi,
+                                  double step, std::size_t max_roots, std::size_t* evaluations) {
     std::vector<double> roots;
-    if (rejected) *rejected = 0;
-    if (!(u_hi > u_lo) || max_roots == 0) return roots;
-    if (!(step > 0.0) || !std::isfinite(step))
-        throw std::invalid_argument("drift_stop_flights: step must be positive");
-    const State xt = thrower_state(p, t_e), xc = catcher_state(p, t_e);
-    const double dvx = drift_stop_dvx(p);
-    const double w = p.omega;
-    auto g = [&](double u) { return drift_stop_residual(xt, xc, dvx, u, w); };
-
-    // Accept a zero of g if the throw there is regular; bracket [a, b] has g(a)·g(b) ≤ 0.
-    auto accept = [&](double a, double b, double ga, double gb) {
+    if (!(hi > lo) || max_roots == 0) return roots;
+    if (!(step > 0.0) || !std::isfinite(step) || !std::isfinite(lo) || !std::isfinite(hi))
+        throw std::invalid_argument("bracket_roots: step and interval must be finite, step > 0");
+    std::size_t count = 0;
+    auto f = [&](double x) {
+        ++count;
+        return f_in(x);
+    };
+    auto accept = [&](double a, double b, double fa, double fb) {
         double root;
-        if (ga == 0.0) {
+        if (fa == 0.0) {
             root = a;
-        } else if (gb == 0.0) {
+        } else if (fb == 0.0) {
             root = b;
         } else {
             std::uintmax_t iters = 200;
             const auto br = boost::math::tools::toms748_solve(
-                g, a, b, ga, gb, boost::math::tools::eps_tolerance<double>(), iters);
+                f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(), iters);
             root = 0.5 * (br.first + br.second);
         }
-        if (!(root > u_lo) || root > u_hi) return;
-        if (!roots.empty() && root <= roots.back() + 1e-12 * (1.0 + root)) return; // seen
-        const ThrowSolution th = solve_throw(xt, xc, root / w, w);
-        if (th.status != ThrowStatus::ok) {
-            if (rejected) ++*rejected;
-            return;
-        }
+        if (!(root > lo) || root > hi) return;
+        if (!roots.empty() && root <= roots.back() + 1e-12 * (1.0 + std::abs(root))) return;
         roots.push_back(root);
     };
 
-    const auto n = static_cast<std::size_t>(std::ceil((u_hi - u_lo) / step));
-    double a = u_lo, ga = g(a);
-    if (ga == 0.0) { // g(0) = 0 always (and where Δ = 0 with no offset): start just inside
-        a = u_lo + 1e-6 * step;
-        ga = g(a);
+    const auto n = static_cast<std::size_t>(std::ceil((hi - lo) / step));
+    double a = lo, fa = f(a);
+    if (fa == 0.0) { // a zero exactly at lo is outside (lo, hi]: start just inside
+        a = lo + 1e-6 * step;
+        fa = f(a);
     }
-    double prev_g = ga; // g one sample before a, for the local-minimum test
+    double prev = fa; // f one sample before a, for the local-minimum test
     bool have_prev = false;
     for (std::size_t i = 1; i <= n && roots.size() < max_roots; ++i) {
-        const double b = (i == n) ? u_hi : u_lo + static_cast<double>(i) * step;
-        const double gb = g(b);
-        if (ga == 0.0 || (ga < 0.0) != (gb < 0.0)) {
-            accept(a, b, ga, gb);
-        } else if (have_prev && (prev_g < 0.0) == (ga < 0.0) && std::abs(ga) < std::abs(prev_g) &&
-                   std::abs(ga) <= std::abs(gb)) {
-            // |g| has a local minimum near a without a sign change: look for a double crossing.
-            const double sgn = ga > 0.0 ? 1.0 : -1.0;
-            const double lo = a - step, um = golden_min([&](double u) { return sgn * g(u); },
-                                                        std::max(lo, u_lo), b);
-            const double gm = g(um);
-            if (gm == 0.0 || (gm < 0.0) != (ga < 0.0)) {
-                const double glo = g(std::max(lo, u_lo));
-                if ((glo < 0.0) != (gm < 0.0)) accept(std::max(lo, u_lo), um, glo, gm);
-                if (roots.size() < max_roots && (gm < 0.0) != (gb < 0.0)) accept(um, b, gm, gb);
+        const double b = (i == n) ? hi : lo + static_cast<double>(i) * step;
+        const double fb = f(b);
+        if (fa == 0.0 || (fa < 0.0) != (fb < 0.0)) {
+            accept(a, b, fa, fb);
+        } else if (have_prev && (prev < 0.0) == (fa < 0.0) && std::abs(fa) < std::abs(prev) &&
+                   std::abs(fa) <= std::abs(fb)) {
+            // |f| has a local minimum near a without a sign change: look for a double crossing.
+            const double sgn = fa > 0.0 ? 1.0 : -1.0;
+            const double left = std::max(a - step, lo);
+            const double xm = golden_min([&](double x) { return sgn * f(x); }, left, b);
+            const double fm = f(xm);
+            if (fm == 0.0 || (fm < 0.0) != (fa < 0.0)) {
+                const double fl = f(left);
+                if ((fl < 0.0) != (fm < 0.0)) accept(left, xm, fl, fm);
+                if (roots.size() < max_roots && (fm < 0.0) != (fb < 0.0)) accept(xm, b, fm, fb);
             }
         }
-        prev_g = ga;
+        prev = fa;
         have_prev = true;
         a = b;
-        ga = gb;
+        fa = fb;
     }
     std::sort(roots.begin(), roots.end());
+    if (roots.size() > max_roots) roots.resize(max_roots);
+    if (evaluations) *evaluations += count;
+    return roots;
+}
+
+std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, double u_lo,
+                                       double u_hi, std::size_t max_roots, double step,
+                                       std::size_t* rejected) {
+    if (rejected) *rejected = 0;
+    const State xt = thrower_state(p, t_e), xc = catcher_state(p, t_e);
+    const double dvx = drift_stop_dvx(p);
+    const double w = p.omega;
+    // Zeros of g where the throw is singular (Δ = 0 there too) are not drift-stopping throws;
+    // ask for a few more zeros than wanted so that dropping them still leaves max_roots.
+    std::vector<double> roots;
+    double from = u_lo;
+    while (roots.size() < max_roots && from < u_hi) {
+        const std::size_t want = max_roots - roots.size();
+        const auto zeros = bracket_roots(
+            [&](double u) { return drift_stop_residual(xt, xc, dvx, u, w); }, from, u_hi, step,
+            want);
+        if (zeros.empty()) break;
+        for (const double u : zeros) {
+            if (solve_throw(xt, xc, u / w, w).status == ThrowStatus::ok) {
+                roots.push_back(u);
+            } else if (rejected) {
+                ++*rejected;
+            }
+        }
+        from = zeros.back();
+        if (zeros.size() < want) break; // the scan reached u_hi
+    }
     if (roots.size() > max_roots) roots.resize(max_roots);
     return roots;
 }

@@ -1,13 +1,14 @@
 #include "massx/report.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 
 namespace massx {
 
-using json = nlohmann::json;
+using json = nlohmann::ordered_json;
 
 namespace {
 
@@ -187,6 +188,106 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r, bool
         out += fmt::format("root {}:\n", ++i);
         out += exchange_text(sc, s);
     }
+    return out;
+}
+
+SearchWindow scenario_window(const Scenario& sc) {
+    SearchWindow w = default_window(sc.problem);
+    if (sc.search.t_e) {
+        w.te_lo = sc.search.t_e->lo;
+        w.te_hi = sc.search.t_e->hi;
+    }
+    if (sc.search.flight_time) {
+        w.flight_lo = sc.search.flight_time->lo;
+        w.flight_hi = sc.search.flight_time->hi;
+    }
+    w.max_throw_speed = sc.search.max_throw_speed;
+    return w;
+}
+
+namespace {
+
+json window_json(const SearchWindow& w, std::string_view source) {
+    json j{{"t_e", json::array({w.te_lo, w.te_hi})},
+           {"flight_time", json::array({w.flight_lo, w.flight_hi})}};
+    if (w.max_throw_speed) j["max_throw_speed"] = *w.max_throw_speed; // absent: no limit
+    j["source"] = std::string(source);
+    return j;
+}
+
+json optimum_json(const Scenario& sc, const Optimum& o) {
+    json t = throw_json(sc, o.exchange);
+    t["value"] = o.value;
+    t["constraint_violation"] = o.constraint_violation;
+    t["active_bounds"] = o.active_bounds;
+    t["after"] = after_json(o.exchange);
+    return t;
+}
+
+std::string_view value_unit(Objective o) {
+    switch (o) {
+    case Objective::closest: return "m^2";
+    case Objective::min_dv: return "(m/s)^2";
+    case Objective::min_time: return "s";
+    }
+    return "";
+}
+
+} // namespace
+
+std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
+                            std::string_view window_source, Format f) {
+    const SearchWindow& w = r.window;
+    if (f == Format::json) {
+        json j = header(sc);
+        j["objective"] = std::string(to_string(r.objective));
+        j["status"] = std::string(to_string(r.status));
+        j["window"] = window_json(w, window_source);
+        if (!r.reason.empty()) j["reason"] = r.reason;
+        if (!r.optima.empty()) {
+            j["best"] = optimum_json(sc, r.optima.front());
+            json arr = json::array();
+            for (const auto& o : r.optima) arr.push_back(optimum_json(sc, o));
+            j["local_optima"] = std::move(arr);
+        } else {
+            j["best"] = nullptr;
+            j["local_optima"] = json::array();
+        }
+        j["branches"] = r.branches;
+        j["samples"] = r.samples;
+        j["evaluations"] = r.evaluations;
+        j["local_solves"] = r.local_solves;
+        j["slsqp_corrected"] = r.corrected;
+        j["solver"] = "NLopt LD_SLSQP (analytic gradients) from every local minimum of a dense "
+                      "sampling of C1bar = 0, projected onto C1bar = 0";
+        return dump(j);
+    }
+    std::string out = fmt::format("{}: optimize {} subject to C1bar = 0 ({} frame)\n", sc.name,
+                                  to_string(r.objective), frame_name(sc.frame));
+    out += fmt::format("  window ({}): t_e in [{:.3f}, {:.3f}] s, flight time in [{:.3f}, {:.3f}] s",
+                       window_source, w.te_lo, w.te_hi, w.flight_lo, w.flight_hi);
+    out += w.max_throw_speed ? fmt::format(", |dv| <= {} m/s\n", *w.max_throw_speed)
+                             : std::string(", no speed limit\n");
+    if (r.status != OptimizeStatus::ok) return out + "  " + r.reason + "\n";
+    const Optimum& b = r.optima.front();
+    out += fmt::format("best: value = {:.6g} {}{}\n", b.value, value_unit(r.objective),
+                       b.active_bounds.empty() ? std::string()
+                                               : " (on the bound " + fmt::format("{}", fmt::join(b.active_bounds, ", ")) + ")");
+    out += exchange_text(sc, b.exchange);
+    out += fmt::format("  |C1bar| = {:.3g} m\n", b.constraint_violation);
+    if (r.optima.size() > 1) {
+        out += fmt::format("other local optima ({}):\n  {:>12} {:>12} {:>12} {:>10} {:>14}\n",
+                           r.optima.size() - 1, "t_e [s]", "t_m [s]", "flight [s]", "|dv| [m/s]",
+                           fmt::format("value [{}]", value_unit(r.objective)));
+        for (std::size_t i = 1; i < r.optima.size() && i < 11; ++i) {
+            const auto& o = r.optima[i];
+            out += fmt::format("  {:12.3f} {:12.3f} {:12.3f} {:10.6f} {:14.6g}\n", o.exchange.t_e,
+                               o.exchange.t_m, o.exchange.t_m - o.exchange.t_e,
+                               o.exchange.thrown.dv.norm(), o.value);
+        }
+    }
+    out += fmt::format("  {} branch(es) of C1bar = 0, {} feasible samples, {} evaluations, {} local solves\n",
+                       r.branches, r.samples, r.evaluations, r.local_solves);
     return out;
 }
 

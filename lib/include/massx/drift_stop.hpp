@@ -9,10 +9,19 @@
 #include "massx/exchange.hpp"
 
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace massx {
+
+/// Zeros of a continuous f in (lo, hi], increasing: samples every `step`, brackets each sign
+/// change and refines it (TOMS 748); where |f| has a local minimum between samples without a
+/// sign change, a golden-section search looks for a double crossing. At most max_roots.
+/// Counts every evaluation of f in *evaluations when given.
+[[nodiscard]] std::vector<double> bracket_roots(const std::function<double(double)>& f, double lo,
+                                                double hi, double step, std::size_t max_roots,
+                                                std::size_t* evaluations = nullptr);
 
 /// Drift-stop residual g(u) for a throw at t_e with flight u/ω, given the thrower's and the
 /// catcher's states at t_e (m). Smooth in u; zero at every drift-stopping flight.

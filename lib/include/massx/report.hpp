@@ -3,7 +3,7 @@
 /// 17 significant digits, so they read back to the same doubles. Vectors are given in the
 /// scenario's frame; constants C1..C6 are always those of eq. (4) in the paper's frame.
 
-#include "massx/drift_stop.hpp"
+#include "massx/optimize.hpp"
 #include "massx/scenario.hpp"
 
 #include <string>
@@ -22,5 +22,12 @@ enum class Format { text, json, csv };
 
 [[nodiscard]] std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
                                             bool both_closed, Format f);
+
+/// `window_source` says where the window came from ("scenario" or "default").
+[[nodiscard]] std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
+                                          std::string_view window_source, Format f);
+
+/// The search window of a scenario: its `search` block over the defaults of default_window.
+[[nodiscard]] SearchWindow scenario_window(const Scenario& sc);
 
 } // namespace massx

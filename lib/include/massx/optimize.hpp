@@ -1,0 +1,85 @@
+#pragma once
+/// The optimisation problems of paper §3, subject to C̄1 = 0 (no relative drift afterwards):
+///   closest  Φ1 = (Ā − A)² + (B̄ − B)²  (A, B of the initial relative orbit), m²
+///   min-dv   Φ2 = |δv|², (m/s)²
+///   min-time Φ3 = t_m − t_e, s
+/// over a window of throw times t_e and flight times τ = t_m − t_e, optionally with |δv| ≤ v.
+///
+/// Global search: the feasible set g(t_e, τ) = 0 (drift_stop.hpp) is sampled densely along
+/// slices of constant t_e and of constant τ, window edges included; the samples are linked into
+/// branches, every discrete local minimum along a branch is refined with an equality-constrained
+/// local solver (nlp.hpp, NLopt LD_SLSQP with analytic gradients), projected back onto C̄1 = 0
+/// to machine precision and verified. The result lists every local optimum found.
+
+#include "massx/drift_stop.hpp"
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace massx {
+
+enum class Objective { closest, min_dv, min_time };
+
+[[nodiscard]] std::string_view to_string(Objective o);
+[[nodiscard]] std::optional<Objective> parse_objective(std::string_view name);
+
+struct SearchWindow {
+    double te_lo = 0.0, te_hi = 0.0;         ///< throw time, absolute s
+    double flight_lo = 0.0, flight_hi = 0.0; ///< τ = t_m − t_e, s (flight_lo ≥ 0)
+    std::optional<double> max_throw_speed;   ///< |δv| ≤ this, m/s
+};
+
+/// One orbital period from the epoch for t_e, (0, one period] for τ, no speed limit.
+[[nodiscard]] SearchWindow default_window(const ExchangeProblem& p);
+
+/// Throws std::invalid_argument naming the bound when the window is empty or not finite.
+void validate(const SearchWindow& w);
+
+/// Objective, constraint and speed at (t_e, τ) with their gradients in (t_e, τ).
+struct ThrowEvaluation {
+    bool ok = false;      ///< the throw exists (not singular)
+    double value = 0.0;   ///< Φ in its units
+    double c1bar = 0.0;   ///< C̄1 after the exchange, m
+    double speed2 = 0.0;  ///< |δv|², (m/s)²
+    Eigen::Vector2d d_value = Eigen::Vector2d::Zero(), d_c1bar = Eigen::Vector2d::Zero(),
+                    d_speed2 = Eigen::Vector2d::Zero();
+};
+
+[[nodiscard]] ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e,
+                                       double flight_time);
+
+enum class OptimizeStatus {
+    ok,
+    infeasible, ///< no throw in the window stops the drift (within the speed limit)
+    no_minimum, ///< the objective has an infimum in the window that no throw attains
+};
+
+[[nodiscard]] std::string_view to_string(OptimizeStatus s);
+
+struct Optimum {
+    ExchangeResult exchange;
+    double value = 0.0;
+    double constraint_violation = 0.0;     ///< |C̄1|, m
+    std::vector<std::string> active_bounds; ///< "t_e.lo", "t_e.hi", "flight_time.lo", ...
+};
+
+struct OptimizeResult {
+    OptimizeStatus status = OptimizeStatus::ok;
+    std::string reason;
+    Objective objective = Objective::min_dv;
+    SearchWindow window;
+    std::vector<Optimum> optima; ///< distinct local optima, best first
+    std::size_t branches = 0;    ///< branches of C̄1 = 0 seen along slices of constant t_e
+    std::size_t samples = 0;     ///< feasible sample points
+    std::size_t evaluations = 0; ///< residual, objective and constraint evaluations
+    std::size_t local_solves = 0;
+    std::size_t corrected = 0;   ///< SLSQP results that the check along the branch improved
+};
+
+/// Solves the problem globally over the window.
+[[nodiscard]] OptimizeResult optimize(const ExchangeProblem& p, Objective o,
+                                      const SearchWindow& w);
+
+} // namespace massx

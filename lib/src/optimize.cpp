@@ -1,0 +1,574 @@
+#include "massx/optimize.hpp"
+
+#include "massx/nlp.hpp"
+
+#include <boost/math/tools/toms748_solve.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+namespace massx {
+
+std::string_view to_string(Objective o) {
+    switch (o) {
+    case Objective::closest: return "closest";
+    case Objective::min_dv: return "min-dv";
+    case Objective::min_time: return "min-time";
+    }
+    return "min-dv";
+}
+
+std::optional<Objective> parse_objective(std::string_view name) {
+    if (name == "closest") return Objective::closest;
+    if (name == "min-dv") return Objective::min_dv;
+    if (name == "min-time") return Objective::min_time;
+    return std::nullopt;
+}
+
+std::string_view to_string(OptimizeStatus s) {
+    switch (s) {
+    case OptimizeStatus::ok: return "ok";
+    case OptimizeStatus::infeasible: return "infeasible";
+    case OptimizeStatus::no_minimum: return "no_minimum";
+    }
+    return "ok";
+}
+
+SearchWindow default_window(const ExchangeProblem& p) {
+    const double T = period(p.omega);
+    return {p.epoch, p.epoch + T, 0.0, T, std::nullopt};
+}
+
+void validate(const SearchWindow& w) {
+    auto bad = [](const std::string& what) {
+        throw std::invalid_argument("optimize: window: " + what);
+    };
+    if (!std::isfinite(w.te_lo) || !std::isfinite(w.te_hi) || !(w.te_hi > w.te_lo))
+        bad("t_e must be a finite non-empty interval");
+    if (!std::isfinite(w.flight_lo) || !std::isfinite(w.flight_hi) || w.flight_lo < 0.0 ||
+        !(w.flight_hi > w.flight_lo))
+        bad("flight_time must be a finite non-empty interval with lo >= 0");
+    if (w.max_throw_speed && (!std::isfinite(*w.max_throw_speed) || !(*w.max_throw_speed > 0.0)))
+        bad("max_throw_speed must be positive and finite");
+}
+
+ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e, double tau) {
+    ThrowEvaluation ev;
+    const double w = p.omega;
+    const State xt = thrower_state(p, t_e), xc = catcher_state(p, t_e);
+    const ThrowSolution th = solve_throw(xt, xc, tau, w);
+    if (th.status != ThrowStatus::ok) return ev;
+    ev.ok = true;
+    const Vec3& dv = th.dv;
+    const Vec3 d_te = th.ddv_dte + th.ddv_dtm; // at fixed τ
+    const Vec3& d_tau = th.ddv_dtm;
+    const double m = p.payload_mass;
+    const double scale = m / p.thrower.mass + m / (p.catcher.mass + m);
+    const Constants cbar = relative_constants(p, t_e, dv);
+    const ImpulseMap g = impulse_map(t_e, w);
+    const Constants dc_te = -scale * (impulse_map_rate(t_e, w) * dv + g * d_te);
+    const Constants dc_tau = -scale * (g * d_tau);
+    ev.c1bar = cbar[0];
+    ev.d_c1bar << dc_te[0], dc_tau[0];
+    ev.speed2 = dv.squaredNorm();
+    ev.d_speed2 << 2.0 * dv.dot(d_te), 2.0 * dv.dot(d_tau);
+    switch (o) {
+    case Objective::closest: {
+        const Shape s0 = shape(thrower_constants(p) - catcher_constants(p));
+        const double a = std::hypot(cbar[1], cbar[2]), b = std::hypot(cbar[4], cbar[5]);
+        ev.value = (a - s0.A) * (a - s0.A) + (b - s0.B) * (b - s0.B);
+        Eigen::Vector2d da = Eigen::Vector2d::Zero(), db = Eigen::Vector2d::Zero();
+        if (a > 0.0) da << (cbar[1] * dc_te[1] + cbar[2] * dc_te[2]) / a,
+            (cbar[1] * dc_tau[1] + cbar[2] * dc_tau[2]) / a;
+        if (b > 0.0) db << (cbar[4] * dc_te[4] + cbar[5] * dc_te[5]) / b,
+            (cbar[4] * dc_tau[4] + cbar[5] * dc_tau[5]) / b;
+        ev.d_value = 2.0 * (a - s0.A) * da + 2.0 * (b - s0.B) * db;
+        break;
+    }
+    case Objective::min_dv:
+        ev.value = ev.speed2;
+        ev.d_value = ev.d_speed2;
+        break;
+    case Objective::min_time:
+        ev.value = tau;
+        ev.d_value << 0.0, 1.0;
+        break;
+    }
+    return ev;
+}
+
+namespace {
+
+constexpr double link_radians = 0.35; // samples of one branch on adjacent slices lie this close
+
+struct Point {
+    double t_e, tau;
+    double value;
+    bool feasible; // throw exists and within the speed limit
+};
+
+/// Everything the search needs about one problem, and its counters.
+class Search {
+  public:
+    Search(const ExchangeProblem& p, Objective o, const SearchWindow& w)
+        : p_(p), o_(o), w_(w), omega_(p.omega), period_(period(p.omega)),
+          dvx_(drift_stop_dvx(p)) {
+        const Constants ct = thrower_constants(p), cc = catcher_constants(p);
+        len_scale_ = std::max({1.0, ct.cwiseAbs().maxCoeff(), cc.cwiseAbs().maxCoeff()});
+        const Shape s0 = shape(ct - cc);
+        switch (o) {
+        case Objective::closest: obj_scale_ = 1.0 / (s0.A * s0.A + s0.B * s0.B + 1.0); break;
+        case Objective::min_dv: {
+            const double v = omega_ * len_scale_;
+            obj_scale_ = 1.0 / (v * v);
+            break;
+        }
+        case Objective::min_time: obj_scale_ = omega_; break;
+        }
+    }
+
+    [[nodiscard]] double c1_tolerance() const { return 1e-9 * len_scale_; }
+
+    ThrowEvaluation eval(double t_e, double tau) {
+        ++evaluations;
+        return evaluate(p_, o_, t_e, tau);
+    }
+
+    double residual(const State& xt, const State& xc, double u) {
+        ++evaluations;
+        return drift_stop_residual(xt, xc, dvx_, u, omega_);
+    }
+
+    [[nodiscard]] bool speed_ok(double speed2, double rel = 1e-9) const {
+        if (!w_.max_throw_speed) return true;
+        const double v = *w_.max_throw_speed;
+        return speed2 <= v * v * (1.0 + rel);
+    }
+
+    Point make_point(double t_e, double tau) {
+        const ThrowEvaluation ev = eval(t_e, tau);
+        return {t_e, tau, ev.ok ? ev.value : std::numeric_limits<double>::infinity(),
+                ev.ok && speed_ok(ev.speed2)};
+    }
+
+    /// Roots u of g at fixed t_e within the flight window.
+    std::vector<double> flights_at(double t_e) {
+        const State xt = thrower_state(p_, t_e), xc = catcher_state(p_, t_e);
+        return bracket_roots([&](double u) { return residual(xt, xc, u); }, omega_ * w_.flight_lo,
+                             omega_ * w_.flight_hi, 2.0 * pi / 128.0, 1000, &evaluations);
+    }
+
+    /// Roots t_e of g at fixed τ within the throw-time window.
+    std::vector<double> throws_at(double tau) {
+        const double u = omega_ * tau;
+        auto f = [&](double t_e) {
+            return residual(thrower_state(p_, t_e), catcher_state(p_, t_e), u);
+        };
+        // (lo, hi]: a root exactly at lo is caught by the t_e slice there
+        return bracket_roots(f, w_.te_lo, w_.te_hi, period_ / 128.0, 1000, &evaluations);
+    }
+
+    /// Refines a start point with SLSQP, then projects it onto C̄1 = 0.
+    std::optional<Point> refine(const Point& start) {
+        Nlp nlp;
+        nlp.dim = 2;
+        const double x_hi = omega_ * (w_.te_hi - w_.te_lo);
+        nlp.lower = {0.0, omega_ * w_.flight_lo};
+        nlp.upper = {x_hi, omega_ * w_.flight_hi};
+        auto at = [&](const double* x) {
+            return eval(w_.te_lo + x[0] / omega_, x[1] / omega_);
+        };
+        constexpr double penalty = 1e6;
+        nlp.objective = [&, at](const double* x, double* grad) {
+            const ThrowEvaluation ev = at(x);
+            if (!ev.ok) {
+                if (grad) grad[0] = grad[1] = 0.0;
+                return penalty;
+            }
+            if (grad) {
+                grad[0] = obj_scale_ * ev.d_value[0] / omega_;
+                grad[1] = obj_scale_ * ev.d_value[1] / omega_;
+            }
+            return obj_scale_ * ev.value;
+        };
+        nlp.equalities.push_back([&, at](const double* x, double* grad) {
+            const ThrowEvaluation ev = at(x);
+            if (!ev.ok) {
+                if (grad) grad[0] = grad[1] = 0.0;
+                return penalty;
+            }
+            if (grad) {
+                grad[0] = ev.d_c1bar[0] / (omega_ * len_scale_);
+                grad[1] = ev.d_c1bar[1] / (omega_ * len_scale_);
+            }
+            return ev.c1bar / len_scale_;
+        });
+        nlp.equality_tol.push_back(1e-12);
+        if (w_.max_throw_speed) {
+            const double v2 = *w_.max_throw_speed * *w_.max_throw_speed;
+            nlp.inequalities.push_back([&, at, v2](const double* x, double* grad) {
+                const ThrowEvaluation ev = at(x);
+                if (!ev.ok) {
+                    if (grad) grad[0] = grad[1] = 0.0;
+                    return penalty;
+                }
+                if (grad) {
+                    grad[0] = ev.d_speed2[0] / (v2 * omega_);
+                    grad[1] = ev.d_speed2[1] / (v2 * omega_);
+                }
+                return ev.speed2 / v2 - 1.0;
+            });
+            nlp.inequality_tol.push_back(1e-12);
+        }
+        ++local_solves;
+        const NlpResult r = solve_local(
+            nlp, {omega_ * (start.t_e - w_.te_lo), omega_ * start.tau}, LocalOptions{});
+        // x → times loses the last bit: snap onto the window, then onto C̄1 = 0
+        double t_e = std::clamp(w_.te_lo + r.x[0] / omega_, w_.te_lo, w_.te_hi);
+        double tau = std::clamp(r.x[1] / omega_, w_.flight_lo, w_.flight_hi);
+        project(t_e, tau);
+        std::optional<Point> q = accept(t_e, tau);
+        if (!q) return std::nullopt;
+        // NLopt 2.7.1's SLSQP can stop at a point that is not a local minimum: check along C̄1 = 0
+        // and walk downhill if it is not.
+        const Point v = descend(*q);
+        if (v.value < q->value) ++corrected;
+        return v;
+    }
+
+    /// The point if it is feasible and inside the window (a last-bit excursion is snapped).
+    std::optional<Point> accept(double t_e, double tau) {
+        const double tol = 1e-9 * period_;
+        if (t_e < w_.te_lo - tol || t_e > w_.te_hi + tol || tau < w_.flight_lo - tol ||
+            tau > w_.flight_hi + tol)
+            return std::nullopt;
+        t_e = std::clamp(t_e, w_.te_lo, w_.te_hi);
+        tau = std::clamp(tau, w_.flight_lo, w_.flight_hi);
+        const ThrowEvaluation ev = eval(t_e, tau);
+        if (!ev.ok || !(std::abs(ev.c1bar) <= c1_tolerance()) || !speed_ok(ev.speed2))
+            return std::nullopt;
+        return Point{t_e, tau, ev.value, true};
+    }
+
+    /// One-dimensional descent along the branch through q: the branch is parametrised by t_e or
+    /// by τ, whichever it is steeper in; the other coordinate follows by root finding.
+    Point descend(const Point& q) {
+        const ThrowEvaluation ev = eval(q.t_e, q.tau);
+        const bool by_te = std::abs(ev.d_c1bar[1]) >= std::abs(ev.d_c1bar[0]);
+        auto at = [&](double s) -> std::optional<Point> {
+            double t_e = q.t_e, tau = q.tau, x;
+            if (by_te) {
+                t_e += s;
+                const State xt = thrower_state(p_, t_e), xc = catcher_state(p_, t_e);
+                if (!solve_near([&](double u) { return residual(xt, xc, u); }, omega_ * tau, x))
+                    return std::nullopt;
+                tau = x / omega_;
+            } else {
+                tau += s;
+                auto gt = [&](double y) {
+                    const double te = t_e + y / omega_;
+                    return residual(thrower_state(p_, te), catcher_state(p_, te), omega_ * tau);
+                };
+                if (!solve_near(gt, 0.0, x)) return std::nullopt;
+                t_e += x / omega_;
+            }
+            return accept(t_e, tau);
+        };
+        auto value = [&](double s) {
+            const auto r = at(s);
+            return r ? r->value : std::numeric_limits<double>::infinity();
+        };
+        const double h = 1e-7 * period_, f0 = q.value;
+        const double margin = 1e-13 * (1.0 + std::abs(f0));
+        double dir = 0.0;
+        if (value(h) < f0 - margin) dir = 1.0;
+        else if (value(-h) < f0 - margin) dir = -1.0;
+        if (dir == 0.0) return q; // verified: no better neighbour on the branch
+        // Walk downhill with doubling steps until the value rises or the branch ends.
+        double a = 0.0, b = dir * h, fb = value(b);
+        double step = h;
+        for (int k = 0; k < 80; ++k) {
+            step *= 2.0;
+            const double c = b + dir * step, fc = value(c);
+            if (!(fc < fb)) {
+                if (std::isinf(fc)) {
+                    // the branch leaves the window or the speed limit: find where, by bisection
+                    double lo = b, hi = c;
+                    for (int i = 0; i < 60; ++i) {
+                        const double m = 0.5 * (lo + hi);
+                        (std::isinf(value(m)) ? hi : lo) = m;
+                    }
+                    if (value(lo) < fb) b = lo;
+                    const auto r = at(b);
+                    return r && r->value < q.value ? *r : q;
+                }
+                // minimum bracketed in [a, c]: golden section
+                double lo = std::min(a, c), hi = std::max(a, c);
+                const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+                double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+                double f1 = value(x1), f2 = value(x2);
+                for (int i = 0; i < 80 && hi - lo > 1e-12 * period_; ++i) {
+                    if (f1 < f2) {
+                        hi = x2;
+                        x2 = x1;
+                        f2 = f1;
+                        x1 = hi - g * (hi - lo);
+                        f1 = value(x1);
+                    } else {
+                        lo = x1;
+                        x1 = x2;
+                        f1 = f2;
+                        x2 = lo + g * (hi - lo);
+                        f2 = value(x2);
+                    }
+                }
+                const auto r = at(f1 < f2 ? x1 : x2);
+                return r && r->value < q.value ? *r : q;
+            }
+            a = b;
+            b = c;
+            fb = fc;
+        }
+        const auto r = at(b);
+        return r && r->value < q.value ? *r : q;
+    }
+
+    /// Moves (t_e, τ) onto g = 0: in τ at fixed t_e, or, on a flight-time bound, in t_e.
+    void project(double& t_e, double& tau) {
+        const double tol = 1e-9 * period_;
+        const bool on_tau_bound =
+            std::abs(tau - w_.flight_lo) <= tol || std::abs(tau - w_.flight_hi) <= tol;
+        const State xt = thrower_state(p_, t_e), xc = catcher_state(p_, t_e);
+        auto gu = [&](double u) { return residual(xt, xc, u); };
+        auto gt = [&](double te) {
+            return residual(thrower_state(p_, te), catcher_state(p_, te), omega_ * tau);
+        };
+        double x;
+        if (!on_tau_bound && solve_near(gu, omega_ * tau, x)) {
+            tau = x / omega_;
+        } else if (solve_near([&](double y) { return gt(t_e + y / omega_); }, 0.0, x)) {
+            t_e += x / omega_;
+        }
+    }
+
+    /// A zero of f near x0 (within 1e-3 rad), bracketed by widening steps.
+    template <class F> static bool solve_near(F&& f, double x0, double& root) {
+        const double f0 = f(x0);
+        if (f0 == 0.0) {
+            root = x0;
+            return true;
+        }
+        for (double h = 1e-12; h <= 1e-3; h *= 8.0) {
+            for (const double b : {x0 - h, x0 + h}) {
+                const double fb = f(b);
+                if ((fb < 0.0) != (f0 < 0.0)) {
+                    std::uintmax_t iters = 100;
+                    const double lo = std::min(x0, b), hi = std::max(x0, b);
+                    const auto br = boost::math::tools::toms748_solve(
+                        f, lo, hi, lo == x0 ? f0 : fb, lo == x0 ? fb : f0,
+                        boost::math::tools::eps_tolerance<double>(), iters);
+                    root = 0.5 * (br.first + br.second);
+                    return true;
+                }
+            }
+        }
+        return false;
+    }
+
+    std::vector<std::string> active_bounds(const Point& q) const {
+        std::vector<std::string> out;
+        const double tol = 1e-7 * period_;
+        if (std::abs(q.t_e - w_.te_lo) <= tol) out.emplace_back("t_e.lo");
+        if (std::abs(q.t_e - w_.te_hi) <= tol) out.emplace_back("t_e.hi");
+        if (std::abs(q.tau - w_.flight_lo) <= tol) out.emplace_back("flight_time.lo");
+        if (std::abs(q.tau - w_.flight_hi) <= tol) out.emplace_back("flight_time.hi");
+        return out;
+    }
+
+    std::size_t evaluations = 0;
+    std::size_t local_solves = 0;
+    std::size_t corrected = 0; ///< SLSQP results improved by the descent along the branch
+    const ExchangeProblem& p_;
+    Objective o_;
+    SearchWindow w_;
+    double omega_, period_, dvx_;
+    double len_scale_ = 1.0, obj_scale_ = 1.0;
+};
+
+/// Samples of one family of slices, linked into branches: next[i] / prev[i] index samples.
+struct Family {
+    std::vector<Point> points;
+    std::vector<std::vector<std::size_t>> slices; // indices into points, sorted along the slice
+    std::vector<long> next, prev;
+    std::size_t branches = 0;
+};
+
+/// Links each sample to the nearest sample of the next slice (mutually nearest, within
+/// link_radians of the coordinate `along` measures).
+template <class Along> void link(Family& f, Along&& along) {
+    f.next.assign(f.points.size(), -1);
+    f.prev.assign(f.points.size(), -1);
+    for (std::size_t s = 0; s + 1 < f.slices.size(); ++s) {
+        const auto& a = f.slices[s];
+        const auto& b = f.slices[s + 1];
+        auto nearest = [&](double x, const std::vector<std::size_t>& in) {
+            long best = -1;
+            double d = link_radians;
+            for (const std::size_t j : in) {
+                const double dj = std::abs(along(f.points[j]) - x);
+                if (dj < d) {
+                    d = dj;
+                    best = static_cast<long>(j);
+                }
+            }
+            return best;
+        };
+        for (const std::size_t i : a) {
+            const long j = nearest(along(f.points[i]), b);
+            if (j < 0) continue;
+            if (nearest(along(f.points[static_cast<std::size_t>(j)]), a) != static_cast<long>(i))
+                continue;
+            f.next[i] = j;
+            f.prev[static_cast<std::size_t>(j)] = static_cast<long>(i);
+        }
+    }
+    f.branches = 0;
+    for (std::size_t i = 0; i < f.points.size(); ++i)
+        if (f.prev[i] < 0) ++f.branches;
+}
+
+/// Feasible samples no worse than their feasible neighbours along their branch.
+void local_minima(const Family& f, std::vector<Point>& out) {
+    for (std::size_t i = 0; i < f.points.size(); ++i) {
+        const Point& q = f.points[i];
+        if (!q.feasible) continue;
+        bool minimum = true;
+        for (const long j : {f.next[i], f.prev[i]}) {
+            if (j < 0) continue;
+            const Point& n = f.points[static_cast<std::size_t>(j)];
+            if (n.feasible && n.value < q.value) minimum = false;
+        }
+        if (minimum) out.push_back(q);
+    }
+}
+
+std::string num(double v) {
+    std::ostringstream o;
+    o.precision(10);
+    o << v;
+    return o.str();
+}
+
+} // namespace
+
+OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindow& w) {
+    validate(p);
+    validate(w);
+    OptimizeResult res;
+    res.objective = o;
+    res.window = w;
+    Search search(p, o, w);
+    const double T = period(p.omega);
+
+    // min-time without a positive lower bound on τ or a speed limit: where the two satellites
+    // pass each other along-track, ever shorter flights stop the drift (|δv| ~ 1/τ).
+    if (o == Objective::min_time && w.flight_lo == 0.0 && !w.max_throw_speed) {
+        auto dx = [&](double t) { return catcher_state(p, t)[0] - thrower_state(p, t)[0]; };
+        const auto pass = bracket_roots(dx, w.te_lo, w.te_hi, T / 256.0, 1, &search.evaluations);
+        if (!pass.empty()) {
+            res.status = OptimizeStatus::no_minimum;
+            res.reason = "no minimum: at t_e = " + num(pass.front()) +
+                         " s the satellites pass each other along-track, so flights as short as "
+                         "you like stop the drift (with |dv| growing like 1/flight time); "
+                         "bound search.flight_time from below or set search.max_throw_speed";
+            res.evaluations = search.evaluations;
+            return res;
+        }
+    }
+
+    // Slices of constant t_e (window edges included) and of constant τ.
+    Family by_te, by_tau;
+    const double le = w.te_hi - w.te_lo, lt = w.flight_hi - w.flight_lo;
+    const auto ne = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * le / T)));
+    const auto nt = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * lt / T)));
+    for (std::size_t i = 0; i <= ne; ++i) {
+        const double t_e = i == ne ? w.te_hi : w.te_lo + le * static_cast<double>(i) / ne;
+        std::vector<std::size_t> slice;
+        for (const double u : search.flights_at(t_e)) {
+            slice.push_back(by_te.points.size());
+            by_te.points.push_back(search.make_point(t_e, u / p.omega));
+        }
+        by_te.slices.push_back(std::move(slice));
+    }
+    for (std::size_t j = 0; j <= nt; ++j) {
+        const double tau = j == nt ? w.flight_hi : w.flight_lo + lt * static_cast<double>(j) / nt;
+        if (!(tau > 0.0)) continue;
+        std::vector<std::size_t> slice;
+        for (const double t_e : search.throws_at(tau)) {
+            slice.push_back(by_tau.points.size());
+            by_tau.points.push_back(search.make_point(t_e, tau));
+        }
+        by_tau.slices.push_back(std::move(slice));
+    }
+    link(by_te, [&](const Point& q) { return p.omega * q.tau; });
+    link(by_tau, [&](const Point& q) { return p.omega * q.t_e; });
+    res.branches = by_te.branches;
+
+    std::vector<Point> starts;
+    local_minima(by_te, starts);
+    local_minima(by_tau, starts);
+    for (const auto* f : {&by_te, &by_tau})
+        for (const Point& q : f->points) res.samples += q.feasible ? 1 : 0;
+
+    // Refine each start, best first.
+    std::sort(starts.begin(), starts.end(),
+              [](const Point& a, const Point& b) { return a.value < b.value; });
+    std::vector<Point> found;
+    constexpr std::size_t max_starts = 48;
+    for (std::size_t i = 0; i < starts.size() && i < max_starts; ++i) {
+        // A sample is exactly on C̄1 = 0: should its refinement fail, the walk along the branch
+        // from the sample itself stands in.
+        auto r = search.refine(starts[i]);
+        found.push_back(r && r->value <= starts[i].value ? *r : search.descend(starts[i]));
+    }
+
+    if (found.empty()) {
+        res.status = OptimizeStatus::infeasible;
+        res.reason = "no throw in the window stops the relative drift";
+        if (w.max_throw_speed) res.reason += " within |dv| <= " + num(*w.max_throw_speed) + " m/s";
+        res.evaluations = search.evaluations;
+        return res;
+    }
+    std::sort(found.begin(), found.end(),
+              [](const Point& a, const Point& b) { return a.value < b.value; });
+    std::vector<Point> distinct;
+    for (const Point& q : found) {
+        bool seen = false;
+        for (const Point& d : distinct)
+            if (std::abs(d.t_e - q.t_e) <= 1e-5 * T && std::abs(d.tau - q.tau) <= 1e-5 * T)
+                seen = true;
+        if (!seen) distinct.push_back(q);
+    }
+    for (const Point& q : distinct) {
+        Optimum opt;
+        opt.exchange = exchange(p, q.t_e, q.t_e + q.tau);
+        opt.value = q.value;
+        opt.constraint_violation = std::abs(opt.exchange.relative[0]);
+        opt.active_bounds = search.active_bounds(q);
+        if (w.max_throw_speed &&
+            std::abs(opt.exchange.thrown.dv.norm() - *w.max_throw_speed) <= 1e-7 * *w.max_throw_speed)
+            opt.active_bounds.emplace_back("max_throw_speed");
+        res.optima.push_back(std::move(opt));
+    }
+    res.evaluations = search.evaluations;
+    res.local_solves = search.local_solves;
+    res.corrected = search.corrected;
+    return res;
+}
+
+} // namespace massx

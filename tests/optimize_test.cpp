@@ -1,0 +1,223 @@
+#include "massx/optimize.hpp"
+
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace massx;
+
+namespace {
+
+ExchangeProblem paper3() {
+    ExchangeProblem p;
+    p.omega = 0.0011;
+    p.thrower.mass = 20;
+    p.catcher.mass = 20;
+    p.payload_mass = 1;
+    p.thrower.state << 242, 67, 140, -0.2244, 0.11, 0.11;
+    return p;
+}
+
+/// Objective of an exchange, from its explicit after-states (not from evaluate()).
+double objective_of(const ExchangeProblem& p, Objective o, const ExchangeResult& e) {
+    switch (o) {
+    case Objective::closest: {
+        const State rel0 = p.thrower.state - p.catcher.state;
+        const Shape s0 = shape(constants_from_state(rel0, p.epoch, p.omega));
+        const Shape s1 = shape(e.relative);
+        return (s1.A - s0.A) * (s1.A - s0.A) + (s1.B - s0.B) * (s1.B - s0.B);
+    }
+    case Objective::min_dv: return e.thrown.dv.squaredNorm();
+    case Objective::min_time: return e.t_m - e.t_e;
+    }
+    return 0;
+}
+
+/// Brute force: on a grid of throw times, every flight time where C̄1·Δ changes sign (C̄1 from
+/// the full exchange), bisected; the best objective among the feasible throws.
+double brute_force(const ExchangeProblem& p, Objective o, const SearchWindow& w, int n_te,
+                   int n_tau) {
+    double best = std::numeric_limits<double>::infinity();
+    const double wm = p.omega;
+    auto q = [&](double te, double tau) {
+        const ExchangeResult e = exchange(p, te, te + tau);
+        const double u = wm * tau;
+        const double d = 3 * u * std::sin(u) - 8 * (1 - std::cos(u));
+        return e.ok() ? e.relative[0] * d : 0.0;
+    };
+    const double scale = 1.0 + thrower_constants(p).cwiseAbs().maxCoeff() +
+                         catcher_constants(p).cwiseAbs().maxCoeff();
+    for (int i = 0; i <= n_te; ++i) {
+        const double te = w.te_lo + (w.te_hi - w.te_lo) * i / n_te;
+        double a = std::max(w.flight_lo, 1e-9 / wm), qa = q(te, a);
+        for (int j = 1; j <= n_tau; ++j) {
+            const double b = w.flight_lo + (w.flight_hi - w.flight_lo) * j / n_tau, qb = q(te, b);
+            if (qa != 0 && qb != 0 && (qa < 0) != (qb < 0)) {
+                double lo = a, hi = b, flo = qa;
+                for (int k = 0; k < 80; ++k) {
+                    const double m = 0.5 * (lo + hi), fm = q(te, m);
+                    if ((fm < 0) == (flo < 0)) {
+                        lo = m;
+                        flo = fm;
+                    } else {
+                        hi = m;
+                    }
+                }
+                const ExchangeResult e = exchange(p, te, te + 0.5 * (lo + hi));
+                const bool speed_ok =
+                    !w.max_throw_speed || e.thrown.dv.norm() <= *w.max_throw_speed;
+                if (e.ok() && std::abs(e.relative[0]) < 1e-7 * scale && speed_ok)
+                    best = std::min(best, objective_of(p, o, e));
+            }
+            a = b;
+            qa = qb;
+        }
+    }
+    return best;
+}
+
+} // namespace
+
+TEST(optimize, gradients_match_finite_differences) {
+    std::mt19937 rng(test::seed);
+    std::uniform_real_distribution<double> uu(0.2, 6.0), ut(-1.0, 1.0);
+    int checked = 0;
+    for (int i = 0; i < 300; ++i) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const double u = uu(rng);
+        if (std::abs(std::sin(u)) < 0.2 || std::abs(throw_determinant(u)) < 0.2 * u) continue;
+        const double te = p.epoch + ut(rng) / p.omega, tau = u / p.omega, h = 1e-5 / p.omega;
+        for (Objective o : {Objective::closest, Objective::min_dv, Objective::min_time}) {
+            const ThrowEvaluation e = evaluate(p, o, te, tau);
+            ASSERT_TRUE(e.ok);
+            const ThrowEvaluation a = evaluate(p, o, te + h, tau), b = evaluate(p, o, te - h, tau);
+            const ThrowEvaluation c = evaluate(p, o, te, tau + h), d = evaluate(p, o, te, tau - h);
+            const Eigen::Vector2d fv((a.value - b.value) / (2 * h), (c.value - d.value) / (2 * h));
+            const Eigen::Vector2d fc((a.c1bar - b.c1bar) / (2 * h), (c.c1bar - d.c1bar) / (2 * h));
+            const Eigen::Vector2d fs((a.speed2 - b.speed2) / (2 * h), (c.speed2 - d.speed2) / (2 * h));
+            EXPECT_LE((fv - e.d_value).norm(), 1e-5 * e.d_value.norm() + 1e-9 * std::abs(e.value) * p.omega)
+                << to_string(o) << " u=" << u << " " << test::describe(p);
+            EXPECT_LE((fc - e.d_c1bar).norm(), 1e-5 * e.d_c1bar.norm() + 1e-12) << test::describe(p);
+            EXPECT_LE((fs - e.d_speed2).norm(), 1e-5 * e.d_speed2.norm() + 1e-15) << test::describe(p);
+            // the value agrees with the explicit exchange
+            EXPECT_NEAR(e.value, objective_of(p, o, exchange(p, te, te + tau)), 1e-9 * (1 + std::abs(e.value)));
+        }
+        ++checked;
+    }
+    EXPECT_GT(checked, 100);
+}
+
+// The paper's section 3 against the independent reference tests/reference/paper_reference.py
+// (numpy/scipy: integrated STM, dense scan, SLSQP polish; see docs/errata.md).
+TEST(optimize, paper_section3_against_independent_reference) {
+    const ExchangeProblem p = paper3();
+    const SearchWindow w = default_window(p);
+    const OptimizeResult c = optimize(p, Objective::closest, w);
+    ASSERT_EQ(c.status, OptimizeStatus::ok);
+    EXPECT_NEAR(c.optima[0].exchange.t_e, 3396.7319, 2e-3);
+    EXPECT_NEAR(c.optima[0].exchange.t_m, 4297.2264, 2e-3);
+    EXPECT_NEAR(c.optima[0].value, 0.838088, 1e-6);
+    ASSERT_GE(c.optima.size(), 2u); // the paper's own point is the second local minimum
+    EXPECT_NEAR(c.optima[1].exchange.t_e, 4380.0314, 2e-3);
+    EXPECT_NEAR(c.optima[1].exchange.t_m, 5286.5177, 2e-3);
+    EXPECT_NEAR(c.optima[1].value, 21.709936, 1e-5);
+
+    const OptimizeResult d = optimize(p, Objective::min_dv, w);
+    ASSERT_EQ(d.status, OptimizeStatus::ok);
+    EXPECT_NEAR(d.optima[0].exchange.thrown.dv.norm(), 1.2458812, 1e-7);
+    EXPECT_NEAR(d.optima[0].exchange.t_e, 1817.0733, 0.05); // the objective is flat here
+    EXPECT_NEAR(d.optima[0].exchange.thrown.dv[0], 0.8156098, 1e-7); // = ω C1 / (k (k + 2))
+
+    const OptimizeResult t = optimize(p, Objective::min_time, w);
+    EXPECT_EQ(t.status, OptimizeStatus::no_minimum);
+    EXPECT_NE(t.reason.find("768.27"), std::string::npos) << t.reason;
+    EXPECT_TRUE(t.optima.empty());
+
+    SearchWindow w100 = w;
+    w100.flight_lo = 100.0;
+    const OptimizeResult b = optimize(p, Objective::min_time, w100);
+    ASSERT_EQ(b.status, OptimizeStatus::ok);
+    EXPECT_EQ(b.optima[0].value, 100.0);
+    EXPECT_NEAR(b.optima[0].exchange.t_e, 925.9297, 2e-3);
+    EXPECT_NEAR(b.optima[0].exchange.thrown.dv.norm(), 2.8591116, 1e-6);
+    ASSERT_EQ(b.optima[0].active_bounds.size(), 1u);
+    EXPECT_EQ(b.optima[0].active_bounds[0], "flight_time.lo");
+}
+
+TEST(optimize, speed_limit_is_an_active_bound) {
+    const ExchangeProblem p = paper3();
+    SearchWindow w = default_window(p);
+    w.max_throw_speed = 2.0;
+    const OptimizeResult r = optimize(p, Objective::min_time, w);
+    ASSERT_EQ(r.status, OptimizeStatus::ok);
+    EXPECT_NEAR(r.optima[0].exchange.thrown.dv.norm(), 2.0, 1e-6);
+    EXPECT_NE(std::find(r.optima[0].active_bounds.begin(), r.optima[0].active_bounds.end(),
+                        "max_throw_speed"),
+              r.optima[0].active_bounds.end());
+    // and nothing faster within the limit: brute force
+    const double brute = brute_force(p, Objective::min_time, w, 400, 400);
+    EXPECT_LE(r.optima[0].value, brute + 1e-6);
+}
+
+TEST(optimize, no_feasible_throw_says_so) {
+    const ExchangeProblem p = paper3();
+    const SearchWindow w{0.0, 10.0, 10.0, 20.0, std::nullopt};
+    const OptimizeResult r = optimize(p, Objective::min_dv, w);
+    EXPECT_EQ(r.status, OptimizeStatus::infeasible);
+    EXPECT_NE(r.reason.find("no throw in the window"), std::string::npos);
+    SearchWindow slow = default_window(p);
+    slow.max_throw_speed = 0.5; // below δẋ* = 0.8156 m/s: impossible
+    EXPECT_EQ(optimize(p, Objective::min_dv, slow).status, OptimizeStatus::infeasible);
+    EXPECT_THROW((void)optimize(p, Objective::min_dv, SearchWindow{5, 5, 0, 10, {}}),
+                 std::invalid_argument);
+}
+
+TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
+    std::mt19937 rng(test::seed + 7);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    int compared = 0;
+    for (int i = 0; i < 360; ++i) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const double T = period(p.omega);
+        const Objective o = static_cast<Objective>(i % 3);
+        SearchWindow w;
+        w.te_lo = p.epoch + T * (uni(rng) - 0.5);
+        w.te_hi = w.te_lo + T * (0.2 + 0.8 * uni(rng));
+        w.flight_lo = T * 0.2 * uni(rng) + (o == Objective::min_time ? 0.02 * T : 0.0);
+        w.flight_hi = w.flight_lo + T * (0.3 + 0.9 * uni(rng));
+        if (i % 7 == 0) w.max_throw_speed = p.omega * 600.0 * (0.5 + uni(rng));
+        const OptimizeResult r = optimize(p, o, w);
+        const double brute = brute_force(p, o, w, 60, 120);
+        const double scale = 1.0 + thrower_constants(p).cwiseAbs().maxCoeff() +
+                             catcher_constants(p).cwiseAbs().maxCoeff();
+        if (r.status == OptimizeStatus::infeasible) {
+            EXPECT_FALSE(std::isfinite(brute)) << "brute force found " << brute << " " << test::describe(p);
+            continue;
+        }
+        ASSERT_EQ(r.status, OptimizeStatus::ok) << r.reason << " " << test::describe(p);
+        ASSERT_FALSE(r.optima.empty());
+        for (const Optimum& opt : r.optima) {
+            const ExchangeResult& e = opt.exchange;
+            ASSERT_TRUE(e.ok());
+            EXPECT_LE(std::abs(e.relative[0]), 1e-9 * scale) << test::describe(p);
+            EXPECT_GE(e.t_e, w.te_lo);
+            EXPECT_LE(e.t_e, w.te_hi);
+            EXPECT_GE(e.t_m - e.t_e, w.flight_lo * (1 - 1e-12));
+            EXPECT_LE(e.t_m - e.t_e, w.flight_hi * (1 + 1e-12));
+            if (w.max_throw_speed) EXPECT_LE(e.thrown.dv.norm(), *w.max_throw_speed * (1 + 1e-9));
+            EXPECT_NEAR(opt.value, objective_of(p, o, e), 1e-9 * (1 + std::abs(opt.value)));
+        }
+        for (std::size_t k = 1; k < r.optima.size(); ++k)
+            EXPECT_LE(r.optima[k - 1].value, r.optima[k].value);
+        if (std::isfinite(brute)) {
+            ++compared;
+            EXPECT_LE(r.optima[0].value, brute + 1e-7 * std::abs(brute) + 1e-12)
+                << to_string(o) << " " << test::describe(p) << " window te [" << w.te_lo << ", "
+                << w.te_hi << "] tau [" << w.flight_lo << ", " << w.flight_hi << "]";
+        }
+    }
+    EXPECT_GE(compared, 200);
+}

@@ -12,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace {
 
@@ -105,6 +106,29 @@ int main(int argc, char** argv) {
         ->required();
     opt_cmd->add_flag("--json", op_c.json, "Print JSON");
 
+    // error-budget
+    auto* eb = app.add_subcommand("error-budget", "How precise the throw must be (paper 4)");
+    Common eb_c;
+    double eb_te = 0.0, eb_tm = 0.0;
+    std::string plan;
+    std::uint64_t samples = 0, seed = 0;
+    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+    eb->add_option("scenario", eb_c.scenario, "Scenario file (JSON); its errors block sets R and the Monte Carlo")
+        ->required();
+    auto* eb_te_o = eb->add_option("--te", eb_te, "Planned throw time, absolute [s]");
+    auto* eb_tm_o = eb->add_option("--tm", eb_tm, "Planned catch time, absolute [s]");
+    auto* plan_o = eb->add_option("--plan", plan,
+                                  "Plan the throw first: drift-stop (first root at t_e), closest, "
+                                  "min-dv or min-time (optimize over the search window)")
+                       ->check(CLI::IsMember({"drift-stop", "closest", "min-dv", "min-time"}));
+    plan_o->excludes(eb_tm_o);
+    auto* samples_o = eb->add_option("--samples", samples, "Monte Carlo samples (default: errors.samples)")
+                          ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{20000000}));
+    auto* seed_o = eb->add_option("--seed", seed, "Monte Carlo seed (default: errors.seed)");
+    eb->add_option("--threads", threads, "Monte Carlo threads (default: all cores); results do not depend on it")
+        ->check(CLI::Range(1u, 64u));
+    eb->add_flag("--json", eb_c.json, "Print JSON");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -187,6 +211,48 @@ int main(int argc, char** argv) {
                 std::cerr << "massx optimize: " << r.reason << "\n";
                 return Exit::no_answer;
             }
+            return Exit::ok;
+        }
+        if (*eb) {
+            Scenario sc = load_scenario(eb_c.scenario);
+            if (samples_o->count()) sc.errors.samples = samples;
+            if (seed_o->count()) sc.errors.seed = seed;
+            ThrowTimes t{};
+            std::string source = "scenario";
+            if (plan_o->count()) {
+                source = plan;
+                if (plan == "drift-stop") {
+                    const double t_e = resolve_throw_time(sc, opt(eb_te_o, eb_te));
+                    const DriftStopResult r = solve_drift_stop(
+                        sc.problem, t_e, 1, sc.search.flight_time ? sc.search.flight_time->hi : 0.0);
+                    if (r.status != DriftStopStatus::ok) {
+                        std::cerr << "massx error-budget: " << r.reason << "\n";
+                        return Exit::no_answer;
+                    }
+                    t = {r.solutions[0].t_e, r.solutions[0].t_m};
+                } else {
+                    const OptimizeResult r =
+                        optimize(sc.problem, *parse_objective(plan), scenario_window(sc));
+                    if (r.status != OptimizeStatus::ok) {
+                        std::cerr << "massx error-budget: --plan " << plan << ": " << r.reason << "\n";
+                        return Exit::no_answer;
+                    }
+                    t = {r.optima[0].exchange.t_e, r.optima[0].exchange.t_m};
+                }
+            } else {
+                if (eb_te_o->count() || eb_tm_o->count()) source = "options";
+                t = resolve_throw_times(sc, opt(eb_te_o, eb_te), opt(eb_tm_o, eb_tm));
+            }
+            const ExchangeResult ex = exchange(sc.problem, t.t_e, t.t_m);
+            if (!ex.ok()) {
+                std::cerr << "massx error-budget: no throw reaches the catcher at t_m = " << t.t_m
+                          << " s: " << explain(ex.thrown.status) << "\n";
+                return Exit::no_answer;
+            }
+            ErrorBudget b = error_budget(sc.problem, t.t_e, t.t_m, sc.errors.capture_radius);
+            if (sc.has_errors || samples_o->count())
+                b.monte_carlo = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, threads);
+            print(render_error_budget(sc, b, source, format_of(eb_c.json)));
             return Exit::ok;
         }
     } catch (const std::invalid_argument& e) {

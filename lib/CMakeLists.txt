@@ -6,6 +6,7 @@ add_library(massx_core
   src/drift_stop.cpp
   src/nlp.cpp
   src/optimize.cpp
+  src/error_budget.cpp
   src/scenario.cpp
   src/report.cpp
 )

@@ -191,6 +191,97 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r, bool
     return out;
 }
 
+std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::string_view plan,
+                                Format f) {
+    auto fv = [&](const Vec3& v) { return from_paper(v, sc.frame); };
+    const TimingBudget& t = b.timing;
+    const VelocityBudget& v = b.velocity;
+    const OffCenterBudget& o = b.offcenter;
+    const bool has_cov = sc.errors.velocity_covariance.squaredNorm() > 0.0;
+    const MissEllipsoid el = miss_ellipsoid(v.position_from_velocity, sc.errors.velocity_covariance);
+    if (f == Format::json) {
+        json j = header(sc);
+        j["plan"] = json{{"t_e", b.t_e}, {"t_m", b.t_m}, {"flight_time", b.t_m - b.t_e},
+                         {"u", sc.problem.omega * (b.t_m - b.t_e)}, {"source", std::string(plan)}};
+        j["capture_radius"] = b.capture_radius;
+        j["timing"] = json{{"sensitivity", vec(fv(t.sensitivity))},
+                           {"sensitivity_norm", t.sensitivity.norm()},
+                           {"max_error_linear", t.max_error_linear},
+                           {"max_early", t.max_early},
+                           {"max_late", t.max_late}};
+        json vj{{"A", v.A}, {"B", v.B}, {"C", v.C}, {"D", v.D},
+                {"equal_component_bound", v.equal_component_bound},
+                {"worst_direction_bound", v.worst_direction_bound},
+                {"worst_direction", vec(fv(v.worst_direction))},
+                {"best_direction_bound", v.best_direction_bound},
+                {"best_direction", vec(fv(v.best_direction))}};
+        if (has_cov) {
+            json axes = json::array();
+            for (int i = 0; i < 3; ++i) axes.push_back(vec(fv(el.axes.col(i))));
+            vj["miss_ellipsoid"] = json{{"sigma", vec(el.sigma)}, {"axes", axes}};
+        }
+        j["velocity"] = std::move(vj);
+        j["offcenter"] = json{{"com_shift", o.com_shift},
+                              {"max_delta_c1", o.max_delta_c1},
+                              {"max_drift_per_rev", o.max_drift_per_rev},
+                              {"worst_direction", vec(fv(o.worst_direction))},
+                              {"delta_constants", consts(o.delta_constants)},
+                              {"max_delta_constants", consts(o.max_delta_constants)}};
+        if (b.monte_carlo) {
+            const MonteCarloResult& m = *b.monte_carlo;
+            json mp, dp;
+            for (std::size_t k = 0; k < percentile_levels.size(); ++k) {
+                const std::string key = fmt::format("p{}", percentile_levels[k]);
+                mp[key] = m.miss_percentiles[k];
+                dp[key] = m.drift_percentiles[k];
+            }
+            j["monte_carlo"] = json{{"samples", m.samples},
+                                    {"seed", m.seed},
+                                    {"captured", m.captured},
+                                    {"capture_probability", m.capture_probability},
+                                    {"ci95", json::array({m.ci95[0], m.ci95[1]})},
+                                    {"miss_percentiles", mp},
+                                    {"drift_per_rev_abs_percentiles", dp},
+                                    {"drift_per_rev_mean", m.drift_mean}};
+        }
+        return dump(j);
+    }
+    std::string out = fmt::format("{}: error budget ({} frame), plan from {}: t_e = {:.3f} s, "
+                                  "t_m = {:.3f} s (u = {:.4f}), capture radius R = {} m\n",
+                                  sc.name, frame_name(sc.frame), plan, b.t_e, b.t_m,
+                                  sc.problem.omega * (b.t_m - b.t_e), b.capture_radius);
+    out += fmt::format("throw time (4.1): miss = {} m/s x eps_t, |.| = {:.6f} m/s\n",
+                       v3(fv(t.sensitivity)), t.sensitivity.norm());
+    out += fmt::format("  linear bound |eps_t| <= {:.6f} s; exact: {:.6f} s early, {:.6f} s late\n",
+                       t.max_error_linear, t.max_early, t.max_late);
+    out += fmt::format("throw velocity (4.2): A = {:.6f}, B = {:.6f}, C = {:.6f}, D = {:.6f}\n", v.A,
+                       v.B, v.C, v.D);
+    out += fmt::format("  equal components: eps <= {:.6g} m/s; worst direction {} : |eps| <= {:.6g} m/s; "
+                       "best direction {} : |eps| <= {:.6g} m/s\n",
+                       v.equal_component_bound, v3(fv(v.worst_direction), 4),
+                       v.worst_direction_bound, v3(fv(v.best_direction), 4), v.best_direction_bound);
+    if (has_cov)
+        out += fmt::format("  miss ellipsoid (1 sigma): {:.6g}, {:.6g}, {:.6g} m\n", el.sigma[0],
+                           el.sigma[1], el.sigma[2]);
+    out += fmt::format("off-centre catch (4.3): centre of mass shift <= {:.6g} m, |dC1bar| <= {:.6g} m, "
+                       "drift <= {:.6g} m per revolution (radial offset)\n",
+                       o.com_shift, o.max_delta_c1, o.max_drift_per_rev);
+    if (b.monte_carlo) {
+        const MonteCarloResult& m = *b.monte_carlo;
+        out += fmt::format("Monte Carlo: {} samples (seed {}): capture probability {:.6f} "
+                           "(95% CI [{:.6f}, {:.6f}])\n",
+                           m.samples, m.seed, m.capture_probability, m.ci95[0], m.ci95[1]);
+        out += fmt::format("  miss [m]: median {:.4g}, p90 {:.4g}, p95 {:.4g}, p99 {:.4g}, max {:.4g}\n",
+                           m.miss_percentiles[0], m.miss_percentiles[1], m.miss_percentiles[2],
+                           m.miss_percentiles[3], m.miss_percentiles[4]);
+        out += fmt::format("  |drift| per revolution after capture [m]: median {:.4g}, p95 {:.4g}, "
+                           "max {:.4g}; mean drift {:.4g}\n",
+                           m.drift_percentiles[0], m.drift_percentiles[2], m.drift_percentiles[4],
+                           m.drift_mean);
+    }
+    return out;
+}
+
 SearchWindow scenario_window(const Scenario& sc) {
     SearchWindow w = default_window(sc.problem);
     if (sc.search.t_e) {

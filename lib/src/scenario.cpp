@@ -144,9 +144,12 @@ class Reader {
     std::string path_;
 };
 
-constexpr std::array<std::string_view, 10> top_keys{"name",    "description", "frame",  "orbit",
-                                                   "epoch",   "thrower",     "catcher", "payload",
-                                                   "throw",   "search"};
+constexpr std::array<std::string_view, 11> top_keys{
+    "name", "description", "frame", "orbit", "epoch", "thrower", "catcher", "payload", "throw",
+    "search", "errors"};
+constexpr std::array<std::string_view, 7> error_keys{
+    "capture_radius", "throw_time_sigma", "throw_velocity_sigma", "throw_velocity_covariance",
+    "release_position_sigma", "samples", "seed"};
 constexpr std::array<std::string_view, 3> orbit_keys{"mean_motion", "radius", "mu"};
 constexpr std::array<std::string_view, 3> body_keys{"mass", "position", "velocity"};
 constexpr std::array<std::string_view, 1> payload_keys{"mass"};
@@ -337,6 +340,65 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                      "flight time cannot be negative, got " + num(sc.search.flight_time->lo));
         }
         if (se.has("max_throw_speed")) sc.search.max_throw_speed = se.positive("max_throw_speed");
+    }
+    if (top.has("errors")) {
+        sc.has_errors = true;
+        const Reader er = top.child("errors", error_keys);
+        ErrorModel& m = sc.errors;
+        if (er.has("capture_radius")) m.capture_radius = er.positive("capture_radius");
+        if (er.has("throw_time_sigma")) {
+            m.throw_time_sigma = er.number("throw_time_sigma");
+            if (m.throw_time_sigma < 0.0)
+                fail(sc.source, er.at("throw_time_sigma"), "must not be negative, got " + num(m.throw_time_sigma));
+        }
+        auto sigmas = [&](const char* key) {
+            const Vec3 v = er.vector(key);
+            for (int i = 0; i < 3; ++i)
+                if (v[i] < 0.0)
+                    fail(sc.source, er.at(key) + "/" + std::to_string(i),
+                         "a standard deviation must not be negative, got " + num(v[i]));
+            return v;
+        };
+        const Mat3 rot = frame_to_paper(sc.frame);
+        if (er.has("throw_velocity_sigma") && er.has("throw_velocity_covariance"))
+            fail(sc.source, er.at("throw_velocity_covariance"),
+                 "give throw_velocity_sigma or throw_velocity_covariance, not both");
+        if (er.has("throw_velocity_sigma")) {
+            const Vec3 sv = sigmas("throw_velocity_sigma");
+            m.velocity_covariance = rot * Mat3(sv.cwiseProduct(sv).asDiagonal()) * rot.transpose();
+        }
+        if (er.has("throw_velocity_covariance")) {
+            const json& c = er.raw("throw_velocity_covariance");
+            const std::string path = er.at("throw_velocity_covariance");
+            if (!c.is_array() || c.size() != 3)
+                fail(sc.source, path, "must be a 3x3 array of numbers, got " + quote(c));
+            Mat3 cov;
+            for (std::size_t i = 0; i < 3; ++i) {
+                if (!c[i].is_array() || c[i].size() != 3)
+                    fail(sc.source, path + "/" + std::to_string(i), "must be an array of 3 numbers");
+                for (std::size_t j = 0; j < 3; ++j)
+                    cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = er.as_number(
+                        c[i][j], path + "/" + std::to_string(i) + "/" + std::to_string(j));
+            }
+            if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-12 * cov.cwiseAbs().maxCoeff())
+                fail(sc.source, path, "must be symmetric");
+            Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
+            if (es.eigenvalues().minCoeff() < -1e-12 * es.eigenvalues().cwiseAbs().maxCoeff())
+                fail(sc.source, path, "must be positive semi-definite, has eigenvalue " +
+                                          num(es.eigenvalues().minCoeff()));
+            m.velocity_covariance = rot * cov * rot.transpose();
+        }
+        if (er.has("release_position_sigma"))
+            m.release_position_sigma = (rot.cwiseAbs() * sigmas("release_position_sigma")).eval();
+        auto count = [&](const char* key, double lo, double hi) {
+            const double v = er.number(key);
+            if (!(v >= lo && v <= hi) || std::floor(v) != v)
+                fail(sc.source, er.at(key), "must be an integer in [" + num(lo) + ", " + num(hi) +
+                                                "], got " + num(v));
+            return static_cast<std::uint64_t>(v);
+        };
+        if (er.has("samples")) m.samples = count("samples", 1, 2e7);
+        if (er.has("seed")) m.seed = count("seed", 0, 9007199254740992.0);
     }
     return sc;
 }

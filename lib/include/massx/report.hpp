@@ -27,6 +27,10 @@ enum class Format { text, json, csv };
 [[nodiscard]] std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                                           std::string_view window_source, Format f);
 
+/// `plan` names where (t_e, t_m) came from ("scenario", "options", "drift-stop", "min-dv", ...).
+[[nodiscard]] std::string render_error_budget(const Scenario& sc, const ErrorBudget& b,
+                                              std::string_view plan, Format f);
+
 /// The search window of a scenario: its `search` block over the defaults of default_window.
 [[nodiscard]] SearchWindow scenario_window(const Scenario& sc);
 

@@ -12,9 +12,11 @@
 ///   payload      {"mass" [kg]}
 ///   throw        {"t_e" [s], "t_m" [s]}, both optional
 ///   search       {"t_e": [lo, hi] s, "flight_time": [lo, hi] s, "max_throw_speed": m/s}
-///   errors       {...} (error-budget; see README)
+///   errors       {"capture_radius" m (default 1), "throw_time_sigma" s,
+///                 "throw_velocity_sigma" [3] m/s or "throw_velocity_covariance" [[3]×3] (m/s)²,
+///                 "release_position_sigma" [3] m, "samples", "seed"} (error-budget)
 
-#include "massx/exchange.hpp"
+#include "massx/error_budget.hpp"
 #include "massx/frames.hpp"
 
 #include <optional>
@@ -62,6 +64,8 @@ struct Scenario {
     ExchangeProblem problem; ///< states in the paper's frame
     ThrowSpec throw_spec;
     SearchSpec search;
+    ErrorModel errors; ///< paper frame; defaults: R = 1 m, no errors, 1e5 samples, seed 1
+    bool has_errors = false;
 };
 
 /// Parses and validates scenario text; `source` names it in messages. Throws InputError.

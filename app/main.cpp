@@ -40,6 +40,15 @@ std::string num(double v) {
     return o.str();
 }
 
+/// Writes the trajectory file when a path was given (atomically; 400 samples per period).
+void write_trajectory(const std::string& path, const massx::Scenario& sc,
+                      const massx::ExchangeResult& r) {
+    if (path.empty()) return;
+    const double step = massx::period(sc.problem.omega) / 400.0;
+    massx::write_file_atomically(
+        path, massx::render_trajectory(sc, r, massx::exchange_trajectory(sc.problem, r, step)));
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -75,6 +84,9 @@ int main(int argc, char** argv) {
     auto* ex_te_o = exch->add_option("--te", ex_te, "Throw time, absolute [s] (default: throw.t_e)");
     auto* ex_tm_o = exch->add_option("--tm", ex_tm, "Catch time, absolute [s] (default: throw.t_m)");
     exch->add_flag("--json", ex_c.json, "Print JSON");
+    std::string ex_traj, ds_traj, op_traj;
+    exch->add_option("--trajectory", ex_traj,
+                     "Write the bodies' motion through the exchange and one period after it (CSV)");
 
     // solve-drift-stop
     auto* ds = app.add_subcommand("solve-drift-stop",
@@ -92,6 +104,7 @@ int main(int argc, char** argv) {
     auto* ds_te_o = ds->add_option("--te", ds_te, "Throw time, absolute [s] (default: throw.t_e, else epoch)");
     ds->add_flag("--both-closed", both, "Close both orbits in the frame (paper 2.2)");
     ds->add_flag("--json", ds_c.json, "Print JSON");
+    ds->add_option("--trajectory", ds_traj, "Write the first root's trajectory (CSV, as for exchange)");
 
     // optimize
     auto* opt_cmd = app.add_subcommand("optimize", "Best drift-stopping throw in the scenario's search window (paper 3)");
@@ -105,6 +118,7 @@ int main(int argc, char** argv) {
     opt_cmd->add_option("scenario", op_c.scenario, "Scenario file (JSON); its search block is the window")
         ->required();
     opt_cmd->add_flag("--json", op_c.json, "Print JSON");
+    opt_cmd->add_option("--trajectory", op_traj, "Write the best throw's trajectory (CSV, as for exchange)");
 
     // error-budget
     auto* eb = app.add_subcommand("error-budget", "How precise the throw must be (paper 4)");
@@ -166,9 +180,11 @@ int main(int argc, char** argv) {
             return Exit::ok;
         }
         if (*exch) {
+            if (!ex_traj.empty()) check_writable(ex_traj);
             const Scenario sc = load_scenario(ex_c.scenario);
             const ThrowTimes t = resolve_throw_times(sc, opt(ex_te_o, ex_te), opt(ex_tm_o, ex_tm));
             const ExchangeResult r = exchange(sc.problem, t.t_e, t.t_m);
+            if (r.ok()) write_trajectory(ex_traj, sc, r);
             print(render_exchange(sc, r, format_of(ex_c.json)));
             if (!r.ok()) {
                 std::cerr << "massx exchange: no throw reaches the catcher at t_m = " << t.t_m
@@ -178,6 +194,7 @@ int main(int argc, char** argv) {
             return Exit::ok;
         }
         if (*ds) {
+            if (!ds_traj.empty()) check_writable(ds_traj);
             const Scenario sc = load_scenario(ds_c.scenario);
             const double t_e = resolve_throw_time(sc, opt(ds_te_o, ds_te));
             double w = 0.0;
@@ -194,6 +211,7 @@ int main(int argc, char** argv) {
             const auto n = static_cast<std::size_t>(roots);
             const DriftStopResult r = both ? solve_both_closed(sc.problem, t_e, n, w)
                                            : solve_drift_stop(sc.problem, t_e, n, w);
+            if (!r.solutions.empty()) write_trajectory(ds_traj, sc, r.solutions.front());
             print(render_drift_stop(sc, r, both, format_of(ds_c.json)));
             if (r.status != DriftStopStatus::ok) {
                 std::cerr << "massx solve-drift-stop: " << r.reason << "\n";
@@ -202,10 +220,12 @@ int main(int argc, char** argv) {
             return Exit::ok;
         }
         if (*opt_cmd) {
+            if (!op_traj.empty()) check_writable(op_traj);
             const Scenario sc = load_scenario(op_c.scenario);
             const bool from_file = sc.search.t_e || sc.search.flight_time || sc.search.max_throw_speed;
             const OptimizeResult r =
                 optimize(sc.problem, *parse_objective(objective), scenario_window(sc));
+            if (!r.optima.empty()) write_trajectory(op_traj, sc, r.optima.front().exchange);
             print(render_optimize(sc, r, from_file ? "scenario" : "default", format_of(op_c.json)));
             if (r.status != OptimizeStatus::ok) {
                 std::cerr << "massx optimize: " << r.reason << "\n";

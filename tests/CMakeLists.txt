@@ -11,3 +11,21 @@ foreach(t IN LISTS MASSX_UNIT_TESTS)
 endforeach()
 
 include(cli.cmake)
+
+# The paper's printed numbers, as a regression (scripts/paper_table.py, tests/data/paper.json).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME paper.table COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/paper_table.py
+         --massx $<TARGET_FILE:massx> --root ${PROJECT_SOURCE_DIR})
+# The regression must be able to fail: a root moved by 1e-4 (twice its printed precision).
+add_test(NAME paper.table_detects_a_perturbation
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/paper_table.py
+         --massx $<TARGET_FILE:massx> --root ${PROJECT_SOURCE_DIR} "--perturb=root 1: s = u/2=1e-4")
+set_tests_properties(paper.table_detects_a_perturbation PROPERTIES WILL_FAIL TRUE)
+
+# The figures: every kind rendered and checked (needs matplotlib: Debian's python3-matplotlib).
+find_program(MASSX_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT MASSX_DEBIAN_PYTHON)
+  set(MASSX_DEBIAN_PYTHON ${Python3_EXECUTABLE})
+endif()
+add_test(NAME figures.render COMMAND ${MASSX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_figures.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})

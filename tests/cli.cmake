@@ -44,6 +44,9 @@ massx_cli(optimize_infeasible 1 "no throw in the window stops the relative drift
           optimize min-dv ${CMAKE_CURRENT_SOURCE_DIR}/data/optimize_infeasible.json)
 massx_cli(optimize_bad_objective 2 "objective" optimize fastest ${CFG}/paper-3.json)
 
+massx_cli(trajectory_unwritable 2 "/nonexistent/t.csv: cannot write here"
+          exchange ${CFG}/paper-3.json --trajectory /nonexistent/t.csv)
+
 # The paper's numbers through the command line.
 massx_cli(paper21_roots 0 "s = u/2 = 4\\.4386.*.dv. = 0\\.8476.*s = u/2 = 7\\.6994.*.dv. = 1\\.4244"
           solve-drift-stop ${CFG}/paper-2.1.json --roots 2)

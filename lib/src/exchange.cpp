@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <algorithm>
 
 namespace massx {
 
@@ -71,6 +72,31 @@ double drift_stop_dvx(const ExchangeProblem& p) {
 double system_c1(const ExchangeProblem& p) {
     const double mt = p.thrower.mass + p.payload_mass, mc = p.catcher.mass;
     return (mt * thrower_constants(p)[0] + mc * catcher_constants(p)[0]) / (mt + mc);
+}
+
+std::vector<BodySample> exchange_trajectory(const ExchangeProblem& p, const ExchangeResult& r,
+                                            double step) {
+    if (!r.ok()) throw std::invalid_argument("exchange_trajectory: the exchange is not ok");
+    const double w = p.omega, t_end = r.t_m + period(w);
+    const double span = t_end - std::min(p.epoch, r.t_e);
+    if (!std::isfinite(step) || !(step > 0.0) || span / step > 2e6)
+        throw std::invalid_argument("exchange_trajectory: step must be positive and give at most "
+                                    "2e6 samples");
+    std::vector<BodySample> out;
+    // samples of a body on [from, to] starting from state s0 at time t0, events included
+    auto leg = [&](const char* body, const State& s0, double t0, double from, double to) {
+        for (const Sample& s : sample_trajectory(s0, t0, from, to, step, w))
+            out.push_back({s.t, body, s.state});
+    };
+    const double t0 = std::min(p.epoch, r.t_e);
+    leg("thrower", p.thrower.state, p.epoch, t0, r.t_e);
+    leg("thrower", r.thrower_after, r.t_e, r.t_e, t_end);
+    leg("payload", r.payload_release, r.t_e, r.t_e, r.t_m);
+    leg("catcher", p.catcher.state, p.epoch, t0, r.t_m);
+    leg("catcher", r.catcher_after, r.t_m, r.t_m, t_end);
+    for (const Sample& s : sample_trajectory(r.thrower_after, r.t_e, r.t_m, t_end, step, w))
+        out.push_back({s.t, "relative", s.state - propagate(r.catcher_after, s.t - r.t_m, w)});
+    return out;
 }
 
 ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m) {

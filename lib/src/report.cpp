@@ -4,7 +4,12 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <unistd.h>
 
 namespace massx {
 
@@ -280,6 +285,55 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::s
                            m.drift_mean);
     }
     return out;
+}
+
+std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
+                              const std::vector<BodySample>& rows) {
+    std::string out = fmt::format(
+        "# massx trajectory of scenario {}; frame {}; units: t [s], position [m], velocity [m/s]\n"
+        "# events: throw t_e = {:.17g} s, catch t_m = {:.17g} s; body relative = thrower - catcher "
+        "after the exchange\n"
+        "t,body,x,y,z,vx,vy,vz\n",
+        sc.name, frame_name(sc.frame), r.t_e, r.t_m);
+    for (const BodySample& b : rows) {
+        const State x = from_paper(b.state, sc.frame);
+        out += fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", b.t,
+                           b.body, x[0], x[1], x[2], x[3], x[4], x[5]);
+    }
+    return out;
+}
+
+namespace {
+
+std::string temp_name(const std::string& path) {
+    return path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+}
+
+} // namespace
+
+void check_writable(const std::string& path) {
+    const std::string tmp = temp_name(path);
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError(path + ": cannot write here: " + std::strerror(errno));
+    std::fclose(f);
+    std::remove(tmp.c_str());
+}
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+    const std::string tmp = temp_name(path);
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError(path + ": cannot write here: " + std::strerror(errno));
+    const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&
+                    std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+    if (std::fclose(f) != 0 || !ok) {
+        std::remove(tmp.c_str());
+        throw InputError(path + ": writing failed");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        std::remove(tmp.c_str());
+        throw InputError(path + ": cannot rename into place: " + why);
+    }
 }
 
 SearchWindow scenario_window(const Scenario& sc) {

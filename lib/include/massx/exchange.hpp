@@ -11,6 +11,8 @@
 
 #include "massx/throw.hpp"
 
+#include <vector>
+
 namespace massx {
 
 /// A satellite: its mass without the payload and its state at the problem's epoch.
@@ -66,6 +68,19 @@ struct ExchangeResult {
 ///     δẋ* = ω M_t M_c (C1_t0 − C1_c0) / (m (M_t + M_c + m)).
 /// It depends only on the initial orbits and the masses, not on t_e or t_m.
 [[nodiscard]] double drift_stop_dvx(const ExchangeProblem& p);
+
+/// A state of one body at a time, for trajectory files.
+struct BodySample {
+    double t;         ///< s
+    const char* body; ///< "thrower", "payload", "catcher" or "relative" (thrower − catcher)
+    State state;      ///< paper frame
+};
+
+/// The motion of thrower, payload and catcher from the epoch through the exchange r and one
+/// period after the catch, every `step` seconds and at each event, plus the relative motion
+/// after the exchange. Throws std::invalid_argument if r is not ok or step is not positive.
+[[nodiscard]] std::vector<BodySample> exchange_trajectory(const ExchangeProblem& p,
+                                                          const ExchangeResult& r, double step);
 
 /// C1 of the system's centre of mass weighted by mass, (M_t + m) C1_t0 + M_c C1_c0, divided by
 /// the total mass: an exchange conserves it, so both orbits can be closed only when it is 0.

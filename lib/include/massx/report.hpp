@@ -31,6 +31,19 @@ enum class Format { text, json, csv };
 [[nodiscard]] std::string render_error_budget(const Scenario& sc, const ErrorBudget& b,
                                               std::string_view plan, Format f);
 
+/// A trajectory file: CSV with columns t, body, x, y, z, vx, vy, vz in the scenario's frame and
+/// a header comment naming the scenario, frame, units and events.
+[[nodiscard]] std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
+                                            const std::vector<BodySample>& rows);
+
+/// Fails early (InputError naming the path) when `path` cannot be written: creates and removes
+/// a temporary file beside it.
+void check_writable(const std::string& path);
+
+/// Writes `content` to a temporary file beside `path` and renames it into place, so that an
+/// interrupted run leaves either the old file or the new one. Throws InputError on failure.
+void write_file_atomically(const std::string& path, const std::string& content);
+
 /// The search window of a scenario: its `search` block over the defaults of default_window.
 [[nodiscard]] SearchWindow scenario_window(const Scenario& sc);
 

@@ -1,0 +1,38 @@
+#!/usr/bin/env python3
+"""Renders every kind of figure of scripts/plot.py from a fresh massx trajectory and checks the
+PNGs: the signature, the size the script promises (1200 x 900) and a non-trivial file size."""
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+
+massx, root = sys.argv[1], sys.argv[2]
+py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+plot = os.path.join(root, "scripts", "plot.py")
+with tempfile.TemporaryDirectory() as d:
+    traj = os.path.join(d, "t.csv")
+    subprocess.run([massx, "optimize", "min-dv", os.path.join(root, "configs/paper-3.json"),
+                    "--trajectory", traj], check=True, stdout=subprocess.DEVNULL)
+    # the file itself: header, frame, and the payload at the catcher at t_m
+    lines = open(traj).read().splitlines()
+    assert lines[0].startswith("# massx trajectory") and "frame paper" in lines[0], lines[0]
+    assert lines[2] == "t,body,x,y,z,vx,vy,vz", lines[2]
+    t_m = float(lines[1].split("t_m = ")[1].split(" s")[0])
+    rows = [l.split(",") for l in lines[3:]]
+    at_tm = {r[1]: [float(v) for v in r[2:5]] for r in rows if float(r[0]) == t_m and r[1] in ("payload", "catcher")}
+    gap = max(abs(a - b) for a, b in zip(at_tm["payload"], at_tm["catcher"]))
+    assert gap < 1e-6, f"payload misses the catcher at t_m by {gap} m"
+    assert {r[1] for r in rows} == {"thrower", "payload", "catcher", "relative"}
+    cases = {"exchange": [traj], "relative": [traj], "compare": None}
+    for kind in cases:
+        png = os.path.join(d, kind + ".png")
+        args = [py, plot, kind, traj, png] if kind != "compare" else [py, plot, kind, png, traj + "=a", traj + "=b"]
+        subprocess.run(args, check=True)
+        data = open(png, "rb").read()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{kind}: not a PNG"
+        w, h = struct.unpack(">II", data[16:24])
+        assert (w, h) == (1200, 900), f"{kind}: {w} x {h}, expected 1200 x 900"
+        assert len(data) > 20000, f"{kind}: only {len(data)} bytes"
+        print(f"{kind}: {w} x {h}, {len(data)} bytes")
+print("3 passed, 0 failed")

@@ -1,1 +1,3 @@
-
+find_package(benchmark REQUIRED)
+add_executable(bench_massx bench_massx.cpp)
+target_link_libraries(bench_massx PRIVATE massx_core benchmark::benchmark)

@@ -207,7 +207,9 @@ TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
             EXPECT_LE(e.t_e, w.te_hi);
             EXPECT_GE(e.t_m - e.t_e, w.flight_lo * (1 - 1e-12));
             EXPECT_LE(e.t_m - e.t_e, w.flight_hi * (1 + 1e-12));
-            if (w.max_throw_speed) EXPECT_LE(e.thrown.dv.norm(), *w.max_throw_speed * (1 + 1e-9));
+            if (w.max_throw_speed) {
+                EXPECT_LE(e.thrown.dv.norm(), *w.max_throw_speed * (1 + 1e-9));
+            }
             EXPECT_NEAR(opt.value, objective_of(p, o, e), 1e-9 * (1 + std::abs(opt.value)));
         }
         for (std::size_t k = 1; k < r.optima.size(); ++k)

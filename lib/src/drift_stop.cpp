@@ -19,12 +19,20 @@ std::string_view to_string(DriftStopStatus s) {
     return "ok";
 }
 
+FlightTrig::FlightTrig(double u_) : u(u_), s(std::sin(u_)) {
+    const double h = std::sin(0.5 * u_);
+    omc = 2.0 * h * h;
+    delta = 3.0 * u * s - 8.0 * omc;
+}
+
 double drift_stop_residual(const State& thrower_te, const State& catcher_te, double dvx_star,
                            double u, double omega) {
-    const double s = std::sin(u);
-    const double h = std::sin(0.5 * u);
-    const double omc = 2.0 * h * h;
-    const double delta = 3.0 * u * s - 8.0 * omc;
+    return drift_stop_residual(thrower_te, catcher_te, dvx_star, FlightTrig(u), omega);
+}
+
+double drift_stop_residual(const State& thrower_te, const State& catcher_te, double dvx_star,
+                           const FlightTrig& f, double omega) {
+    const double s = f.s, omc = f.omc, u = f.u;
     const double drx = catcher_te[0] - thrower_te[0];
     const double drz = catcher_te[2] - thrower_te[2];
     const double vcx = catcher_te[3] / omega, vcz = catcher_te[5] / omega;
@@ -32,7 +40,7 @@ double drift_stop_residual(const State& thrower_te, const State& catcher_te, dou
     const double wx = drx + 6.0 * (s - u) * drz + (4.0 * s - 3.0 * u) * vcx - 2.0 * omc * vcz;
     const double wz = (1.0 + 3.0 * omc) * drz + 2.0 * omc * vcx + s * vcz;
     // Δ·v_sx/ω = −(s w_x + 2(1 − cos u) w_z)
-    return -(s * wx + 2.0 * omc * wz) - delta * (thrower_te[3] + dvx_star) / omega;
+    return -(s * wx + 2.0 * omc * wz) - f.delta * (thrower_te[3] + dvx_star) / omega;
 }
 
 namespace {
@@ -62,12 +70,27 @@ template <class F> double golden_min(F&& f, double a, double b) {
 
 } // namespace
 
-std::vector<double> bracket_roots(const std::function<double(double)>& f_in, double lo, double hi,
+std::vector<double> bracket_roots(const std::function<double(double)>& f, double lo, double hi,
                                   double step, std::size_t max_roots, std::size_t* evaluations) {
-    std::vector<double> roots;
-    if (!(hi > lo) || max_roots == 0) return roots;
+    if (!(hi > lo) || max_roots == 0) return {};
     if (!(step > 0.0) || !std::isfinite(step) || !std::isfinite(lo) || !std::isfinite(hi))
         throw std::invalid_argument("bracket_roots: step and interval must be finite, step > 0");
+    const auto n = static_cast<std::size_t>(std::ceil((hi - lo) / step));
+    std::vector<double> xs(n + 1), fs(n + 1);
+    for (std::size_t i = 0; i <= n; ++i) {
+        xs[i] = (i == n) ? hi : lo + static_cast<double>(i) * step;
+        fs[i] = f(xs[i]);
+    }
+    if (evaluations) *evaluations += n + 1;
+    return bracket_sampled(f, std::move(xs), std::move(fs), max_roots, evaluations);
+}
+
+std::vector<double> bracket_sampled(const std::function<double(double)>& f_in,
+                                    std::vector<double> xs, std::vector<double> fs,
+                                    std::size_t max_roots, std::size_t* evaluations) {
+    std::vector<double> roots;
+    if (xs.size() < 2 || xs.size() != fs.size() || max_roots == 0) return roots;
+    const double lo = xs.front(), hi = xs.back();
     std::size_t count = 0;
     auto f = [&](double x) {
         ++count;
@@ -89,37 +112,26 @@ std::vector<double> bracket_roots(const std::function<double(double)>& f_in, dou
         if (!roots.empty() && root <= roots.back() + 1e-12 * (1.0 + std::abs(root))) return;
         roots.push_back(root);
     };
-
-    const auto n = static_cast<std::size_t>(std::ceil((hi - lo) / step));
-    double a = lo, fa = f(a);
-    if (fa == 0.0) { // a zero exactly at lo is outside (lo, hi]: start just inside
-        a = lo + 1e-6 * step;
-        fa = f(a);
+    if (fs[0] == 0.0) { // a zero exactly at lo is outside (lo, hi]: start just inside
+        xs[0] = lo + 1e-6 * (xs[1] - xs[0]);
+        fs[0] = f(xs[0]);
     }
-    double prev = fa; // f one sample before a, for the local-minimum test
-    bool have_prev = false;
-    for (std::size_t i = 1; i <= n && roots.size() < max_roots; ++i) {
-        const double b = (i == n) ? hi : lo + static_cast<double>(i) * step;
-        const double fb = f(b);
+    for (std::size_t i = 1; i < xs.size() && roots.size() < max_roots; ++i) {
+        const double a = xs[i - 1], b = xs[i], fa = fs[i - 1], fb = fs[i];
         if (fa == 0.0 || (fa < 0.0) != (fb < 0.0)) {
             accept(a, b, fa, fb);
-        } else if (have_prev && (prev < 0.0) == (fa < 0.0) && std::abs(fa) < std::abs(prev) &&
+        } else if (i >= 2 && (fs[i - 2] < 0.0) == (fa < 0.0) && std::abs(fa) < std::abs(fs[i - 2]) &&
                    std::abs(fa) <= std::abs(fb)) {
             // |f| has a local minimum near a without a sign change: look for a double crossing.
             const double sgn = fa > 0.0 ? 1.0 : -1.0;
-            const double left = std::max(a - step, lo);
+            const double left = xs[i - 2], fl = fs[i - 2];
             const double xm = golden_min([&](double x) { return sgn * f(x); }, left, b);
             const double fm = f(xm);
             if (fm == 0.0 || (fm < 0.0) != (fa < 0.0)) {
-                const double fl = f(left);
                 if ((fl < 0.0) != (fm < 0.0)) accept(left, xm, fl, fm);
                 if (roots.size() < max_roots && (fm < 0.0) != (fb < 0.0)) accept(xm, b, fm, fb);
             }
         }
-        prev = fa;
-        have_prev = true;
-        a = b;
-        fa = fb;
     }
     std::sort(roots.begin(), roots.end());
     if (roots.size() > max_roots) roots.resize(max_roots);

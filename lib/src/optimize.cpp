@@ -156,21 +156,37 @@ class Search {
                 ev.ok && speed_ok(ev.speed2)};
     }
 
-    /// Roots u of g at fixed t_e within the flight window.
-    std::vector<double> flights_at(double t_e) {
+    /// Roots u of g at fixed t_e within the flight window; `flights` is the shared u grid.
+    std::vector<double> flights_at(double t_e, const std::vector<FlightTrig>& flights) {
         const State xt = thrower_state(p_, t_e), xc = catcher_state(p_, t_e);
-        return bracket_roots([&](double u) { return residual(xt, xc, u); }, omega_ * w_.flight_lo,
-                             omega_ * w_.flight_hi, 2.0 * pi / 128.0, 1000, &evaluations);
+        std::vector<double> xs, fs;
+        xs.reserve(flights.size());
+        fs.reserve(flights.size());
+        for (const FlightTrig& f : flights) {
+            xs.push_back(f.u);
+            fs.push_back(drift_stop_residual(xt, xc, dvx_, f, omega_));
+        }
+        evaluations += flights.size();
+        return bracket_sampled([&](double u) { return residual(xt, xc, u); }, std::move(xs),
+                               std::move(fs), 1000, &evaluations);
     }
 
-    /// Roots t_e of g at fixed τ within the throw-time window.
-    std::vector<double> throws_at(double tau) {
+    /// Roots t_e of g at fixed τ within the throw-time window; the states at the shared t_e
+    /// grid are given.
+    std::vector<double> throws_at(double tau, const std::vector<double>& te_grid,
+                                  const std::vector<std::pair<State, State>>& states) {
         const double u = omega_ * tau;
+        const FlightTrig trig(u);
+        std::vector<double> fs;
+        fs.reserve(te_grid.size());
+        for (const auto& [xt, xc] : states)
+            fs.push_back(drift_stop_residual(xt, xc, dvx_, trig, omega_));
+        evaluations += te_grid.size();
         auto f = [&](double t_e) {
             return residual(thrower_state(p_, t_e), catcher_state(p_, t_e), u);
         };
         // (lo, hi]: a root exactly at lo is caught by the t_e slice there
-        return bracket_roots(f, w_.te_lo, w_.te_hi, period_ / 128.0, 1000, &evaluations);
+        return bracket_sampled(f, te_grid, std::move(fs), 1000, &evaluations);
     }
 
     /// Refines a start point with SLSQP, then projects it onto C̄1 = 0.
@@ -496,10 +512,28 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     const double le = w.te_hi - w.te_lo, lt = w.flight_hi - w.flight_lo;
     const auto ne = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * le / T)));
     const auto nt = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * lt / T)));
+    // shared grids: flights (with their trigonometry) and throw times (with the states)
+    std::vector<FlightTrig> flights;
+    {
+        const double u_lo = p.omega * w.flight_lo, u_hi = p.omega * w.flight_hi;
+        const auto n = static_cast<std::size_t>(std::ceil((u_hi - u_lo) / (2.0 * pi / 128.0)));
+        for (std::size_t k = 0; k <= n; ++k)
+            flights.emplace_back(k == n ? u_hi : u_lo + (u_hi - u_lo) * static_cast<double>(k) / n);
+    }
+    std::vector<double> te_grid;
+    std::vector<std::pair<State, State>> te_states;
+    {
+        const auto n = static_cast<std::size_t>(std::ceil(le / (T / 128.0)));
+        for (std::size_t k = 0; k <= n; ++k) {
+            const double t = k == n ? w.te_hi : w.te_lo + le * static_cast<double>(k) / n;
+            te_grid.push_back(t);
+            te_states.emplace_back(thrower_state(p, t), catcher_state(p, t));
+        }
+    }
     for (std::size_t i = 0; i <= ne; ++i) {
         const double t_e = i == ne ? w.te_hi : w.te_lo + le * static_cast<double>(i) / ne;
         std::vector<std::size_t> slice;
-        for (const double u : search.flights_at(t_e)) {
+        for (const double u : search.flights_at(t_e, flights)) {
             slice.push_back(by_te.points.size());
             by_te.points.push_back(search.make_point(t_e, u / p.omega));
         }
@@ -509,7 +543,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
         const double tau = j == nt ? w.flight_hi : w.flight_lo + lt * static_cast<double>(j) / nt;
         if (!(tau > 0.0)) continue;
         std::vector<std::size_t> slice;
-        for (const double t_e : search.throws_at(tau)) {
+        for (const double t_e : search.throws_at(tau, te_grid, te_states)) {
             slice.push_back(by_tau.points.size());
             by_tau.points.push_back(search.make_point(t_e, tau));
         }

@@ -62,7 +62,10 @@ class Reader {
             if (auto near = nearest_name(key, allowed)) msg += "; did you mean \"" + *near + "\"?";
             else {
                 msg += "; valid keys:";
-                for (auto a : allowed) msg += " " + std::string(a);
+                for (auto a : allowed) {
+                    msg += ' ';
+                    msg += a;
+                }
             }
             fail(src_, path_ + "/" + key, msg);
         }

@@ -23,10 +23,25 @@ namespace massx {
                                                 double hi, double step, std::size_t max_roots,
                                                 std::size_t* evaluations = nullptr);
 
+/// The same from samples already taken: fs[i] = f(xs[i]), xs increasing; roots in
+/// (xs.front(), xs.back()]. f is called only to refine brackets and look for double crossings.
+[[nodiscard]] std::vector<double> bracket_sampled(const std::function<double(double)>& f,
+                                                  std::vector<double> xs, std::vector<double> fs,
+                                                  std::size_t max_roots,
+                                                  std::size_t* evaluations = nullptr);
+
+/// sin u, 1 − cos u and Δ(u) of a flight u = ωτ, for evaluating many residuals at one u.
+struct FlightTrig {
+    double u, s, omc, delta;
+    explicit FlightTrig(double u_);
+};
+
 /// Drift-stop residual g(u) for a throw at t_e with flight u/ω, given the thrower's and the
 /// catcher's states at t_e (m). Smooth in u; zero at every drift-stopping flight.
 [[nodiscard]] double drift_stop_residual(const State& thrower_te, const State& catcher_te,
                                          double dvx_star, double u, double omega);
+[[nodiscard]] double drift_stop_residual(const State& thrower_te, const State& catcher_te,
+                                         double dvx_star, const FlightTrig& flight, double omega);
 
 /// Flights u ∈ (u_lo, u_hi] (rad) of a throw at t_e whose exchange has C̄1 = 0 and whose throw
 /// is not singular, in increasing order, at most max_roots of them. `step` is the scan step in

@@ -190,3 +190,18 @@ TEST(error_budget, refuses_bad_plans) {
     m.velocity_covariance = -Mat3::Identity();
     EXPECT_THROW((void)monte_carlo(paper21(), 0.0, tm21, m, 1), std::invalid_argument);
 }
+
+TEST(error_budget, catch_offset_spreads_the_drift_by_its_radial_part) {
+    // With only a holding offset σ_z, the drift after capture is 6π·2μ·σ_z·N(0,1):
+    // its median |.| is 12π μ σ_z · 0.67449.
+    const ExchangeProblem p = paper21();
+    ErrorModel m;
+    m.catch_offset_sigma = Vec3(0.0, 0.0, 0.2);
+    m.samples = 100000;
+    const MonteCarloResult r = monte_carlo(p, 0.0, exact_tm21(), m, 2);
+    EXPECT_EQ(r.captured, m.samples);
+    const double mu = 1.0 / 21.0;
+    EXPECT_NEAR(r.drift_percentiles[0], 12 * pi * mu * 0.2 * 0.6744897501960817, 0.01);
+    m.catch_offset_sigma = Vec3(0.3, 0.3, 0.0); // along-track and cross-track: no drift
+    EXPECT_LE(monte_carlo(p, 0.0, exact_tm21(), m, 1).drift_percentiles[4], 1e-9);
+}

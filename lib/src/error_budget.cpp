@@ -198,11 +198,13 @@ MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
             const State arrive = propagate(payload, tau - et, w);
             const Vec3 d = arrive.head<3>() - xc.head<3>();
             miss[i] = d.norm();
-            // C̄1 after a capture at offset d: the combined centre of mass moves by μ d
+            // C̄1 after a capture at offset d (plus the holding offset): the combined centre of
+            // mass moves by μ times it; only its radial part changes C1 = ẋ/ω + 2z
             const double vt_x = thrower[3] - kt * (dv[0] + ev[0]);
             const double c1t = vt_x / w + 2.0 * thrower[2];
             const double vc_x = (1.0 - mu) * xc[3] + mu * arrive[3];
-            const double c1c = vc_x / w + 2.0 * (xc[2] + mu * d[2]);
+            const double hold_z = d[2] + model.catch_offset_sigma[2] * z[7];
+            const double c1c = vc_x / w + 2.0 * (xc[2] + mu * hold_z);
             drift[i] = 6.0 * pi * (c1t - c1c);
         }
     };

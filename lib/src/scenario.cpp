@@ -150,9 +150,10 @@ class Reader {
 constexpr std::array<std::string_view, 11> top_keys{
     "name", "description", "frame", "orbit", "epoch", "thrower", "catcher", "payload", "throw",
     "search", "errors"};
-constexpr std::array<std::string_view, 7> error_keys{
-    "capture_radius", "throw_time_sigma", "throw_velocity_sigma", "throw_velocity_covariance",
-    "release_position_sigma", "samples", "seed"};
+constexpr std::array<std::string_view, 8> error_keys{
+    "capture_radius",         "throw_time_sigma",   "throw_velocity_sigma",
+    "throw_velocity_covariance", "release_position_sigma", "catch_offset_sigma",
+    "samples",                "seed"};
 constexpr std::array<std::string_view, 3> orbit_keys{"mean_motion", "radius", "mu"};
 constexpr std::array<std::string_view, 3> body_keys{"mass", "position", "velocity"};
 constexpr std::array<std::string_view, 1> payload_keys{"mass"};
@@ -393,6 +394,8 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         }
         if (er.has("release_position_sigma"))
             m.release_position_sigma = (rot.cwiseAbs() * sigmas("release_position_sigma")).eval();
+        if (er.has("catch_offset_sigma"))
+            m.catch_offset_sigma = (rot.cwiseAbs() * sigmas("catch_offset_sigma")).eval();
         auto count = [&](const char* key, double lo, double hi) {
             const double v = er.number(key);
             if (!(v >= lo && v <= hi) || std::floor(v) != v)

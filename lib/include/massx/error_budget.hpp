@@ -22,6 +22,9 @@ struct ErrorModel {
     double throw_time_sigma = 0.0;          ///< σ of ε_t, s
     Mat3 velocity_covariance = Mat3::Zero(); ///< of ε (m/s)²
     Vec3 release_position_sigma = Vec3::Zero(); ///< per axis, m
+    /// Per axis, m: where the mechanism holds the caught payload, relative to where it arrived
+    /// (the combined centre of mass moves by m/(M_c + m) times arrival offset plus this).
+    Vec3 catch_offset_sigma = Vec3::Zero();
     std::uint64_t samples = 100000;
     std::uint64_t seed = 1;
 };

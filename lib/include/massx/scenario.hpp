@@ -14,7 +14,8 @@
 ///   search       {"t_e": [lo, hi] s, "flight_time": [lo, hi] s, "max_throw_speed": m/s}
 ///   errors       {"capture_radius" m (default 1), "throw_time_sigma" s,
 ///                 "throw_velocity_sigma" [3] m/s or "throw_velocity_covariance" [[3]×3] (m/s)²,
-///                 "release_position_sigma" [3] m, "samples", "seed"} (error-budget)
+///                 "release_position_sigma" [3] m, "catch_offset_sigma" [3] m, "samples",
+///                 "seed"} (error-budget)
 
 #include "massx/error_budget.hpp"
 #include "massx/frames.hpp"

@@ -4,6 +4,7 @@
 #include "massx/drift_stop.hpp"
 #include "massx/report.hpp"
 #include "massx/scenario.hpp"
+#include "massx/sweep.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -13,6 +14,8 @@
 #include <sstream>
 #include <string>
 #include <thread>
+
+#include <unistd.h>
 
 namespace {
 
@@ -143,6 +146,18 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1u, 64u));
     eb->add_flag("--json", eb_c.json, "Print JSON");
 
+    // sweep
+    auto* sw = app.add_subcommand("sweep", "Run a grid of scenarios through one subcommand, one row per point");
+    std::string grid_path, sw_out, shard;
+    unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+    bool resume = false;
+    sw->add_option("grid", grid_path, "Grid file (JSON): base scenario, command, axes (see README)")->required();
+    sw->add_option("--jobs", jobs, "Threads (default: all cores); the rows do not depend on it")
+        ->check(CLI::Range(1u, 256u));
+    sw->add_option("--shard", shard, "I/N: run the I-th of N contiguous blocks of points (0-based)");
+    sw->add_flag("--resume", resume, "Skip the points already in --out (after an interruption)");
+    sw->add_option("--out", sw_out, "Output file (default: standard output)");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -241,24 +256,14 @@ int main(int argc, char** argv) {
             std::string source = "scenario";
             if (plan_o->count()) {
                 source = plan;
-                if (plan == "drift-stop") {
-                    const double t_e = resolve_throw_time(sc, opt(eb_te_o, eb_te));
-                    const DriftStopResult r = solve_drift_stop(
-                        sc.problem, t_e, 1, sc.search.flight_time ? sc.search.flight_time->hi : 0.0);
-                    if (r.status != DriftStopStatus::ok) {
-                        std::cerr << "massx error-budget: " << r.reason << "\n";
-                        return Exit::no_answer;
-                    }
-                    t = {r.solutions[0].t_e, r.solutions[0].t_m};
-                } else {
-                    const OptimizeResult r =
-                        optimize(sc.problem, *parse_objective(plan), scenario_window(sc));
-                    if (r.status != OptimizeStatus::ok) {
-                        std::cerr << "massx error-budget: --plan " << plan << ": " << r.reason << "\n";
-                        return Exit::no_answer;
-                    }
-                    t = {r.optima[0].exchange.t_e, r.optima[0].exchange.t_m};
+                const PlannedThrow pt = plan_throw(
+                    sc.problem, plan, resolve_throw_time(sc, opt(eb_te_o, eb_te)),
+                    sc.search.flight_time ? sc.search.flight_time->hi : 0.0, scenario_window(sc));
+                if (!pt.ok) {
+                    std::cerr << "massx error-budget: --plan " << plan << ": " << pt.reason << "\n";
+                    return Exit::no_answer;
                 }
+                t = {pt.t_e, pt.t_m};
             } else {
                 if (eb_te_o->count() || eb_tm_o->count()) source = "options";
                 t = resolve_throw_times(sc, opt(eb_te_o, eb_te), opt(eb_tm_o, eb_tm));
@@ -273,6 +278,32 @@ int main(int argc, char** argv) {
             if (sc.has_errors || samples_o->count())
                 b.monte_carlo = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, threads);
             print(render_error_budget(sc, b, source, format_of(eb_c.json)));
+            return Exit::ok;
+        }
+        if (*sw) {
+            const SweepGrid g = load_grid(grid_path);
+            SweepOptions so;
+            so.jobs = jobs;
+            so.resume = resume;
+            so.out_path = sw_out;
+            so.progress = ::isatty(STDERR_FILENO) != 0;
+            if (!shard.empty()) {
+                const auto slash = shard.find('/');
+                try {
+                    if (slash == std::string::npos) throw std::invalid_argument("no /");
+                    std::size_t used = 0;
+                    so.shard = std::stoul(shard.substr(0, slash), &used);
+                    if (used != slash) throw std::invalid_argument("junk");
+                    so.shards = std::stoul(shard.substr(slash + 1), &used);
+                    if (used != shard.size() - slash - 1) throw std::invalid_argument("junk");
+                } catch (const std::exception&) {
+                    throw InputError("--shard: expected I/N with integers, got \"" + shard + "\"");
+                }
+            }
+            const SweepSummary s = run_sweep(g, so);
+            std::cerr << "massx sweep: " << s.points << " points in this shard, " << s.skipped
+                      << " already done, " << s.ok << " ok, " << s.no_solution << " no solution, "
+                      << s.error << " errors, " << s.seconds << " s\n";
             return Exit::ok;
         }
     } catch (const std::invalid_argument& e) {

@@ -9,6 +9,7 @@ add_library(massx_core
   src/error_budget.cpp
   src/scenario.cpp
   src/report.cpp
+  src/sweep.cpp
 )
 target_include_directories(massx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(massx_core PUBLIC cxx_std_20)

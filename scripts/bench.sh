@@ -31,6 +31,30 @@ for name, args in cases:
     print(f"{name:32s} median {1e3 * statistics.median(ts):7.2f} ms")
 PY
 
+echo "== sweep: optimize min-dv around configs/paper-3.json, --jobs 2 (median of 3)"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+for n in 25 50 100; do
+  cat > "$tmp/grid-$n.json" <<JSON
+{"base": "$PWD/configs/paper-3.json", "command": ["optimize", "min-dv"],
+ "axes": [{"pointer": "/payload/mass", "logspace": [0.25, 4, $n]},
+          {"pointer": "/thrower/velocity/0", "linspace": [-0.26, -0.20, $n]}]}
+JSON
+  "$py" - "$tmp/grid-$n.json" "$n" <<'PY'
+import os, statistics, subprocess, sys, time
+grid, n = sys.argv[1], int(sys.argv[2])
+ts = []
+for k in range(3):
+    out = f"{grid}.{k}.jsonl"
+    t0 = time.perf_counter()
+    subprocess.run(["build/release/bin/massx", "sweep", grid, "--jobs", "2", "--out", out], check=True, stderr=subprocess.DEVNULL)
+    ts.append(time.perf_counter() - t0)
+    os.remove(out)
+m = statistics.median(ts)
+print(f"{n * n:6d} points: median {m:6.2f} s wall, {1e3 * m / (n * n):.3f} ms per point")
+PY
+done
+
 echo "== baseline in the same run: numpy scan + scipy SLSQP of the three problems (tests/reference/paper_reference.py)"
 base=$("$py" tests/reference/paper_reference.py | grep "BASELINE TIMING" | sed -E 's/.*median = ([0-9.]+) s.*/\1/')
 echo "baseline median: $base s"

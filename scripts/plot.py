@@ -4,6 +4,8 @@
   plot.py exchange TRAJ.csv OUT.png [--title T]  bodies during the exchange (Figs. 3, 5, 7-10)
   plot.py relative TRAJ.csv OUT.png [--title T]  relative trajectory afterwards (Figs. 4, 6)
   plot.py compare OUT.png TRAJ.csv[=LABEL] ...    relative orbits with projections (Fig. 11)
+  plot.py sweep ROWS.jsonl OUT.png --x POINTER --y POINTER --z RESULT [--title T]
+                                                  a result of a 2-D sweep as a colour map
 
 Axes are labelled with the file's frame and units; throw and catch are marked.
 Needs matplotlib (Debian: python3-matplotlib).
@@ -125,13 +127,44 @@ def plot_compare(out, specs, title):
     fig.savefig(out, dpi=DPI)
 
 
+def plot_sweep(path, out, x, y, z, title):
+    import json
+    rows = [json.loads(l) for l in open(path) if l.strip()]
+    xs = sorted({r["values"][x] for r in rows})
+    ys = sorted({r["values"][y] for r in rows})
+    grid = [[float("nan")] * len(xs) for _ in ys]
+    for r in rows:
+        if r.get("status") == "ok" and z in r.get("results", {}):
+            grid[ys.index(r["values"][y])][xs.index(r["values"][x])] = r["results"][z]
+    fig, ax = plt.subplots(figsize=SIZE)
+    m = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis")
+    fig.colorbar(m, ax=ax, label=z)
+    bad = [(r["values"][x], r["values"][y]) for r in rows if r.get("status") != "ok"]
+    if bad:
+        ax.scatter([b[0] for b in bad], [b[1] for b in bad], marker="x", color="red", label="no solution or error")
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    if len(xs) > 2 and xs[0] > 0 and xs[-1] / xs[0] > 20:
+        ax.set_xscale("log")
+    ax.set_title(title or f"{z} over {x} and {y}")
+    fig.savefig(out, dpi=DPI)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("kind", choices=["exchange", "relative", "compare"])
+    ap.add_argument("kind", choices=["exchange", "relative", "compare", "sweep"])
     ap.add_argument("args", nargs="+")
     ap.add_argument("--title", default=None)
+    ap.add_argument("--x", help="sweep: JSON pointer on the horizontal axis")
+    ap.add_argument("--y", help="sweep: JSON pointer on the vertical axis")
+    ap.add_argument("--z", help="sweep: result key shown in colour")
     a = ap.parse_args()
-    if a.kind == "compare":
+    if a.kind == "sweep":
+        if len(a.args) != 2 or not (a.x and a.y and a.z):
+            ap.error("sweep ROWS.jsonl OUT.png --x POINTER --y POINTER --z RESULT")
+        plot_sweep(a.args[0], a.args[1], a.x, a.y, a.z, a.title)
+    elif a.kind == "compare":
         if len(a.args) < 2:
             ap.error("compare OUT.png TRAJ.csv[=LABEL] ...")
         plot_compare(a.args[0], a.args[1:], a.title)

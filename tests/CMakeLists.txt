@@ -29,3 +29,6 @@ if(NOT MASSX_DEBIAN_PYTHON)
 endif()
 add_test(NAME figures.render COMMAND ${MASSX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_figures.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
+
+# massx sweep end to end: --jobs, --shard, kill and --resume, bad points.
+add_test(NAME sweep.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:massx>)

@@ -163,6 +163,29 @@ ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m, doubl
     return b;
 }
 
+PlannedThrow plan_throw(const ExchangeProblem& p, std::string_view plan, double t_e,
+                        double flight_max, const SearchWindow& window) {
+    PlannedThrow out;
+    if (plan == "drift-stop") {
+        const DriftStopResult r = solve_drift_stop(p, t_e, 1, flight_max);
+        if (r.status != DriftStopStatus::ok) {
+            out.reason = r.reason;
+            return out;
+        }
+        out = {true, "", r.solutions[0].t_e, r.solutions[0].t_m};
+        return out;
+    }
+    const auto objective = parse_objective(plan);
+    if (!objective) throw std::invalid_argument("plan_throw: unknown plan \"" + std::string(plan) + "\"");
+    const OptimizeResult r = optimize(p, *objective, window);
+    if (r.status != OptimizeStatus::ok) {
+        out.reason = r.reason;
+        return out;
+    }
+    out = {true, "", r.optima[0].exchange.t_e, r.optima[0].exchange.t_m};
+    return out;
+}
+
 MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
                              const ErrorModel& model, unsigned threads) {
     const ExchangeResult ex = exchange(p, t_e, t_m);

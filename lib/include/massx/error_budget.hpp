@@ -7,11 +7,13 @@
 ///   §4.3 off-centre catch: the combined centre of mass moves by m/(M_c + m) times the offset.
 /// Plus a Monte Carlo over all of them. Frame: the paper's; units m, m/s, s.
 
-#include "massx/exchange.hpp"
+#include "massx/optimize.hpp"
 
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 namespace massx {
@@ -92,6 +94,19 @@ struct MissEllipsoid {
 /// when the plan's throw is singular or R is not positive.
 [[nodiscard]] ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m,
                                        double capture_radius);
+
+/// A planned throw: from a drift-stop root (the first catch time after t_e that stops the drift,
+/// within flight_max when positive) or from an optimum over a window.
+struct PlannedThrow {
+    bool ok = false;
+    std::string reason; ///< when not ok
+    double t_e = 0.0, t_m = 0.0;
+};
+
+/// `plan` is "drift-stop", "closest", "min-dv" or "min-time"; throws std::invalid_argument for
+/// another name.
+[[nodiscard]] PlannedThrow plan_throw(const ExchangeProblem& p, std::string_view plan, double t_e,
+                                      double flight_max, const SearchWindow& window);
 
 /// Monte Carlo over the error model; deterministic for a seed, whatever the thread count.
 [[nodiscard]] MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,

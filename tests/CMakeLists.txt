@@ -32,3 +32,7 @@ add_test(NAME figures.render COMMAND ${MASSX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOUR
 
 # massx sweep end to end: --jobs, --shard, kill and --resume, bad points.
 add_test(NAME sweep.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:massx>)
+
+# Determinism: every command twice on every scenario, and the Monte Carlo over thread counts.
+add_test(NAME determinism.all_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism_test.sh
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)

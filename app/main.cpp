@@ -43,11 +43,13 @@ std::string num(double v) {
     return o.str();
 }
 
-/// Writes the trajectory file when a path was given (atomically; 400 samples per period).
+/// Writes the trajectory file when a path was given (atomically).
 void write_trajectory(const std::string& path, const massx::Scenario& sc,
                       const massx::ExchangeResult& r) {
     if (path.empty()) return;
-    const double step = massx::period(sc.problem.omega) / 400.0;
+    // 400 samples per period, coarser for long spans: at most about 2e5 per body
+    const double span = r.t_m + massx::period(sc.problem.omega) - std::min(sc.problem.epoch, r.t_e);
+    const double step = std::max(massx::period(sc.problem.omega) / 400.0, span / 2e5);
     massx::write_file_atomically(
         path, massx::render_trajectory(sc, r, massx::exchange_trajectory(sc.problem, r, step)));
 }
@@ -256,6 +258,9 @@ int main(int argc, char** argv) {
             std::string source = "scenario";
             if (plan_o->count()) {
                 source = plan;
+                if (plan != "drift-stop" && eb_te_o->count())
+                    throw InputError("--te: applies to --plan drift-stop only; the optimising plans "
+                                     "take the scenario's search window");
                 const PlannedThrow pt = plan_throw(
                     sc.problem, plan, resolve_throw_time(sc, opt(eb_te_o, eb_te)),
                     sc.search.flight_time ? sc.search.flight_time->hi : 0.0, scenario_window(sc));

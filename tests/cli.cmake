@@ -15,6 +15,14 @@ massx_cli(unknown_option 2 "--bogus" exchange ${CFG}/paper-2.1.json --bogus)
 
 # Every bundled scenario through every core subcommand.
 file(GLOB MASSX_CONFIGS ${CFG}/*.json)
+file(GLOB MASSX_GRIDS ${CFG}/sweep-*.json)
+list(REMOVE_ITEM MASSX_CONFIGS ${MASSX_GRIDS})
+# Every bundled sweep grid runs (to a file: sweeps refuse to overwrite one).
+foreach(grid IN LISTS MASSX_GRIDS)
+  get_filename_component(stem ${grid} NAME_WLE)
+  add_test(NAME cli.sweep.${stem} COMMAND ${CMAKE_COMMAND} -E env bash -c
+           "out=$(mktemp -u) && '${MASSX_BIN}' sweep '${grid}' --out \"$out\" && grep -q '\"status\":\"ok\"' \"$out\" && rm -f \"$out\"")
+endforeach()
 foreach(cfg IN LISTS MASSX_CONFIGS)
   get_filename_component(stem ${cfg} NAME_WLE)
   massx_cli(propagate.${stem} 0 "\"states\"" propagate ${cfg} --json)
@@ -32,7 +40,7 @@ foreach(cfg IN LISTS MASSX_CONFIGS)
   get_filename_component(stem ${cfg} NAME_WLE)
   massx_cli(error_budget.${stem} 0 "\"timing\".*\"offcenter\"" error-budget ${cfg} --json --threads 2)
 endforeach()
-massx_cli(error_budget_paper21 0 "linear bound .eps_t. <= 1\\.17585.*1\\.795.*capture probability"
+massx_cli(error_budget_paper21 0 "linear bound .eps_t. <= 1\\.1758.*1\\.795.*capture probability"
           error-budget ${CFG}/paper-2.1.json --plan drift-stop)
 massx_cli(error_budget_plan_min_dv 0 "plan from min-dv: t_e = 1817\\.07" error-budget ${CFG}/paper-3.json --plan min-dv --samples 1000)
 massx_cli(error_budget_plan_no_minimum 1 "no minimum" error-budget ${CFG}/paper-3.json --plan min-time)

@@ -205,3 +205,28 @@ TEST(error_budget, catch_offset_spreads_the_drift_by_its_radial_part) {
     m.catch_offset_sigma = Vec3(0.3, 0.3, 0.0); // along-track and cross-track: no drift
     EXPECT_LE(monte_carlo(p, 0.0, exact_tm21(), m, 1).drift_percentiles[4], 1e-9);
 }
+
+TEST(error_budget, paper_coefficients_are_the_quadratic_form_of_the_stm) {
+    // A + B + C + 2D = ω² |Φ_rv (1,1,1)|², the STM from cw.cpp (not the coefficient formulas)
+    for (double u : {0.1, 0.6798, 0.9966, 2.0, 5.0, 8.0}) {
+        const double w = 0.0011;
+        const Mat3 prv = stm(u / w, w).topRightCorner<3, 3>();
+        const auto k = paper_velocity_coefficients(u);
+        EXPECT_NEAR(k[0] + k[1] + k[2] + 2 * k[3], w * w * (prv * Vec3(1, 1, 1)).squaredNorm(),
+                    1e-12 * (1 + k[0])) << u;
+        EXPECT_NEAR(k[0], w * w * (prv.col(0)).squaredNorm(), 1e-12 * (1 + k[0])) << u;
+        EXPECT_NEAR(k[3], w * w * prv.col(0).dot(prv.col(2)), 1e-12 * (1 + std::abs(k[3]))) << u;
+    }
+}
+
+TEST(error_budget, short_flights_and_planar_orbits_stay_finite) {
+    ExchangeProblem p = paper21();
+    // a very short flight: the equal-component bound by the stable route
+    const ErrorBudget b = error_budget(p, 0.0, 1e-3, 1.0);
+    EXPECT_TRUE(std::isfinite(b.velocity.equal_component_bound));
+    EXPECT_GT(b.velocity.equal_component_bound, 0.0);
+    // a planar orbit caught at u = π: no cross-track error ever misses, the best bound is infinite
+    p.thrower.state[1] = p.thrower.state[4] = 0.0;
+    const ErrorBudget planar = error_budget(p, 0.0, pi / 0.0011, 1.0);
+    EXPECT_FALSE(std::isfinite(planar.velocity.best_direction_bound) && planar.velocity.best_direction_bound < 1e300);
+}

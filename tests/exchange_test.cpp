@@ -111,6 +111,22 @@ TEST(exchange, system_c1_is_conserved) {
     }
 }
 
+TEST(exchange, drift_stop_velocity_is_independent_of_the_mass_scale) {
+    // δẋ* depends on mass ratios only: scaling every mass by 1e-160 or 1e200 changes nothing
+    std::mt19937 rng(test::seed + 4);
+    for (int i = 0; i < 100; ++i) {
+        ExchangeProblem p = test::random_problem(rng);
+        const double ref = drift_stop_dvx(p);
+        for (double f : {1e-160, 1e200}) {
+            ExchangeProblem q = p;
+            q.thrower.mass *= f;
+            q.catcher.mass *= f;
+            q.payload_mass *= f;
+            EXPECT_NEAR(drift_stop_dvx(q), ref, 1e-13 * std::abs(ref)) << f;
+        }
+    }
+}
+
 TEST(exchange, bad_problems_are_refused) {
     ExchangeProblem p;
     p.omega = 0.0011;
@@ -121,7 +137,14 @@ TEST(exchange, bad_problems_are_refused) {
     p.payload_mass = 1.0;
     p.thrower.state[0] = std::nan("");
     EXPECT_THROW((void)exchange(p, 0, 100), std::invalid_argument);
-    p.thrower.state[0] = 0.0;
+    p.thrower.state[0] = 0.0; // now thrower and catcher coincide: nothing to exchange
+    EXPECT_THROW((void)exchange(p, 0, 100), std::invalid_argument);
+    p.thrower.state[0] = 5.0;
     EXPECT_THROW((void)exchange(p, 0, INFINITY), std::invalid_argument);
     EXPECT_FALSE(exchange(p, 100, 100).ok());
+    EXPECT_FALSE(exchange(p, 100, 100 + 1e-10 / p.omega).ok()); // below min_flight_angle
+    // far beyond the CW domain after a long drift: refused, not computed
+    p.thrower.state[3] = 1.0; // drifts ~ 3e3 m per revolution... for 1e6 revolutions
+    EXPECT_THROW((void)exchange(p, 1e6 * period(p.omega), 1e6 * period(p.omega) + 100),
+                 std::invalid_argument);
 }

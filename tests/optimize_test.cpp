@@ -223,3 +223,33 @@ TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
     }
     EXPECT_GE(compared, 200);
 }
+
+TEST(optimize, a_shift_of_the_time_origin_changes_nothing) {
+    // The same physics with the epoch and the window moved by E: the same throw, E later.
+    const ExchangeProblem p = paper3();
+    const SearchWindow w = default_window(p);
+    for (Objective o : {Objective::closest, Objective::min_dv}) {
+        const OptimizeResult r0 = optimize(p, o, w);
+        for (double shift : {1e6, 1e9, 1e11}) {
+            ExchangeProblem q = p;
+            q.epoch += shift;
+            SearchWindow ws = w;
+            ws.te_lo += shift;
+            ws.te_hi += shift;
+            const OptimizeResult r = optimize(q, o, ws);
+            ASSERT_EQ(r.status, OptimizeStatus::ok) << shift;
+            // times are exact to the precision of doubles at that size
+            const double tol = 2e-3 + 1e-15 * shift * 64;
+            EXPECT_NEAR(r.optima[0].exchange.t_e - shift, r0.optima[0].exchange.t_e, tol) << to_string(o) << " " << shift;
+            EXPECT_NEAR(r.optima[0].value, r0.optima[0].value, 1e-6 * std::abs(r0.optima[0].value)) << shift;
+        }
+    }
+}
+
+TEST(optimize, min_time_sees_a_pass_at_the_window_start) {
+    // the thrower starts at the catcher's along-track position: flights down to 0 stop the drift
+    ExchangeProblem p = paper3();
+    p.thrower.state[0] = 0.0;
+    const OptimizeResult r = optimize(p, Objective::min_time, default_window(p));
+    EXPECT_EQ(r.status, OptimizeStatus::no_minimum) << r.reason;
+}

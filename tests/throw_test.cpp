@@ -121,7 +121,7 @@ TEST(throw_, short_flights_are_well_conditioned) {
     const double w = 0.0011;
     State t;
     t << 1, 0.5, -0.25, 0, 0, 0;
-    for (double u : {1e-2, 1e-4, 1e-6}) {
+    for (double u : {1e-2, 1e-4, 1e-6, 1e-8}) {
         const ThrowSolution th = solve_throw(t, State::Zero(), u / w, w);
         ASSERT_EQ(th.status, ThrowStatus::ok) << u;
         // straight line at these speeds: v ≈ −r/τ

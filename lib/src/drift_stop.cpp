@@ -198,7 +198,16 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, std::size_t max_ro
             res.flight_max = per * (k + 1);
         }
     }
-    for (const double u : us) res.solutions.push_back(exchange(p, t_e, t_e + u / w));
+    // Every root is checked on the full exchange: C̄1 = 0 to roundoff of the problem's size.
+    const double tol = 1e-9 * length_scale(p);
+    for (const double u : us) {
+        ExchangeResult r = exchange(p, t_e, t_e + u / w);
+        if (r.ok() && std::abs(r.relative[0]) <= tol * (1.0 + r.thrown.dv.norm() / (w * length_scale(p))) +
+                          c1bar_time_resolution(p, r))
+            res.solutions.push_back(std::move(r));
+        else
+            ++res.rejected_singular;
+    }
     if (res.solutions.empty()) {
         res.status = DriftStopStatus::no_root_in_window;
         std::ostringstream msg;
@@ -234,9 +243,8 @@ DriftStopResult solve_both_closed(const ExchangeProblem& p, double t_e, std::siz
         msg.precision(10);
         msg << "both orbits cannot be closed: the mass-weighted C1 of the system, "
                "((M_t + m) C1_t + M_c C1_c)/(M_t + M_c + m) = "
-            << c1 << " m, is conserved by the exchange and is not 0 "
-                     "(with the catcher at rest: the initial relative orbit drifts, C1 = "
-            << thrower_constants(p)[0] - catcher_constants(p)[0] << " m)";
+            << c1 << " m, is conserved by the exchange and is not 0 (thrower C1 = "
+            << thrower_constants(p)[0] << " m, catcher C1 = " << catcher_constants(p)[0] << " m)";
         res.reason = msg.str();
         return res;
     }

@@ -131,7 +131,9 @@ ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m, doubl
     v.B = k[1];
     v.C = k[2];
     v.D = k[3];
-    v.equal_component_bound = R * w / std::sqrt(v.A + v.B + v.C + 2.0 * v.D);
+    // R ω / sqrt(A + B + C + 2D) = R / |Φ_rv (1, 1, 1)|, computed the second way: the first
+    // cancels catastrophically for short flights
+    v.equal_component_bound = R / (v.position_from_velocity * Vec3(1, 1, 1)).norm();
     // singular values of Φ_rv: square roots of the eigenvalues of Φ_rvᵀ Φ_rv (ascending)
     const Eigen::SelfAdjointEigenSolver<Mat3> es(v.position_from_velocity.transpose() *
                                                  v.position_from_velocity);

@@ -27,6 +27,19 @@ void check_state(const State& s, const char* name) {
     }
 }
 
+/// Relative motion far beyond where CW means anything (or beyond double precision) is refused.
+void check_domain(const State& s, double t, const char* who) {
+    const double r = s.head<3>().norm();
+    if (!(r <= max_separation) || !s.allFinite()) {
+        std::ostringstream msg;
+        msg.precision(6);
+        msg << "exchange: at t = " << t << " s the " << who << " is " << r
+            << " m from the reference point, beyond " << max_separation
+            << " m where relative (CW) motion means nothing";
+        throw std::invalid_argument(msg.str());
+    }
+}
+
 } // namespace
 
 void validate(const ExchangeProblem& p) {
@@ -37,6 +50,9 @@ void validate(const ExchangeProblem& p) {
     check_positive(p.payload_mass, "payload mass");
     check_state(p.thrower.state, "thrower");
     check_state(p.catcher.state, "catcher");
+    if (p.thrower.state == p.catcher.state)
+        throw std::invalid_argument("exchange: thrower and catcher have the same position and "
+                                    "velocity: there is nothing to exchange");
 }
 
 State thrower_state(const ExchangeProblem& p, double t) {
@@ -64,9 +80,28 @@ Constants relative_constants(const ExchangeProblem& p, double t_e, const Vec3& d
 }
 
 double drift_stop_dvx(const ExchangeProblem& p) {
-    const double mt = p.thrower.mass, mc = p.catcher.mass, m = p.payload_mass;
+    // ω M_t M_c ΔC1 / (m (M_t + M_c + m)), in mass ratios so that no product over- or underflows
+    const double m = p.payload_mass;
+    const double mu = m / (p.catcher.mass + m), kt = m / p.thrower.mass;
     const double dc1 = thrower_constants(p)[0] - catcher_constants(p)[0];
-    return p.omega * mt * mc * dc1 / (m * (mt + mc + m));
+    return p.omega * (1.0 - mu) * dc1 / (kt + mu);
+}
+
+double length_scale(const ExchangeProblem& p) {
+    double s = 1.0;
+    for (const Constants& c : {thrower_constants(p), catcher_constants(p)})
+        for (const int i : {0, 1, 2, 4, 5}) s = std::max(s, std::abs(c[i]));
+    return s;
+}
+
+double c1bar_time_resolution(const ExchangeProblem& p, const ExchangeResult& r) {
+    if (!r.ok()) return 0.0;
+    const double m = p.payload_mass;
+    const double k = m / p.thrower.mass + m / (p.catcher.mass + m);
+    auto ulp = [](double t) { return std::nextafter(std::abs(t), INFINITY) - std::abs(t); };
+    // C̄1 = ... − k δẋ/ω: its change with each time, times 4 ulp of that time
+    return 4.0 * k / p.omega *
+           (std::abs(r.thrown.ddv_dtm[0]) * ulp(r.t_m) + std::abs(r.thrown.ddv_dte[0]) * ulp(r.t_e));
 }
 
 double system_c1(const ExchangeProblem& p) {
@@ -79,9 +114,9 @@ std::vector<BodySample> exchange_trajectory(const ExchangeProblem& p, const Exch
     if (!r.ok()) throw std::invalid_argument("exchange_trajectory: the exchange is not ok");
     const double w = p.omega, t_end = r.t_m + period(w);
     const double span = t_end - std::min(p.epoch, r.t_e);
-    if (!std::isfinite(step) || !(step > 0.0) || span / step > 2e6)
+    if (!std::isfinite(step) || !(step > 0.0) || span / step + 2.0 > static_cast<double>(max_samples))
         throw std::invalid_argument("exchange_trajectory: step must be positive and give at most "
-                                    "2e6 samples");
+                                    "max_samples per body");
     std::vector<BodySample> out;
     // samples of a body on [from, to] starting from state s0 at time t0, events included
     auto leg = [&](const char* body, const State& s0, double t0, double from, double to) {
@@ -108,6 +143,9 @@ ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m) {
     r.t_m = t_m;
     r.thrower_before = thrower_state(p, t_e);
     const State catcher_at_te = catcher_state(p, t_e);
+    check_domain(r.thrower_before, t_e, "thrower");
+    check_domain(catcher_at_te, t_e, "catcher");
+    check_domain(catcher_state(p, t_m), t_m, "catcher");
     r.thrown = solve_throw(r.thrower_before, catcher_at_te, t_m - t_e, p.omega);
     if (!r.ok()) return r;
 

@@ -119,7 +119,7 @@ class Search {
         : p_(p), o_(o), w_(w), omega_(p.omega), period_(period(p.omega)),
           dvx_(drift_stop_dvx(p)) {
         const Constants ct = thrower_constants(p), cc = catcher_constants(p);
-        len_scale_ = std::max({1.0, ct.cwiseAbs().maxCoeff(), cc.cwiseAbs().maxCoeff()});
+        len_scale_ = length_scale(p); // not C4: the search must not depend on the time origin
         const Shape s0 = shape(ct - cc);
         switch (o) {
         case Objective::closest: obj_scale_ = 1.0 / (s0.A * s0.A + s0.B * s0.B + 1.0); break;
@@ -266,7 +266,10 @@ class Search {
         t_e = std::clamp(t_e, w_.te_lo, w_.te_hi);
         tau = std::clamp(tau, w_.flight_lo, w_.flight_hi);
         const ThrowEvaluation ev = eval(t_e, tau);
-        if (!ev.ok || !(std::abs(ev.c1bar) <= c1_tolerance()) || !speed_ok(ev.speed2))
+        if (!ev.ok || !speed_ok(ev.speed2)) return std::nullopt;
+        // C̄1 = 0 to roundoff, allowing for the resolution of t_e as a double
+        const double ulp = std::nextafter(std::abs(t_e), INFINITY) - std::abs(t_e);
+        if (!(std::abs(ev.c1bar) <= c1_tolerance() + 4.0 * ulp * ev.d_c1bar.cwiseAbs().sum()))
             return std::nullopt;
         return Point{t_e, tau, ev.value, true};
     }
@@ -398,7 +401,7 @@ class Search {
 
     std::vector<std::string> active_bounds(const Point& q) const {
         std::vector<std::string> out;
-        const double tol = 1e-7 * period_;
+        const double tol = 1e-10 * period_; // a refined point on a bound sits on it exactly
         if (std::abs(q.t_e - w_.te_lo) <= tol) out.emplace_back("t_e.lo");
         if (std::abs(q.t_e - w_.te_hi) <= tol) out.emplace_back("t_e.hi");
         if (std::abs(q.tau - w_.flight_lo) <= tol) out.emplace_back("flight_time.lo");
@@ -495,7 +498,8 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     // pass each other along-track, ever shorter flights stop the drift (|δv| ~ 1/τ).
     if (o == Objective::min_time && w.flight_lo == 0.0 && !w.max_throw_speed) {
         auto dx = [&](double t) { return catcher_state(p, t)[0] - thrower_state(p, t)[0]; };
-        const auto pass = bracket_roots(dx, w.te_lo, w.te_hi, T / 256.0, 1, &search.evaluations);
+        auto pass = bracket_roots(dx, w.te_lo, w.te_hi, T / 256.0, 1, &search.evaluations);
+        if (std::abs(dx(w.te_lo)) <= 1e-12 * length_scale(p)) pass.insert(pass.begin(), w.te_lo);
         if (!pass.empty()) {
             res.status = OptimizeStatus::no_minimum;
             res.reason = "no minimum: at t_e = " + num(pass.front()) +
@@ -591,6 +595,11 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     for (const Point& q : distinct) {
         Optimum opt;
         opt.exchange = exchange(p, q.t_e, q.t_e + q.tau);
+        // verified once more on the full exchange, as returned
+        if (!opt.exchange.ok() ||
+            !(std::abs(opt.exchange.relative[0]) <=
+              search.c1_tolerance() + c1bar_time_resolution(p, opt.exchange)))
+            continue;
         opt.value = q.value;
         opt.constraint_violation = std::abs(opt.exchange.relative[0]);
         opt.active_bounds = search.active_bounds(q);
@@ -598,6 +607,10 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
             std::abs(opt.exchange.thrown.dv.norm() - *w.max_throw_speed) <= 1e-7 * *w.max_throw_speed)
             opt.active_bounds.emplace_back("max_throw_speed");
         res.optima.push_back(std::move(opt));
+    }
+    if (res.optima.empty()) {
+        res.status = OptimizeStatus::infeasible;
+        res.reason = "no throw in the window stops the relative drift to the required precision";
     }
     res.evaluations = search.evaluations;
     res.local_solves = search.local_solves;

@@ -209,17 +209,22 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::s
         j["plan"] = json{{"t_e", b.t_e}, {"t_m", b.t_m}, {"flight_time", b.t_m - b.t_e},
                          {"u", sc.problem.omega * (b.t_m - b.t_e)}, {"source", std::string(plan)}};
         j["capture_radius"] = b.capture_radius;
-        j["timing"] = json{{"sensitivity", vec(fv(t.sensitivity))},
-                           {"sensitivity_norm", t.sensitivity.norm()},
-                           {"max_error_linear", t.max_error_linear},
-                           {"max_early", t.max_early},
-                           {"max_late", t.max_late}};
-        json vj{{"A", v.A}, {"B", v.B}, {"C", v.C}, {"D", v.D},
-                {"equal_component_bound", v.equal_component_bound},
-                {"worst_direction_bound", v.worst_direction_bound},
-                {"worst_direction", vec(fv(v.worst_direction))},
-                {"best_direction_bound", v.best_direction_bound},
-                {"best_direction", vec(fv(v.best_direction))}};
+        // A bound that no error reaches is "unbounded": true instead of a number.
+        auto bound = [](json& o, const char* key, double x) {
+            if (std::isfinite(x) && x < 1e300) o[key] = x;
+            else o[std::string(key) + "_unbounded"] = true;
+        };
+        json tj{{"sensitivity", vec(fv(t.sensitivity))}, {"sensitivity_norm", t.sensitivity.norm()}};
+        bound(tj, "max_error_linear", t.max_error_linear);
+        tj["max_early"] = t.max_early;
+        tj["max_late"] = t.max_late;
+        j["timing"] = std::move(tj);
+        json vj{{"A", v.A}, {"B", v.B}, {"C", v.C}, {"D", v.D}};
+        bound(vj, "equal_component_bound", v.equal_component_bound);
+        vj["worst_direction_bound"] = v.worst_direction_bound;
+        vj["worst_direction"] = vec(fv(v.worst_direction));
+        bound(vj, "best_direction_bound", v.best_direction_bound);
+        vj["best_direction"] = vec(fv(v.best_direction));
         if (has_cov) {
             json axes = json::array();
             for (int i = 0; i < 3; ++i) axes.push_back(vec(fv(el.axes.col(i))));
@@ -257,14 +262,18 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::s
                                   sc.problem.omega * (b.t_m - b.t_e), b.capture_radius);
     out += fmt::format("throw time (4.1): miss = {} m/s x eps_t, |.| = {:.6f} m/s\n",
                        v3(fv(t.sensitivity)), t.sensitivity.norm());
-    out += fmt::format("  linear bound |eps_t| <= {:.6f} s; exact: {:.6f} s early, {:.6f} s late\n",
-                       t.max_error_linear, t.max_early, t.max_late);
+    auto bnd = [](double x, std::string_view unit) {
+        return std::isfinite(x) && x < 1e300 ? fmt::format("{:.6g} {}", x, unit) : std::string("unbounded");
+    };
+    out += fmt::format("  linear bound |eps_t| <= {}; exact: {:.6f} s early, {:.6f} s late\n",
+                       bnd(t.max_error_linear, "s"), t.max_early, t.max_late);
     out += fmt::format("throw velocity (4.2): A = {:.6f}, B = {:.6f}, C = {:.6f}, D = {:.6f}\n", v.A,
                        v.B, v.C, v.D);
-    out += fmt::format("  equal components: eps <= {:.6g} m/s; worst direction {} : |eps| <= {:.6g} m/s; "
-                       "best direction {} : |eps| <= {:.6g} m/s\n",
-                       v.equal_component_bound, v3(fv(v.worst_direction), 4),
-                       v.worst_direction_bound, v3(fv(v.best_direction), 4), v.best_direction_bound);
+    out += fmt::format("  equal components: eps <= {}; worst direction {} : |eps| <= {:.6g} m/s; "
+                       "best direction {} : |eps| <= {}\n",
+                       bnd(v.equal_component_bound, "m/s"), v3(fv(v.worst_direction), 4),
+                       v.worst_direction_bound, v3(fv(v.best_direction), 4),
+                       bnd(v.best_direction_bound, "m/s"));
     if (has_cov)
         out += fmt::format("  miss ellipsoid (1 sigma): {:.6g}, {:.6g}, {:.6g} m\n", el.sigma[0],
                            el.sigma[1], el.sigma[2]);

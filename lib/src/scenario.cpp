@@ -336,7 +336,11 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                          num(max_window_periods) + " periods massx searches");
             return w;
         };
-        if (se.has("t_e")) sc.search.t_e = bounded("t_e");
+        if (se.has("t_e")) {
+            sc.search.t_e = bounded("t_e");
+            if (std::abs(sc.search.t_e->lo) > max_time || std::abs(sc.search.t_e->hi) > max_time)
+                fail(sc.source, se.at("t_e"), "times beyond " + num(max_time) + " s");
+        }
         if (se.has("flight_time")) {
             sc.search.flight_time = bounded("flight_time");
             if (sc.search.flight_time->lo < 0.0)
@@ -350,17 +354,20 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         const Reader er = top.child("errors", error_keys);
         ErrorModel& m = sc.errors;
         if (er.has("capture_radius")) m.capture_radius = er.positive("capture_radius");
+        const double per_s = 2.0 * pi / p.omega;
         if (er.has("throw_time_sigma")) {
             m.throw_time_sigma = er.number("throw_time_sigma");
-            if (m.throw_time_sigma < 0.0)
-                fail(sc.source, er.at("throw_time_sigma"), "must not be negative, got " + num(m.throw_time_sigma));
+            if (m.throw_time_sigma < 0.0 || m.throw_time_sigma > per_s)
+                fail(sc.source, er.at("throw_time_sigma"),
+                     "must be in [0, one period = " + num(per_s) + " s], got " + num(m.throw_time_sigma));
         }
-        auto sigmas = [&](const char* key) {
+        // standard deviations: not negative, and within the limits of positions and velocities
+        auto sigmas = [&](const char* key, double limit) {
             const Vec3 v = er.vector(key);
             for (int i = 0; i < 3; ++i)
-                if (v[i] < 0.0)
+                if (v[i] < 0.0 || v[i] > limit)
                     fail(sc.source, er.at(key) + "/" + std::to_string(i),
-                         "a standard deviation must not be negative, got " + num(v[i]));
+                         "a standard deviation must be in [0, " + num(limit) + "], got " + num(v[i]));
             return v;
         };
         const Mat3 rot = frame_to_paper(sc.frame);
@@ -368,7 +375,7 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
             fail(sc.source, er.at("throw_velocity_covariance"),
                  "give throw_velocity_sigma or throw_velocity_covariance, not both");
         if (er.has("throw_velocity_sigma")) {
-            const Vec3 sv = sigmas("throw_velocity_sigma");
+            const Vec3 sv = sigmas("throw_velocity_sigma", max_velocity);
             m.velocity_covariance = rot * Mat3(sv.cwiseProduct(sv).asDiagonal()) * rot.transpose();
         }
         if (er.has("throw_velocity_covariance")) {
@@ -384,6 +391,8 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                     cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = er.as_number(
                         c[i][j], path + "/" + std::to_string(i) + "/" + std::to_string(j));
             }
+            if (cov.cwiseAbs().maxCoeff() > max_velocity * max_velocity)
+                fail(sc.source, path, "entries beyond " + num(max_velocity * max_velocity) + " (m/s)^2");
             if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-12 * cov.cwiseAbs().maxCoeff())
                 fail(sc.source, path, "must be symmetric");
             Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
@@ -393,9 +402,9 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
             m.velocity_covariance = rot * cov * rot.transpose();
         }
         if (er.has("release_position_sigma"))
-            m.release_position_sigma = (rot.cwiseAbs() * sigmas("release_position_sigma")).eval();
+            m.release_position_sigma = (rot.cwiseAbs() * sigmas("release_position_sigma", max_position)).eval();
         if (er.has("catch_offset_sigma"))
-            m.catch_offset_sigma = (rot.cwiseAbs() * sigmas("catch_offset_sigma")).eval();
+            m.catch_offset_sigma = (rot.cwiseAbs() * sigmas("catch_offset_sigma", max_position)).eval();
         auto count = [&](const char* key, double lo, double hi) {
             const double v = er.number(key);
             if (!(v >= lo && v <= hi) || std::floor(v) != v)

@@ -350,7 +350,8 @@ SweepSummary run_sweep(const SweepGrid& g, const SweepOptions& o) {
 
     // The output, and what it already holds.
     std::set<std::size_t> done;
-    bool need_header = g.csv;
+    // CSV: the header opens shard 0 only, so that the shards concatenate to the whole sweep
+    bool need_header = g.csv && o.shard == 0;
     std::FILE* out = stdout;
     if (!o.out_path.empty()) {
         namespace fs = std::filesystem;
@@ -380,7 +381,7 @@ SweepSummary run_sweep(const SweepGrid& g, const SweepOptions& o) {
             }
             if (keep < text.size()) fs::resize_file(o.out_path, keep, ec); // cut a partial row
             if (ec) throw InputError(o.out_path + ": cannot cut its partial last line");
-            if (keep == 0) need_header = g.csv;
+            if (keep == 0) need_header = g.csv && o.shard == 0;
         }
         out = std::fopen(o.out_path.c_str(), "ab");
         if (!out) throw InputError(o.out_path + ": cannot write here");

@@ -19,7 +19,8 @@ std::string_view explain(ThrowStatus s) {
     switch (s) {
     case ThrowStatus::ok: return "the throw reaches the catcher";
     case ThrowStatus::nonpositive_flight_time:
-        return "the catch time must be later than the throw time (u = omega*(t_m - t_e) > 0)";
+        return "the catch time must be later than the throw time, by at least 1e-9 rad of the "
+               "reference orbit (u = omega*(t_m - t_e) >= 1e-9)";
     case ThrowStatus::in_plane_singular:
         return "singular transfer: Delta = 3u sin u - 8(1 - cos u) = 0, no in-plane ejection "
                "velocity reaches the catcher";
@@ -54,7 +55,8 @@ struct PositionFromVelocity {
         const double fro2 = a * a + s * s + 8.0 * omc * omc;
         const double smax2 = 0.5 * (fro2 + std::sqrt(std::max(0.0, fro2 * fro2 - 4.0 * delta * delta)));
         in_plane_ok = delta != 0.0 && std::abs(delta) > singular_tolerance * smax2;
-        sin_ok = std::abs(s) > singular_tolerance;
+        // out of plane the block is sin u: singular relative to the in-plane scale
+        sin_ok = std::abs(s) > singular_tolerance * std::sqrt(smax2);
     }
 
     /// In-plane solution (components x, z); requires in_plane_ok.
@@ -71,7 +73,7 @@ ThrowSolution solve_throw(const State& thrower, const State& catcher, double fli
     check_mean_motion(omega, "solve_throw");
     ThrowSolution sol;
     sol.u = omega * flight_time;
-    if (!std::isfinite(sol.u) || !(sol.u > 0.0)) {
+    if (!std::isfinite(sol.u) || !(sol.u >= min_flight_angle)) {
         sol.status = ThrowStatus::nonpositive_flight_time;
         return sol;
     }
@@ -103,6 +105,10 @@ ThrowSolution solve_throw(const State& thrower, const State& catcher, double fli
     }
     const Eigen::Vector2d vxz = pv.in_plane(wv[0], wv[2]);
     const Vec3 v_s(vxz[0], vy, vxz[1]);
+    if (!v_s.allFinite()) { // beyond double range: as singular as it gets
+        sol.status = ThrowStatus::in_plane_singular;
+        return sol;
+    }
 
     // Solves Φ_rv q = rhs with the same factorisation (y row free when sin u = 0).
     auto apply_inverse = [&](const Vec3& rhs) {

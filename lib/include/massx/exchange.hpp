@@ -15,6 +15,9 @@
 
 namespace massx {
 
+/// Largest distance from the reference point at which an exchange is computed, m.
+inline constexpr double max_separation = 1e9;
+
 /// A satellite: its mass without the payload and its state at the problem's epoch.
 struct Body {
     double mass = 0.0; ///< kg
@@ -31,7 +34,7 @@ struct ExchangeProblem {
 };
 
 /// Throws std::invalid_argument naming the field when a mass, ω or a state is not finite and
-/// positive (masses, ω) or not finite (states).
+/// positive (masses, ω) or not finite (states), or when thrower and catcher share one state.
 void validate(const ExchangeProblem& p);
 
 /// State of the thrower (with its payload) and of the catcher at absolute time t, before any
@@ -56,7 +59,8 @@ struct ExchangeResult {
     [[nodiscard]] bool ok() const { return thrown.status == ThrowStatus::ok; }
 };
 
-/// The whole exchange for a throw at t_e caught at t_m (absolute times, s).
+/// The whole exchange for a throw at t_e caught at t_m (absolute times, s). Throws
+/// std::invalid_argument when a satellite is farther than max_separation at t_e or t_m.
 [[nodiscard]] ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m);
 
 /// Constants of the relative orbit after an exchange whose ejection velocity is δv at t_e, by
@@ -81,6 +85,15 @@ struct BodySample {
 /// after the exchange. Throws std::invalid_argument if r is not ok or step is not positive.
 [[nodiscard]] std::vector<BodySample> exchange_trajectory(const ExchangeProblem& p,
                                                           const ExchangeResult& r, double step);
+
+/// Size of the problem's orbits, for tolerances: the largest |C1|, |C2|, |C3|, |C5|, |C6| of
+/// thrower and catcher, at least 1 m. C4 is left out: it grows with the epoch (3 C1 ω t0), and a
+/// tolerance must not change with a shift of the time origin.
+[[nodiscard]] double length_scale(const ExchangeProblem& p);
+
+/// How far C̄1 of an exchange can be from 0 merely because t_e and t_m are doubles: the
+/// sensitivity of C̄1 to each time times a few units in the last place of that time, m.
+[[nodiscard]] double c1bar_time_resolution(const ExchangeProblem& p, const ExchangeResult& r);
 
 /// C1 of the system's centre of mass weighted by mass, (M_t + m) C1_t0 + M_c C1_c0, divided by
 /// the total mass: an exchange conserves it, so both orbits can be closed only when it is 0.

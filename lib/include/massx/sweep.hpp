@@ -8,7 +8,7 @@
 ///   axes     [{"pointer": "/payload/mass", "values": [..]}
 ///             | {"pointer": P, "linspace": [lo, hi, n]} | {"pointer": P, "logspace": [lo, hi, n]}
 ///             | {"zip": [axis, axis, ...]}]   (zipped axes advance together; equal lengths)
-///   format   "jsonl" (default) | "csv"
+///   format   "jsonl" (default) | "csv" (the header line opens shard 0 only)
 /// The points are the Cartesian product of the axes, the last axis varying fastest; point i of
 /// a shard I/N lies in the contiguous block [I·n/N, (I+1)·n/N).
 

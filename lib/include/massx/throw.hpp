@@ -17,7 +17,7 @@ namespace massx {
 
 enum class ThrowStatus {
     ok,
-    nonpositive_flight_time, ///< t_m ≤ t_e (u ≤ 0): no flight
+    nonpositive_flight_time, ///< u = ω(t_m − t_e) < min_flight_angle: no flight
     in_plane_singular,       ///< Δ = 0: no in-plane velocity reaches the catcher (or not uniquely)
     out_of_plane_singular,   ///< sin u = 0 with a cross-track offset to make up
 };
@@ -34,6 +34,9 @@ enum class ThrowStatus {
 /// Relative tolerance under which Φ_rv counts as singular: the ratio of its smallest to its
 /// largest singular value in-plane, |sin u| out of plane.
 inline constexpr double singular_tolerance = 1e-10;
+
+/// Shortest flight accepted, in radians of the reference orbit (u = ωτ).
+inline constexpr double min_flight_angle = 1e-9;
 
 struct ThrowSolution {
     ThrowStatus status = ThrowStatus::ok;

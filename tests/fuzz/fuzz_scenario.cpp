@@ -1,0 +1,21 @@
+// libFuzzer harness: the scenario parser and validation. Bad input must end in InputError; any
+// other exception, a crash, a sanitizer report or a hang is a finding.
+#include "massx/scenario.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string_view>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const std::string_view text(reinterpret_cast<const char*>(data), size);
+    try {
+        const massx::Scenario s = massx::parse_scenario(text, "fuzz");
+        // an accepted scenario is finite everywhere
+        if (!s.problem.thrower.state.allFinite() || !s.problem.catcher.state.allFinite() ||
+            !std::isfinite(s.problem.omega) || !std::isfinite(s.problem.epoch))
+            std::abort();
+    } catch (const massx::InputError&) {
+    }
+    return 0;
+}

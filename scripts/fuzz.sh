@@ -18,9 +18,10 @@ status=0
 for h in scenario numeric; do
   echo "== fuzz_$h for $secs s"
   # new inputs go to build/fuzz/work/$h; the committed seed corpus is read, not written
-  build/fuzz/tests/fuzz/fuzz_$h -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 \
+  build/fuzz/bin/fuzz_$h -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 \
     -max_len=4096 -print_final_stats=1 -artifact_prefix=build/fuzz/findings/"$h"- \
-    build/fuzz/work/$h tests/fuzz/corpus/$h 2>&1 | grep -E "stat::number_of_executed_units|stat::new_units_added|ERROR|SUMMARY|Test unit written|Done" || true
+    build/fuzz/work/$h tests/fuzz/corpus/$h > build/fuzz/$h.log 2>&1 || status=1
+  grep -E "stat::number_of_executed_units|stat::new_units_added|ERROR|SUMMARY|Test unit written|Done" build/fuzz/$h.log || tail -5 build/fuzz/$h.log
   if ls build/fuzz/findings/"$h"-* >/dev/null 2>&1; then
     echo "FINDING in fuzz_$h: $(ls build/fuzz/findings/"$h"-*)"
     status=1

@@ -75,6 +75,8 @@ std::vector<double> bracket_roots(const std::function<double(double)>& f, double
     if (!(hi > lo) || max_roots == 0) return {};
     if (!(step > 0.0) || !std::isfinite(step) || !std::isfinite(lo) || !std::isfinite(hi))
         throw std::invalid_argument("bracket_roots: step and interval must be finite, step > 0");
+    if ((hi - lo) / step > 1e8)
+        throw std::invalid_argument("bracket_roots: more than 1e8 samples asked for");
     const auto n = static_cast<std::size_t>(std::ceil((hi - lo) / step));
     std::vector<double> xs(n + 1), fs(n + 1);
     for (std::size_t i = 0; i <= n; ++i) {
@@ -104,9 +106,13 @@ std::vector<double> bracket_sampled(const std::function<double(double)>& f_in,
             root = b;
         } else {
             std::uintmax_t iters = 200;
-            const auto br = boost::math::tools::toms748_solve(
-                f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(), iters);
-            root = 0.5 * (br.first + br.second);
+            try {
+                const auto br = boost::math::tools::toms748_solve(
+                    f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(), iters);
+                root = 0.5 * (br.first + br.second);
+            } catch (const std::domain_error&) { // f turned non-finite inside the bracket
+                return;
+            }
         }
         if (!(root > lo) || root > hi) return;
         if (!roots.empty() && root <= roots.back() + 1e-12 * (1.0 + std::abs(root))) return;
@@ -118,6 +124,7 @@ std::vector<double> bracket_sampled(const std::function<double(double)>& f_in,
     }
     for (std::size_t i = 1; i < xs.size() && roots.size() < max_roots; ++i) {
         const double a = xs[i - 1], b = xs[i], fa = fs[i - 1], fb = fs[i];
+        if (!std::isfinite(fa) || !std::isfinite(fb)) continue; // no bracket across a non-number
         if (fa == 0.0 || (fa < 0.0) != (fb < 0.0)) {
             accept(a, b, fa, fb);
         } else if (i >= 2 && (fs[i - 2] < 0.0) == (fa < 0.0) && std::abs(fa) < std::abs(fs[i - 2]) &&
@@ -181,6 +188,12 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, std::size_t max_ro
     DriftStopResult res;
     const double w = p.omega;
     const double per = period(w);
+    if (flight_max > max_window_periods * per) {
+        std::ostringstream msg;
+        msg << "solve_drift_stop: a window of " << flight_max / per << " periods is longer than "
+            << max_window_periods;
+        throw std::invalid_argument(msg.str());
+    }
     std::vector<double> us;
     if (flight_max > 0.0) {
         res.flight_max = flight_max;

@@ -49,11 +49,16 @@ double exact_timing_bound(const ExchangeProblem& p, double t_e, double t_m, cons
     if (fa > 0.0) return 0.0;
     for (int k = 1; k <= 4096; ++k) {
         const double b = std::min(cap, k * h), fb = f(b);
-        if (fb > 0.0) {
+        if (!(fb <= 0.0)) { // outside the sphere, or a miss that is not a number
+            if (!std::isfinite(fb)) return a;
             std::uintmax_t iters = 200;
-            const auto br = boost::math::tools::toms748_solve(
-                f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(), iters);
-            return br.first; // the captured side of the bracket
+            try {
+                const auto br = boost::math::tools::toms748_solve(
+                    f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(), iters);
+                return br.first; // the captured side of the bracket
+            } catch (const std::domain_error&) {
+                return a;
+            }
         }
         if (b >= cap) return cap;
         a = b;

@@ -48,6 +48,15 @@ void validate(const ExchangeProblem& p) {
     check_positive(p.thrower.mass, "thrower mass");
     check_positive(p.catcher.mass, "catcher mass");
     check_positive(p.payload_mass, "payload mass");
+    const double lo = std::min({p.thrower.mass, p.catcher.mass, p.payload_mass});
+    const double hi = std::max({p.thrower.mass, p.catcher.mass, p.payload_mass});
+    if (hi > max_mass_ratio * lo) {
+        std::ostringstream msg;
+        msg.precision(6);
+        msg << "exchange: the masses span a ratio of " << hi / lo << ", beyond " << max_mass_ratio
+            << ": the exchange would lose all precision";
+        throw std::invalid_argument(msg.str());
+    }
     check_state(p.thrower.state, "thrower");
     check_state(p.catcher.state, "catcher");
     if (p.thrower.state == p.catcher.state)

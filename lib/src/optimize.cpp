@@ -378,6 +378,7 @@ class Search {
     /// A zero of f near x0 (within 1e-3 rad), bracketed by widening steps.
     template <class F> static bool solve_near(F&& f, double x0, double& root) {
         const double f0 = f(x0);
+        if (!std::isfinite(f0)) return false;
         if (f0 == 0.0) {
             root = x0;
             return true;
@@ -388,10 +389,14 @@ class Search {
                 if ((fb < 0.0) != (f0 < 0.0)) {
                     std::uintmax_t iters = 100;
                     const double lo = std::min(x0, b), hi = std::max(x0, b);
-                    const auto br = boost::math::tools::toms748_solve(
-                        f, lo, hi, lo == x0 ? f0 : fb, lo == x0 ? fb : f0,
-                        boost::math::tools::eps_tolerance<double>(), iters);
-                    root = 0.5 * (br.first + br.second);
+                    try {
+                        const auto br = boost::math::tools::toms748_solve(
+                            f, lo, hi, lo == x0 ? f0 : fb, lo == x0 ? fb : f0,
+                            boost::math::tools::eps_tolerance<double>(), iters);
+                        root = 0.5 * (br.first + br.second);
+                    } catch (const std::domain_error&) { // f turned non-finite in the bracket
+                        return false;
+                    }
                     return true;
                 }
             }
@@ -488,6 +493,11 @@ std::string num(double v) {
 OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindow& w) {
     validate(p);
     validate(w);
+    for (const double len : {w.te_hi - w.te_lo, w.flight_hi - w.flight_lo})
+        if (len > max_window_periods * period(p.omega))
+            throw std::invalid_argument("optimize: window: longer than " +
+                                        std::to_string(static_cast<int>(max_window_periods)) +
+                                        " periods");
     OptimizeResult res;
     res.objective = o;
     res.window = w;

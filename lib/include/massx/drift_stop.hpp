@@ -52,6 +52,9 @@ struct FlightTrig {
                                                      std::size_t max_roots, double step,
                                                      std::size_t* rejected = nullptr);
 
+/// Longest window accepted for a search (drift stop, optimisation, scenario files), in periods.
+inline constexpr double max_window_periods = 100.0;
+
 /// Default scan step in u, rad.
 inline constexpr double drift_stop_step = 2.0 * pi / 256.0;
 

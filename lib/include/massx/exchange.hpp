@@ -15,6 +15,9 @@
 
 namespace massx {
 
+/// Largest ratio between two of the three masses, beyond which an exchange loses all precision.
+inline constexpr double max_mass_ratio = 1e15;
+
 /// Largest distance from the reference point at which an exchange is computed, m.
 inline constexpr double max_separation = 1e9;
 

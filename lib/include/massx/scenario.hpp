@@ -41,8 +41,6 @@ inline constexpr double max_position = 1e8;     ///< m, per component
 inline constexpr double max_velocity = 1e4;     ///< m/s, per component
 inline constexpr double max_time = 1e12;        ///< s, |epoch|, |t_e|, |t_m|
 
-/// Longest window accepted for a search or a propagation, in periods of the reference orbit.
-inline constexpr double max_window_periods = 100.0;
 
 struct Window {
     double lo = 0.0, hi = 0.0; ///< s

@@ -56,7 +56,7 @@ void write_trajectory(const std::string& path, const massx::Scenario& sc,
 
 } // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
     CLI::App app{"massx: satellite formation flying control by mass exchange.\n"
                  "One satellite throws a payload that another catches; both get an impulse.\n"
                  "Scenarios are JSON files (see README.md). Units: SI (m, m/s, s, kg, rad).\n"
@@ -318,5 +318,11 @@ int main(int argc, char** argv) {
         std::cerr << "massx: internal error: " << e.what() << "\n";
         return Exit::internal;
     }
+    return Exit::internal;
+} catch (const std::exception& e) { // building the command line itself failed
+    std::cerr << "massx: internal error: " << e.what() << "\n";
+    return Exit::internal;
+} catch (...) {
+    std::cerr << "massx: internal error\n";
     return Exit::internal;
 }

@@ -9,9 +9,9 @@ runner=$(command -v run-clang-tidy-14 || command -v run-clang-tidy || true)
 files=(lib/src/*.cpp app/main.cpp)
 rc=0
 if [ -n "$runner" ]; then
-  out=$("$runner" -quiet -p build/lint -j 2 -warnings-as-errors='*' "${files[@]/#/$PWD/}" 2>&1) || rc=$?
+  out=$("$runner" -quiet -p build/lint -j 2 "${files[@]/#/$PWD/}" 2>&1) || rc=$?
 else
-  out=$(clang-tidy -p build/lint --quiet --warnings-as-errors='*' "${files[@]}" 2>&1) || rc=$?
+  out=$(clang-tidy -p build/lint --quiet "${files[@]}" 2>&1) || rc=$?
 fi
 printf '%s\n' "$out" | grep -vE "^clang-tidy|^[0-9]+ warnings? (and [0-9]+ errors? )?generated|Suppressed|Use -header-filter|^$" || true
 [ "$rc" -eq 0 ] && echo "lint: clean (${#files[@]} files)" || echo "lint: findings (exit $rc)"

@@ -18,7 +18,8 @@ Vec3 timing_miss(const ExchangeProblem& p, double t_e, double t_m, const Vec3& d
     return at_tm.head<3>() - catcher_state(p, t_m).head<3>();
 }
 
-MissEllipsoid miss_ellipsoid(const Mat3& prv, const Mat3& cov) {
+MissEllipsoid miss_ellipsoid(const Mat3& position_from_velocity, const Mat3& cov) {
+    const Mat3& prv = position_from_velocity;
     const Mat3 s = prv * cov * prv.transpose();
     Eigen::SelfAdjointEigenSolver<Mat3> es(0.5 * (s + s.transpose()));
     MissEllipsoid e;
@@ -102,7 +103,8 @@ double percentile(std::vector<double>& v, double q) {
 
 } // namespace
 
-ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m, double R) {
+ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m, double capture_radius) {
+    const double R = capture_radius;
     if (!std::isfinite(R) || !(R > 0.0))
         throw std::invalid_argument("error_budget: capture radius must be positive and finite");
     const ExchangeResult ex = exchange(p, t_e, t_m);

@@ -57,7 +57,8 @@ void validate(const SearchWindow& w) {
         bad("max_throw_speed must be positive and finite");
 }
 
-ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e, double tau) {
+ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e, double flight_time) {
+    const double tau = flight_time;
     ThrowEvaluation ev;
     const double w = p.omega;
     const State xt = thrower_state(p, t_e), xc = catcher_state(p, t_e);
@@ -375,7 +376,7 @@ class Search {
         }
     }
 
-    /// A zero of f near x0 (within 1e-3 rad), bracketed by widening steps.
+    /// A zero of f near x0 (within 1.3e-4 rad), bracketed by widening steps.
     template <class F> static bool solve_near(F&& f, double x0, double& root) {
         const double f0 = f(x0);
         if (!std::isfinite(f0)) return false;
@@ -383,7 +384,8 @@ class Search {
             root = x0;
             return true;
         }
-        for (double h = 1e-12; h <= 1e-3; h *= 8.0) {
+        double h = 1e-12;
+        for (int k = 0; k < 10; ++k, h *= 8.0) { // 1e-12 ... 1.3e-4 rad
             for (const double b : {x0 - h, x0 + h}) {
                 const double fb = f(b);
                 if ((fb < 0.0) != (f0 < 0.0)) {

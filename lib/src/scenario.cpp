@@ -277,7 +277,7 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
     auto read_state = [&](const Reader& r, State& s, bool required) {
         Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
         auto bounded = [&](const char* key, double limit, const char* unit) {
-            const Vec3 v = r.vector(key);
+            Vec3 v = r.vector(key);
             for (int i = 0; i < 3; ++i)
                 if (std::abs(v[i]) > limit)
                     fail(sc.source, r.at(key) + "/" + std::to_string(i),
@@ -363,7 +363,7 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         }
         // standard deviations: not negative, and within the limits of positions and velocities
         auto sigmas = [&](const char* key, double limit) {
-            const Vec3 v = er.vector(key);
+            Vec3 v = er.vector(key);
             for (int i = 0; i < 3; ++i)
                 if (v[i] < 0.0 || v[i] > limit)
                     fail(sc.source, er.at(key) + "/" + std::to_string(i),

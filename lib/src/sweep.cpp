@@ -64,10 +64,13 @@ SweepAxis parse_axis(const json& a, const std::string& source, const std::string
         }
         return ax;
     }
-    for (const auto& [key, value] : a.items())
-        if (key != "pointer" && key != "values" && key != "linspace" && key != "logspace")
-            fail(source, path + "/" + key, "unknown key; an axis has \"pointer\" and one of "
-                                           "\"values\", \"linspace\", \"logspace\" (or \"zip\")");
+    for (const auto& [key, value] : a.items()) {
+        if (key == "pointer" || key == "values" || key == "linspace" || key == "logspace") continue;
+        std::string at = path;
+        at.append("/").append(key);
+        fail(source, at, "unknown key; an axis has \"pointer\" and one of \"values\", "
+                         "\"linspace\", \"logspace\" (or \"zip\")");
+    }
     if (!a.contains("pointer") || !a["pointer"].is_string())
         fail(source, path + "/pointer", "required: a JSON pointer into the scenario, e.g. \"/payload/mass\"");
     const std::string ptr = a["pointer"].get<std::string>();
@@ -281,10 +284,18 @@ std::string csv_field(const json& v) {
 
 std::string csv_header(const SweepGrid& g) {
     std::string h = "index";
-    for (const auto& [p, v] : point_values(g, 0)) h += "," + csv_field(json(p));
+    // (appended piecewise: GCC 12 warns falsely on "," + std::string)
+    for (const auto& [p, v] : point_values(g, 0)) {
+        h += ',';
+        h += csv_field(json(p));
+    }
     h += ",status,reason";
-    for (const auto& k : result_keys(g)) h += "," + k;
-    return h + "\n";
+    for (const auto& k : result_keys(g)) {
+        h += ',';
+        h += k;
+    }
+    h += '\n';
+    return h;
 }
 
 std::string run_point(const SweepGrid& g, std::size_t i) {
@@ -313,11 +324,17 @@ std::string run_point(const SweepGrid& g, std::size_t i) {
     }
     if (!g.csv) return row.dump() + "\n";
     std::string line = std::to_string(i);
-    for (const auto& [p, v] : pv) line += "," + num(v);
-    line += "," + csv_field(row["status"]) + "," + csv_field(row.contains("reason") ? row["reason"] : json());
+    auto field = [&](const std::string& f) {
+        line += ',';
+        line += f;
+    };
+    for (const auto& [p, v] : pv) field(num(v));
+    field(csv_field(row["status"]));
+    field(csv_field(row.contains("reason") ? row["reason"] : json()));
     for (const auto& k : result_keys(g))
-        line += "," + csv_field(row.contains("results") && row["results"].contains(k) ? row["results"][k] : json());
-    return line + "\n";
+        field(csv_field(row.contains("results") && row["results"].contains(k) ? row["results"][k] : json()));
+    line += '\n';
+    return line;
 }
 
 long row_index(const std::string& line, bool csv) {

@@ -25,6 +25,18 @@ DPI = 120
 COLOURS = {"thrower": "tab:blue", "payload": "tab:red", "catcher": "tab:green", "relative": "tab:purple"}
 
 
+def save(fig, out):
+    """Writes the PNG to a temporary file beside `out` and renames it into place."""
+    import os
+    tmp = f"{out}.tmp.{os.getpid()}.png"
+    try:
+        fig.savefig(tmp, dpi=DPI)
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
 def read(path):
     meta, rows = {"frame": "paper"}, []
     with open(path) as f:
@@ -82,7 +94,7 @@ def plot_exchange(path, out, title):
     labels(ax, meta["frame"])
     ax.set_title(title or f"{meta.get('scenario', '')}: the exchange, and one period after the catch")
     ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(out, dpi=DPI)
+    save(fig, out)
 
 
 def plot_relative(path, out, title):
@@ -96,7 +108,7 @@ def plot_relative(path, out, title):
     labels(ax, meta["frame"])
     ax.set_title(title or f"{meta.get('scenario', '')}: relative trajectory after the exchange (one period)")
     ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(out, dpi=DPI)
+    save(fig, out)
 
 
 def plot_compare(out, specs, title):
@@ -124,7 +136,7 @@ def plot_compare(out, specs, title):
     labels(ax, frame)
     ax.set_title(title or "relative trajectories after the exchange (thick), projections (thin)")
     ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(out, dpi=DPI)
+    save(fig, out)
 
 
 def plot_sweep(path, out, x, y, z, title):
@@ -148,7 +160,7 @@ def plot_sweep(path, out, x, y, z, title):
     if len(xs) > 2 and xs[0] > 0 and xs[-1] / xs[0] > 20:
         ax.set_xscale("log")
     ax.set_title(title or f"{z} over {x} and {y}")
-    fig.savefig(out, dpi=DPI)
+    save(fig, out)
 
 
 def main():

@@ -20,9 +20,11 @@ void check_positive(double v, const char* name) {
 }
 
 void check_state(const State& s, const char* name) {
-    if (!s.allFinite()) {
+    if (!s.allFinite() || s.head<3>().cwiseAbs().maxCoeff() > max_position ||
+        s.tail<3>().cwiseAbs().maxCoeff() > max_velocity) {
         std::ostringstream msg;
-        msg << "exchange: " << name << " state must be finite";
+        msg << "exchange: " << name << " state must be finite, positions within " << max_position
+            << " m and velocities within " << max_velocity << " m/s";
         throw std::invalid_argument(msg.str());
     }
 }
@@ -44,6 +46,12 @@ void check_domain(const State& s, double t, const char* who) {
 
 void validate(const ExchangeProblem& p) {
     check_mean_motion(p.omega, "exchange");
+    if (p.omega < min_mean_motion || p.omega > max_mean_motion) {
+        std::ostringstream msg;
+        msg << "exchange: mean motion " << p.omega << " 1/s is outside [" << min_mean_motion
+            << ", " << max_mean_motion << "]";
+        throw std::invalid_argument(msg.str());
+    }
     if (!std::isfinite(p.epoch)) throw std::invalid_argument("exchange: epoch must be finite");
     check_positive(p.thrower.mass, "thrower mass");
     check_positive(p.catcher.mass, "catcher mass");

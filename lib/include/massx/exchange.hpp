@@ -15,6 +15,12 @@
 
 namespace massx {
 
+/// Limits on a problem: beyond them CW relative motion, or double precision, means nothing.
+inline constexpr double min_mean_motion = 1e-9; ///< 1/s: a period of 200 years
+inline constexpr double max_mean_motion = 1.0;  ///< 1/s: a period of 6.3 s
+inline constexpr double max_position = 1e8;     ///< m, per component, at the epoch
+inline constexpr double max_velocity = 1e4;     ///< m/s, per component, at the epoch
+
 /// Largest ratio between two of the three masses, beyond which an exchange loses all precision.
 inline constexpr double max_mass_ratio = 1e15;
 

@@ -34,12 +34,8 @@ class InputError : public std::invalid_argument {
     using std::invalid_argument::invalid_argument;
 };
 
-/// Limits on inputs: beyond them CW relative motion, or double precision, means nothing.
-inline constexpr double min_mean_motion = 1e-9; ///< 1/s: a period of 200 years
-inline constexpr double max_mean_motion = 1.0;  ///< 1/s: a period of 6.3 s
-inline constexpr double max_position = 1e8;     ///< m, per component
-inline constexpr double max_velocity = 1e4;     ///< m/s, per component
-inline constexpr double max_time = 1e12;        ///< s, |epoch|, |t_e|, |t_m|
+/// Limit on times read from a scenario or the command line: |epoch|, |t_e|, |t_m|, s.
+inline constexpr double max_time = 1e12;
 
 
 struct Window {

@@ -309,17 +309,19 @@ class Search {
         if (value(h) < f0 - margin) dir = 1.0;
         else if (value(-h) < f0 - margin) dir = -1.0;
         if (dir == 0.0) return q; // verified: no better neighbour on the branch
-        // Walk downhill with doubling steps until the value rises or the branch ends.
+        // Walk downhill with doubling steps until the value rises or the branch ends (it ends
+        // at the latest a window length away).
+        const double reach = std::max(w_.te_hi - w_.te_lo, w_.flight_hi - w_.flight_lo);
         double a = 0.0, b = dir * h, fb = value(b);
         double step = h;
-        for (int k = 0; k < 80; ++k) {
+        for (int k = 0; k < 80 && std::abs(b) <= reach; ++k) {
             step *= 2.0;
             const double c = b + dir * step, fc = value(c);
             if (!(fc < fb)) {
                 if (std::isinf(fc)) {
                     // the branch leaves the window or the speed limit: find where, by bisection
                     double lo = b, hi = c;
-                    for (int i = 0; i < 60; ++i) {
+                    for (int i = 0; i < 60 && hi - lo > 1e-10 * period_; ++i) {
                         const double m = 0.5 * (lo + hi);
                         (std::isinf(value(m)) ? hi : lo) = m;
                     }
@@ -332,7 +334,7 @@ class Search {
                 const double g = 0.5 * (std::sqrt(5.0) - 1.0);
                 double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
                 double f1 = value(x1), f2 = value(x2);
-                for (int i = 0; i < 80 && hi - lo > 1e-12 * period_; ++i) {
+                for (int i = 0; i < 80 && hi - lo > 1e-8 * period_; ++i) {
                     if (f1 < f2) {
                         hi = x2;
                         x2 = x1;
@@ -579,7 +581,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     std::sort(starts.begin(), starts.end(),
               [](const Point& a, const Point& b) { return a.value < b.value; });
     std::vector<Point> found;
-    constexpr std::size_t max_starts = 48;
+    constexpr std::size_t max_starts = 32;
     for (std::size_t i = 0; i < starts.size() && i < max_starts; ++i) {
         // A sample is exactly on C̄1 = 0: should its refinement fail, the walk along the branch
         // from the sample itself stands in.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace massx {
 
@@ -71,6 +72,8 @@ struct PositionFromVelocity {
 ThrowSolution solve_throw(const State& thrower, const State& catcher, double flight_time,
                           double omega) {
     check_mean_motion(omega, "solve_throw");
+    if (!thrower.allFinite() || !catcher.allFinite())
+        throw std::invalid_argument("solve_throw: the thrower's and the catcher's states must be finite");
     ThrowSolution sol;
     sol.u = omega * flight_time;
     if (!std::isfinite(sol.u) || !(sol.u >= min_flight_angle)) {
@@ -127,6 +130,14 @@ ThrowSolution solve_throw(const State& thrower, const State& catcher, double fli
     const Vec3 a_t = (f * thrower).tail<3>();
     sol.ddv_dtm = dvs_dtm;
     sol.ddv_dte = dvs_dte - a_t;
+    if (!sol.dv.allFinite() || !sol.arrival.allFinite() || !sol.ddv_dte.allFinite() ||
+        !sol.ddv_dtm.allFinite()) { // overflow: as singular as it gets
+        ThrowSolution bad;
+        bad.status = ThrowStatus::in_plane_singular;
+        bad.u = sol.u;
+        bad.delta = sol.delta;
+        return bad;
+    }
     return sol;
 }
 

@@ -53,7 +53,8 @@ struct ThrowSolution {
 /// eq. (8) generalised. `thrower` is the state of thrower-plus-payload just before release and
 /// `catcher` the catcher's state, both at t_e. When sin u = 0 and there is no cross-track
 /// offset, every ẏ reaches the catcher: the one with δẏ = 0 (least |δv|) is returned.
-/// A singular or non-positive flight returns its status and zero vectors, never NaN.
+/// A singular or non-positive flight returns its status and zero vectors, never NaN (so does a
+/// throw whose velocities overflow a double). Non-finite states throw std::invalid_argument.
 [[nodiscard]] ThrowSolution solve_throw(const State& thrower, const State& catcher,
                                         double flight_time, double omega);
 

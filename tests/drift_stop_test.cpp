@@ -10,15 +10,7 @@ using namespace massx;
 
 namespace {
 
-ExchangeProblem paper21() {
-    ExchangeProblem p;
-    p.omega = 0.0011;
-    p.thrower.mass = 20;
-    p.catcher.mass = 20;
-    p.payload_mass = 1;
-    p.thrower.state << 242, 67, 62, -0.1254, 0.11, 0.11;
-    return p;
-}
+using test::paper21;
 
 template <class F> double bisect(F&& f, double a, double b) {
     double fa = f(a);

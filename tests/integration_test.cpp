@@ -4,59 +4,33 @@
 
 #include "massx/drift_stop.hpp"
 
+#include "odeint_util.hpp"
 #include "test_util.hpp"
 
-#include <boost/numeric/odeint.hpp>
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cmath>
 
 using namespace massx;
-namespace odeint = boost::numeric::odeint;
+using test::fly;
 
 namespace {
-
-using Y = std::array<double, 6>;
-
-/// Integrates eq. (1) from t0 to t1: x'' = −2ω z', y'' = −ω² y, z'' = 2ω x' + 3ω² z.
-Y fly(Y y, double t0, double t1, double w) {
-    if (t1 == t0) return y;
-    auto rhs = [w](const Y& s, Y& d, double) {
-        d[0] = s[3];
-        d[1] = s[4];
-        d[2] = s[5];
-        d[3] = -2 * w * s[5];
-        d[4] = -w * w * s[1];
-        d[5] = 2 * w * s[3] + 3 * w * w * s[2];
-    };
-    auto stepper = odeint::make_controlled(1e-14, 1e-14, odeint::runge_kutta_fehlberg78<Y>());
-    odeint::integrate_adaptive(stepper, rhs, y, t0, t1, (t1 - t0) / 200);
-    return y;
-}
-
-Y to_y(const State& s) { return {s[0], s[1], s[2], s[3], s[4], s[5]}; }
-State to_s(const Y& y) {
-    State s;
-    s << y[0], y[1], y[2], y[3], y[4], y[5];
-    return s;
-}
 
 void check_case(const ExchangeProblem& p, double te, double tm) {
     const ExchangeResult r = exchange(p, te, tm);
     ASSERT_TRUE(r.ok()) << test::describe(p);
     const double w = p.omega, mt = p.thrower.mass, mc = p.catcher.mass, m = p.payload_mass;
-    const Y thrower_te = fly(to_y(p.thrower.state), p.epoch, te, w);
-    const Y catcher_tm = fly(to_y(p.catcher.state), p.epoch, tm, w);
+    const State thrower_te = fly(p.thrower.state, p.epoch, te, w);
+    const State catcher_tm = fly(p.catcher.state, p.epoch, tm, w);
     // payload: released from the thrower with the library's ejection velocity
-    Y payload = thrower_te;
-    for (int i = 0; i < 3; ++i) payload[3 + i] += r.thrown.dv[i];
-    const Y payload_tm = fly(payload, te, tm, w);
-    const double pos_scale = 1.0 + to_s(thrower_te).head<3>().norm() + to_s(catcher_tm).head<3>().norm();
+    State payload = thrower_te;
+    payload.tail<3>() += r.thrown.dv;
+    const State payload_tm = fly(payload, te, tm, w);
+    const double pos_scale = 1.0 + thrower_te.head<3>().norm() + catcher_tm.head<3>().norm();
     for (int i = 0; i < 3; ++i)
         EXPECT_NEAR(payload_tm[i], catcher_tm[i], 1e-9 * pos_scale) << test::describe(p);
     // momentum, applied here
-    Y thrower_after = thrower_te, catcher_after = catcher_tm;
+    State thrower_after = thrower_te, catcher_after = catcher_tm;
     for (int i = 3; i < 6; ++i) {
         thrower_after[i] -= m / mt * r.thrown.dv[i - 3];
         catcher_after[i] = (mc * catcher_tm[i] + m * payload_tm[i]) / (mc + m);
@@ -64,8 +38,8 @@ void check_case(const ExchangeProblem& p, double te, double tm) {
     // both orbits afterwards, well past the exchange, against the library's constants
     for (double later : {0.0, 0.7, 2.3}) {
         const double t = tm + later * period(w);
-        const State a = to_s(fly(thrower_after, te, t, w));
-        const State c = to_s(fly(catcher_after, tm, t, w));
+        const State a = fly(thrower_after, te, t, w);
+        const State c = fly(catcher_after, tm, t, w);
         const State lib_a = state_from_constants(r.thrower, t, w);
         const State lib_c = state_from_constants(r.catcher, t, w);
         const State lib_rel = state_from_constants(r.relative, t, w);
@@ -103,8 +77,8 @@ TEST(integration, drift_stop_roots_leave_no_relative_drift) {
         const DriftStopResult r = solve_drift_stop(p, p.epoch, 2, 3 * period(p.omega));
         for (const auto& s : r.solutions) {
             const double w = p.omega, T = period(w);
-            Y a = fly(to_y(s.thrower_after), s.t_e, s.t_m, w), c = to_y(s.catcher_after);
-            const Y a1 = fly(a, s.t_m, s.t_m + T, w), c1 = fly(c, s.t_m, s.t_m + T, w);
+            const State a = fly(s.thrower_after, s.t_e, s.t_m, w), c = s.catcher_after;
+            const State a1 = fly(a, s.t_m, s.t_m + T, w), c1 = fly(c, s.t_m, s.t_m + T, w);
             const double sep0 = std::hypot(a[0] - c[0], a[2] - c[2]);
             const double dx = (a1[0] - c1[0]) - (a[0] - c[0]);
             EXPECT_LE(std::abs(dx), 1e-8 * (1.0 + sep0 + s.thrown.dv.norm() / w)) << test::describe(p);

@@ -9,6 +9,11 @@
 
 namespace massx::test {
 
+// GCC 12 warns, falsely, that odeint's RKF78 temporaries "may be used uninitialized" once they
+// are inlined here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 /// Integrates x'' = −2ω z', y'' = −ω² y, z'' = 2ω x' + 3ω² z from t0 to t1 (RKF78, 1e-14).
 inline State fly(const State& s0, double t0, double t1, double w) {
     using Y = std::array<double, 6>;
@@ -30,5 +35,6 @@ inline State fly(const State& s0, double t0, double t1, double w) {
     out << y[0], y[1], y[2], y[3], y[4], y[5];
     return out;
 }
+#pragma GCC diagnostic pop
 
 } // namespace massx::test

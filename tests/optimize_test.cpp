@@ -11,15 +11,7 @@ using namespace massx;
 
 namespace {
 
-ExchangeProblem paper3() {
-    ExchangeProblem p;
-    p.omega = 0.0011;
-    p.thrower.mass = 20;
-    p.catcher.mass = 20;
-    p.payload_mass = 1;
-    p.thrower.state << 242, 67, 140, -0.2244, 0.11, 0.11;
-    return p;
-}
+using test::paper3;
 
 /// Objective of an exchange, from its explicit after-states (not from evaluate()).
 double objective_of(const ExchangeProblem& p, Objective o, const ExchangeResult& e) {

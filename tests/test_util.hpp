@@ -32,6 +32,19 @@ inline ExchangeProblem random_problem(std::mt19937& rng, bool catcher_at_rest = 
     return p;
 }
 
+/// The paper's §2.1 and §3 problems: M = 20 kg, m = 1 kg, ω = 0.0011 1/s, catcher at rest.
+inline ExchangeProblem paper_problem(double z0, double vx0) {
+    ExchangeProblem p;
+    p.omega = 0.0011;
+    p.thrower.mass = 20;
+    p.catcher.mass = 20;
+    p.payload_mass = 1;
+    p.thrower.state << 242, 67, z0, vx0, 0.11, 0.11;
+    return p;
+}
+inline ExchangeProblem paper21() { return paper_problem(62, -0.1254); }
+inline ExchangeProblem paper3() { return paper_problem(140, -0.2244); }
+
 inline std::string describe(const ExchangeProblem& p) {
     std::ostringstream o;
     o.precision(17);

@@ -245,3 +245,19 @@ TEST(optimize, min_time_sees_a_pass_at_the_window_start) {
     const OptimizeResult r = optimize(p, Objective::min_time, default_window(p));
     EXPECT_EQ(r.status, OptimizeStatus::no_minimum) << r.reason;
 }
+
+TEST(optimize, coincident_in_plane_is_degenerate_not_a_search) {
+    // thrower and catcher differ only cross-track: every throw has C̄1 = 0
+    ExchangeProblem p = paper3();
+    p.thrower.state << 0, 5, 0, 0, 0.01, 0;
+    const OptimizeResult r = optimize(p, Objective::min_dv, default_window(p));
+    EXPECT_EQ(r.status, OptimizeStatus::degenerate);
+    EXPECT_NE(r.reason.find("coincide in the orbit plane"), std::string::npos);
+    EXPECT_EQ(solve_drift_stop(p, 0.0, 3).status, DriftStopStatus::degenerate);
+    // and the check is: every throw indeed stops the drift
+    for (double tm : {300.0, 1500.0, 4000.0}) {
+        const ExchangeResult e = exchange(p, 0.0, tm);
+        ASSERT_TRUE(e.ok());
+        EXPECT_NEAR(e.relative[0], 0.0, 1e-12);
+    }
+}

@@ -10,9 +10,17 @@
 
 namespace massx {
 
+bool in_plane_coincident(const ExchangeProblem& p) {
+    const State d = p.thrower.state - p.catcher.state;
+    const double tol = 1e-12 * length_scale(p);
+    return std::abs(d[0]) <= tol && std::abs(d[2]) <= tol && std::abs(d[3]) / p.omega <= tol &&
+           std::abs(d[5]) / p.omega <= tol;
+}
+
 std::string_view to_string(DriftStopStatus s) {
     switch (s) {
     case DriftStopStatus::ok: return "ok";
+    case DriftStopStatus::degenerate: return "degenerate";
     case DriftStopStatus::no_root_in_window: return "no_root_in_window";
     case DriftStopStatus::system_drifts: return "system_drifts";
     }
@@ -188,6 +196,11 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, std::size_t max_ro
     DriftStopResult res;
     const double w = p.omega;
     const double per = period(w);
+    if (in_plane_coincident(p)) {
+        res.status = DriftStopStatus::degenerate;
+        res.reason = coincident_reason;
+        return res;
+    }
     if (flight_max > max_window_periods * per) {
         std::ostringstream msg;
         msg << "solve_drift_stop: a window of " << flight_max / per << " periods is longer than "

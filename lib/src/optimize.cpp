@@ -35,6 +35,7 @@ std::string_view to_string(OptimizeStatus s) {
     case OptimizeStatus::ok: return "ok";
     case OptimizeStatus::infeasible: return "infeasible";
     case OptimizeStatus::no_minimum: return "no_minimum";
+    case OptimizeStatus::degenerate: return "degenerate";
     }
     return "ok";
 }
@@ -505,6 +506,11 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     OptimizeResult res;
     res.objective = o;
     res.window = w;
+    if (in_plane_coincident(p)) {
+        res.status = OptimizeStatus::degenerate;
+        res.reason = coincident_reason;
+        return res;
+    }
     Search search(p, o, w);
     const double T = period(p.omega);
 

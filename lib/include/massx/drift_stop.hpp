@@ -58,8 +58,18 @@ inline constexpr double max_window_periods = 100.0;
 /// Default scan step in u, rad.
 inline constexpr double drift_stop_step = 2.0 * pi / 256.0;
 
+/// True when thrower and catcher coincide in the orbit plane (they differ only cross-track):
+/// then every throw has C̄1 = 0 and the drift-stop condition constrains nothing.
+[[nodiscard]] bool in_plane_coincident(const ExchangeProblem& p);
+
+/// The reason given for a problem that is in_plane_coincident.
+inline constexpr const char* coincident_reason =
+    "degenerate: thrower and catcher coincide in the orbit plane (they differ only cross-track), "
+    "so every throw stops the relative drift; C1bar = 0 constrains nothing";
+
 enum class DriftStopStatus {
     ok,
+    degenerate,        ///< in_plane_coincident: every catch time works
     no_root_in_window, ///< no drift-stopping catch time in the window
     system_drifts,     ///< both orbits closed asked for, but the system's centre of mass drifts
 };

@@ -54,6 +54,7 @@ enum class OptimizeStatus {
     ok,
     infeasible, ///< no throw in the window stops the drift (within the speed limit)
     no_minimum, ///< the objective has an infimum in the window that no throw attains
+    degenerate, ///< in_plane_coincident: C̄1 = 0 everywhere, not a curve
 };
 
 [[nodiscard]] std::string_view to_string(OptimizeStatus s);

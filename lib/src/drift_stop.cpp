@@ -51,14 +51,12 @@ double drift_stop_residual(const State& thrower_te, const State& catcher_te, dou
     return -(s * wx + 2.0 * omc * wz) - f.delta * (thrower_te[3] + dvx_star) / omega;
 }
 
-namespace {
-
-/// Golden-section search for the minimum of sign·g on [a, b]; returns the abscissa.
-template <class F> double golden_min(F&& f, double a, double b) {
+double golden_section_min(const std::function<double(double)>& f, double a, double b, double tol,
+                          int max_iter) {
     const double r = 0.5 * (std::sqrt(5.0) - 1.0);
     double c = b - r * (b - a), d = a + r * (b - a);
     double fc = f(c), fd = f(d);
-    for (int i = 0; i < 60 && b - a > 1e-14 * std::max(1.0, std::abs(b)); ++i) {
+    for (int i = 0; i < max_iter && b - a > tol; ++i) {
         if (fc < fd) {
             b = d;
             d = c;
@@ -73,10 +71,8 @@ template <class F> double golden_min(F&& f, double a, double b) {
             fd = f(d);
         }
     }
-    return 0.5 * (a + b);
+    return fc < fd ? c : d;
 }
-
-} // namespace
 
 std::vector<double> bracket_roots(const std::function<double(double)>& f, double lo, double hi,
                                   double step, std::size_t max_roots, std::size_t* evaluations) {
@@ -140,7 +136,8 @@ std::vector<double> bracket_sampled(const std::function<double(double)>& f_in,
             // |f| has a local minimum near a without a sign change: look for a double crossing.
             const double sgn = fa > 0.0 ? 1.0 : -1.0;
             const double left = xs[i - 2], fl = fs[i - 2];
-            const double xm = golden_min([&](double x) { return sgn * f(x); }, left, b);
+            const double xm = golden_section_min([&](double x) { return sgn * f(x); }, left, b,
+                                                 1e-14 * std::max(1.0, std::abs(b)), 60);
             const double fm = f(xm);
             if (fm == 0.0 || (fm < 0.0) != (fa < 0.0)) {
                 if ((fl < 0.0) != (fm < 0.0)) accept(left, xm, fl, fm);

@@ -331,26 +331,9 @@ class Search {
                     return r && r->value < q.value ? *r : q;
                 }
                 // minimum bracketed in [a, c]: golden section
-                double lo = std::min(a, c), hi = std::max(a, c);
-                const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-                double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-                double f1 = value(x1), f2 = value(x2);
-                for (int i = 0; i < 80 && hi - lo > 1e-8 * period_; ++i) {
-                    if (f1 < f2) {
-                        hi = x2;
-                        x2 = x1;
-                        f2 = f1;
-                        x1 = hi - g * (hi - lo);
-                        f1 = value(x1);
-                    } else {
-                        lo = x1;
-                        x1 = x2;
-                        f1 = f2;
-                        x2 = lo + g * (hi - lo);
-                        f2 = value(x2);
-                    }
-                }
-                const auto r = at(f1 < f2 ? x1 : x2);
+                const double s = golden_section_min(value, std::min(a, c), std::max(a, c),
+                                                    1e-8 * period_, 80);
+                const auto r = at(s);
                 return r && r->value < q.value ? *r : q;
             }
             a = b;

@@ -30,6 +30,11 @@ namespace massx {
                                                   std::size_t max_roots,
                                                   std::size_t* evaluations = nullptr);
 
+/// Golden-section search for a minimum of f on [a, b] until the bracket is narrower than tol
+/// (at most max_iter steps); returns the better of the last two interior points.
+[[nodiscard]] double golden_section_min(const std::function<double(double)>& f, double a, double b,
+                                        double tol, int max_iter);
+
 /// sin u, 1 − cos u and Δ(u) of a flight u = ωτ, for evaluating many residuals at one u.
 struct FlightTrig {
     double u, s, omc, delta;

@@ -34,7 +34,11 @@ std::optional<double> opt(CLI::Option* o, double v) {
     return o->count() ? std::optional<double>(v) : std::nullopt;
 }
 
-void print(const std::string& s) { std::fwrite(s.data(), 1, s.size(), stdout); }
+/// The report on standard output, flushed before anything goes to standard error.
+void print(const std::string& s) {
+    std::fwrite(s.data(), 1, s.size(), stdout);
+    std::fflush(stdout);
+}
 
 std::string num(double v) {
     std::ostringstream o;
@@ -202,7 +206,9 @@ int main(int argc, char** argv) try {
             const ThrowTimes t = resolve_throw_times(sc, opt(ex_te_o, ex_te), opt(ex_tm_o, ex_tm));
             const ExchangeResult r = exchange(sc.problem, t.t_e, t.t_m);
             if (r.ok()) write_trajectory(ex_traj, sc, r);
-            print(render_exchange(sc, r, format_of(ex_c.json)));
+            const auto warnings = exchange_warnings(sc, r);
+            print(render_exchange(sc, r, warnings, format_of(ex_c.json)));
+            std::cerr << warning_lines(warnings);
             if (!r.ok()) {
                 std::cerr << "massx exchange: no throw reaches the catcher at t_m = " << t.t_m
                           << " s: " << explain(r.thrown.status) << "\n";
@@ -214,22 +220,18 @@ int main(int argc, char** argv) try {
             if (!ds_traj.empty()) check_writable(ds_traj);
             const Scenario sc = load_scenario(ds_c.scenario);
             const double t_e = resolve_throw_time(sc, opt(ds_te_o, ds_te));
-            double w = 0.0;
-            if (win_o->count()) {
-                if (!std::isfinite(window) || !(window > 0.0))
-                    throw InputError("--window: must be a positive number of seconds, got " + num(window));
-                if (window > max_window_periods * period(sc.problem.omega))
-                    throw InputError("--window: " + num(window) + " s is longer than " +
-                                     num(max_window_periods) + " periods");
-                w = window;
-            } else if (sc.search.flight_time) {
-                w = sc.search.flight_time->hi;
-            }
-            const auto n = static_cast<std::size_t>(roots);
-            const DriftStopResult r = both ? solve_both_closed(sc.problem, t_e, n, w)
-                                           : solve_drift_stop(sc.problem, t_e, n, w);
+            const DriftStopRequest q = drift_stop_request(
+                sc, static_cast<std::size_t>(roots), opt(win_o, window));
+            const DriftStopResult r = both ? solve_both_closed(sc.problem, t_e, q.options)
+                                           : solve_drift_stop(sc.problem, t_e, q.options);
+            std::vector<Warning> warnings = sc.warnings;
+            for (std::size_t i = 0; i < r.solutions.size(); ++i)
+                for (Warning& wn : cw_validity(sc.problem, r.solutions[i], sc.orbit_radius,
+                                               "root " + std::to_string(i + 1) + ": "))
+                    warnings.push_back(std::move(wn));
             if (!r.solutions.empty()) write_trajectory(ds_traj, sc, r.solutions.front());
-            print(render_drift_stop(sc, r, both, format_of(ds_c.json)));
+            print(render_drift_stop(sc, r, q, both, warnings, format_of(ds_c.json)));
+            std::cerr << warning_lines(warnings);
             if (r.status != DriftStopStatus::ok) {
                 std::cerr << "massx solve-drift-stop: " << r.reason << "\n";
                 return Exit::no_answer;
@@ -243,7 +245,11 @@ int main(int argc, char** argv) try {
             const OptimizeResult r =
                 optimize(sc.problem, *parse_objective(objective), scenario_window(sc));
             if (!r.optima.empty()) write_trajectory(op_traj, sc, r.optima.front().exchange);
-            print(render_optimize(sc, r, from_file ? "scenario" : "default", format_of(op_c.json)));
+            const auto warnings = r.optima.empty() ? sc.warnings
+                                                   : exchange_warnings(sc, r.optima.front().exchange);
+            print(render_optimize(sc, r, from_file ? "scenario" : "default", warnings,
+                                  format_of(op_c.json)));
+            std::cerr << warning_lines(warnings);
             if (r.status != OptimizeStatus::ok) {
                 std::cerr << "massx optimize: " << r.reason << "\n";
                 return Exit::no_answer;
@@ -263,7 +269,7 @@ int main(int argc, char** argv) try {
                                      "take the scenario's search window");
                 const PlannedThrow pt = plan_throw(
                     sc.problem, plan, resolve_throw_time(sc, opt(eb_te_o, eb_te)),
-                    sc.search.flight_time ? sc.search.flight_time->hi : 0.0, scenario_window(sc));
+                    drift_stop_request(sc, 1, std::nullopt).options, scenario_window(sc));
                 if (!pt.ok) {
                     std::cerr << "massx error-budget: --plan " << plan << ": " << pt.reason << "\n";
                     return Exit::no_answer;
@@ -280,9 +286,14 @@ int main(int argc, char** argv) try {
                 return Exit::no_answer;
             }
             ErrorBudget b = error_budget(sc.problem, t.t_e, t.t_m, sc.errors.capture_radius);
-            if (sc.has_errors || samples_o->count())
+            std::vector<Warning> warnings = exchange_warnings(sc, ex);
+            if (sc.has_errors || samples_o->count()) {
                 b.monte_carlo = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, threads);
-            print(render_error_budget(sc, b, source, format_of(eb_c.json)));
+                if (!has_error_source(sc.errors))
+                    warnings.push_back(no_error_source_warning(sc.errors.samples));
+            }
+            print(render_error_budget(sc, b, source, warnings, format_of(eb_c.json)));
+            std::cerr << warning_lines(warnings);
             return Exit::ok;
         }
         if (*sw) {

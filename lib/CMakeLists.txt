@@ -1,9 +1,11 @@
 add_library(massx_core
+  src/roots.cpp
   src/cw.cpp
   src/frames.cpp
   src/throw.cpp
   src/exchange.cpp
   src/drift_stop.cpp
+  src/validity.cpp
   src/nlp.cpp
   src/optimize.cpp
   src/error_budget.cpp

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 include(GoogleTest)
 
-set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test optimize_test error_budget_test scenario_test
+set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test roots_test validity_test optimize_test error_budget_test scenario_test
     integration_test)
 foreach(t IN LISTS MASSX_UNIT_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -35,4 +35,8 @@ add_test(NAME sweep.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_te
 
 # Determinism: every command twice on every scenario, and the Monte Carlo over thread counts.
 add_test(NAME determinism.all_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism_test.sh
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
+
+# Issue 10 through the command line: roots, windows, shortfalls, warnings, unit hints.
+add_test(NAME cli.trust COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_trust_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)

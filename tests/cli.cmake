@@ -28,7 +28,14 @@ foreach(cfg IN LISTS MASSX_CONFIGS)
   massx_cli(propagate.${stem} 0 "\"states\"" propagate ${cfg} --json)
   massx_cli(propagate_csv.${stem} 0 "t,x,y,z,vx,vy,vz" propagate ${cfg} --csv --body catcher)
   massx_cli(exchange.${stem} 0 "\"relative\"" exchange ${cfg} --json)
-  massx_cli(drift_stop.${stem} 0 "\"solutions\"" solve-drift-stop ${cfg} --json)
+  if(stem STREQUAL "paper-3.3")
+    # its throw at t_e = 925 s stops the drift only with a 99.39 s flight, below the window's
+    # 100 s lower bound (issue 10: the lower bound used to be ignored)
+    massx_cli(drift_stop.${stem} 1 "\"found\": 0.*no catch time t_m with t_m - t_e in \\[100, 5711\\.98"
+              solve-drift-stop ${cfg} --json)
+  else()
+    massx_cli(drift_stop.${stem} 0 "\"solutions\"" solve-drift-stop ${cfg} --json)
+  endif()
 endforeach()
 
 foreach(cfg IN LISTS MASSX_CONFIGS)

@@ -1,6 +1,6 @@
 #include "massx/error_budget.hpp"
 
-#include <boost/math/tools/toms748_solve.hpp>
+#include "massx/roots.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -41,31 +41,30 @@ std::array<double, 4> paper_velocity_coefficients(double u) {
 
 namespace {
 
-/// Largest |ε| in direction `sign` with |miss(ε')| ≤ R for all 0 ≤ |ε'| ≤ |ε| (up to `cap`).
+/// Largest |ε| in direction `sign` with |miss(ε')| ≤ R for all 0 ≤ |ε'| ≤ |ε| (up to `cap`):
+/// the first root of |miss| − R after 0, by the shared scan (roots.hpp), so that a brief exit
+/// from the sphere between two samples (a local maximum of the miss) is caught as a double
+/// crossing. A miss that is not a number counts as outside.
 double exact_timing_bound(const ExchangeProblem& p, double t_e, double t_m, const Vec3& dv,
                           double R, double linear, double sign, double cap) {
-    auto f = [&](double e) { return timing_miss(p, t_e, t_m, dv, sign * e).norm() - R; };
+    auto f = [&](double e) {
+        const double d = timing_miss(p, t_e, t_m, dv, sign * e).norm() - R;
+        return std::isfinite(d) ? d : std::numeric_limits<double>::max();
+    };
+    if (f(0.0) > 0.0) return 0.0;
+    // a quarter of the linear bound: the miss is close to linear over one step
     const double h = std::min(std::isfinite(linear) ? 0.25 * linear : cap / 64.0, cap / 64.0);
-    double a = 0.0, fa = f(0.0);
-    if (fa > 0.0) return 0.0;
-    for (int k = 1; k <= 4096; ++k) {
-        const double b = std::min(cap, k * h), fb = f(b);
-        if (!(fb <= 0.0)) { // outside the sphere, or a miss that is not a number
-            if (!std::isfinite(fb)) return a;
-            std::uintmax_t iters = 200;
-            try {
-                const auto br = boost::math::tools::toms748_solve(
-                    f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(), iters);
-                return br.first; // the captured side of the bracket
-            } catch (const std::domain_error&) {
-                return a;
-            }
-        }
-        if (b >= cap) return cap;
-        a = b;
-        fa = fb;
-    }
-    return a;
+    // 4096 such steps, then (if the miss is still inside, which needs a miss that stops growing)
+    // the rest of the window in at most 1e6 steps
+    const double near = std::min(cap, 4096.0 * h);
+    auto roots = find_roots(f, RootWindow{0.0, near, false}, h, 1);
+    if (roots.empty() && near < cap)
+        roots = find_roots(f, RootWindow{near, cap, false}, std::max(h, (cap - near) / 1e6), 1);
+    if (roots.empty()) return cap;
+    // the captured side of the crossing (a root a hair outside would overstate the bound)
+    double x = roots.front();
+    for (int i = 0; i < 4 && f(x) > 0.0 && x > 0.0; ++i) x = std::nextafter(x, 0.0);
+    return f(x) > 0.0 ? 0.0 : x;
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -172,11 +171,26 @@ ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m, doubl
     return b;
 }
 
+bool has_error_source(const ErrorModel& m) {
+    return m.throw_time_sigma != 0.0 || m.velocity_covariance.cwiseAbs().maxCoeff() != 0.0 ||
+           m.release_position_sigma.cwiseAbs().maxCoeff() != 0.0 ||
+           m.catch_offset_sigma.cwiseAbs().maxCoeff() != 0.0;
+}
+
+Warning no_error_source_warning(std::uint64_t samples) {
+    return {"monte_carlo_error_sources", 0.0, 0.0,
+            "the Monte Carlo has no error source (every sigma and the covariance in the errors "
+            "block are 0 or absent): all " + std::to_string(samples) +
+                " samples are the nominal throw, so its capture probability says nothing"};
+}
+
 PlannedThrow plan_throw(const ExchangeProblem& p, std::string_view plan, double t_e,
-                        double flight_max, const SearchWindow& window) {
+                        const DriftStopOptions& drift_stop, const SearchWindow& window) {
     PlannedThrow out;
     if (plan == "drift-stop") {
-        const DriftStopResult r = solve_drift_stop(p, t_e, 1, flight_max);
+        DriftStopOptions o = drift_stop;
+        o.max_roots = 1;
+        const DriftStopResult r = solve_drift_stop(p, t_e, o);
         if (r.status != DriftStopStatus::ok) {
             out.reason = r.reason;
             return out;

@@ -2,7 +2,6 @@
 
 #include "massx/nlp.hpp"
 
-#include <boost/math/tools/toms748_solve.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -106,6 +105,9 @@ ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e, doub
 
 namespace {
 
+/// A slice holds a few roots per period of its length; this caps a pathological one.
+constexpr std::size_t max_slice_roots = 1000;
+
 constexpr double link_radians = 0.35; // samples of one branch on adjacent slices lie this close
 
 struct Point {
@@ -169,8 +171,10 @@ class Search {
             fs.push_back(drift_stop_residual(xt, xc, dvx_, f, omega_));
         }
         evaluations += flights.size();
-        return bracket_sampled([&](double u) { return residual(xt, xc, u); }, std::move(xs),
-                               std::move(fs), 1000, &evaluations);
+        // [lo, hi], but a flight of u = 0 is no flight (g(0) = 0 always)
+        const bool include_lo = xs.front() > 0.0;
+        return roots_of_samples([&](double u) { return residual(xt, xc, u); }, xs, fs, include_lo,
+                                max_slice_roots, &evaluations);
     }
 
     /// Roots t_e of g at fixed τ within the throw-time window; the states at the shared t_e
@@ -187,8 +191,8 @@ class Search {
         auto f = [&](double t_e) {
             return residual(thrower_state(p_, t_e), catcher_state(p_, t_e), u);
         };
-        // (lo, hi]: a root exactly at lo is caught by the t_e slice there
-        return bracket_sampled(f, te_grid, std::move(fs), 1000, &evaluations);
+        // [lo, hi]: a root at a window edge is a start point of both families
+        return roots_of_samples(f, te_grid, fs, true, max_slice_roots, &evaluations);
     }
 
     /// Refines a start point with SLSQP, then projects it onto C̄1 = 0.
@@ -375,16 +379,10 @@ class Search {
             for (const double b : {x0 - h, x0 + h}) {
                 const double fb = f(b);
                 if ((fb < 0.0) != (f0 < 0.0)) {
-                    std::uintmax_t iters = 100;
                     const double lo = std::min(x0, b), hi = std::max(x0, b);
-                    try {
-                        const auto br = boost::math::tools::toms748_solve(
-                            f, lo, hi, lo == x0 ? f0 : fb, lo == x0 ? fb : f0,
-                            boost::math::tools::eps_tolerance<double>(), iters);
-                        root = 0.5 * (br.first + br.second);
-                    } catch (const std::domain_error&) { // f turned non-finite in the bracket
-                        return false;
-                    }
+                    const auto r = refine_bracket(f, lo, hi, lo == x0 ? f0 : fb, lo == x0 ? fb : f0);
+                    if (!r) return false; // f turned non-finite in the bracket
+                    root = *r;
                     return true;
                 }
             }
@@ -501,8 +499,9 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     // pass each other along-track, ever shorter flights stop the drift (|δv| ~ 1/τ).
     if (o == Objective::min_time && w.flight_lo == 0.0 && !w.max_throw_speed) {
         auto dx = [&](double t) { return catcher_state(p, t)[0] - thrower_state(p, t)[0]; };
-        auto pass = bracket_roots(dx, w.te_lo, w.te_hi, T / 256.0, 1, &search.evaluations);
-        if (std::abs(dx(w.te_lo)) <= 1e-12 * length_scale(p)) pass.insert(pass.begin(), w.te_lo);
+        std::vector<double> pass;
+        if (std::abs(dx(w.te_lo)) <= 1e-12 * length_scale(p)) pass.push_back(w.te_lo);
+        else pass = find_roots(dx, RootWindow{w.te_lo, w.te_hi, true}, T / 256.0, 1, &search.evaluations);
         if (!pass.empty()) {
             res.status = OptimizeStatus::no_minimum;
             res.reason = "no minimum: at t_e = " + num(pass.front()) +

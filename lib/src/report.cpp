@@ -100,7 +100,61 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r) {
 
 std::string dump(const json& j) { return j.dump(2) + "\n"; }
 
+json warnings_json(const std::vector<Warning>& ws) {
+    json a = json::array();
+    for (const Warning& w : ws)
+        a.push_back({{"quantity", w.quantity}, {"value", w.value}, {"threshold", w.threshold},
+                     {"message", w.message}});
+    return a;
+}
+
 } // namespace
+
+std::vector<Warning> exchange_warnings(const Scenario& sc, const ExchangeResult& r,
+                                       const std::string& label) {
+    std::vector<Warning> out = sc.warnings;
+    for (Warning& w : cw_validity(sc.problem, r, sc.orbit_radius, label)) out.push_back(std::move(w));
+    return out;
+}
+
+std::string warning_lines(const std::vector<Warning>& ws) {
+    std::string out;
+    for (const Warning& w : ws) out += "warning: " + w.message + "\n";
+    return out;
+}
+
+DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
+                                    std::optional<double> window) {
+    DriftStopRequest q;
+    q.options.max_roots = roots;
+    const double per = period(sc.problem.omega);
+    if (sc.search.flight_time) {
+        q.options.flight_lo = sc.search.flight_time->lo;
+        q.lo_source = "search.flight_time";
+    }
+    if (window) {
+        if (!std::isfinite(*window) || !(*window > 0.0))
+            throw InputError("--window: must be a positive number of seconds, got " +
+                             fmt::format("{}", *window));
+        if (*window < q.options.flight_lo)
+            throw InputError(fmt::format("--window: {} s ends before the scenario's "
+                                         "search.flight_time starts ({} s)",
+                                         *window, q.options.flight_lo));
+        if (*window - q.options.flight_lo > max_window_periods * per)
+            throw InputError(fmt::format("--window: {} s is longer than {} periods", *window,
+                                         max_window_periods));
+        q.options.flight_hi = *window;
+        q.hi_source = "--window";
+    } else if (sc.search.flight_time) {
+        q.options.flight_hi = sc.search.flight_time->hi;
+        q.hi_source = "search.flight_time";
+    }
+    if (sc.search.max_throw_speed) {
+        q.options.max_throw_speed = sc.search.max_throw_speed;
+        q.speed_source = "search.max_throw_speed";
+    }
+    return q;
+}
 
 std::string render_propagate(const Scenario& sc, std::string_view body, const Constants& c,
                              const std::vector<Sample>& states, Format f) {
@@ -146,9 +200,11 @@ std::string render_propagate(const Scenario& sc, std::string_view body, const Co
     return out;
 }
 
-std::string render_exchange(const Scenario& sc, const ExchangeResult& r, Format f) {
+std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
+                            const std::vector<Warning>& warnings, Format f) {
     if (f == Format::json) {
         json j = header(sc);
+        j["warnings"] = warnings_json(warnings);
         j["throw"] = throw_json(sc, r);
         if (r.ok()) {
             j["after"] = after_json(r);
@@ -165,14 +221,34 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r, Format 
     return out + exchange_text(sc, r);
 }
 
-std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r, bool both_closed,
-                              Format f) {
+std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
+                              const DriftStopRequest& q, bool both_closed,
+                              const std::vector<Warning>& warnings, Format f) {
+    const std::size_t found = r.solutions.size();
+    const bool short_of = r.status == DriftStopStatus::ok && found < r.requested;
+    const std::string lo_src = q.lo_source.empty() ? "default" : q.lo_source;
+    const std::string hi_src =
+        q.hi_source.empty() ? fmt::format("default: until {} root{} are found, at most {} periods",
+                                          r.requested, r.requested == 1 ? "" : "s",
+                                          max_window_periods)
+                            : q.hi_source;
     if (f == Format::json) {
         json j = header(sc);
+        j["warnings"] = warnings_json(warnings);
         j["problem"] = both_closed ? "both-closed" : "drift-stop";
         j["status"] = std::string(to_string(r.status));
-        j["window"] = json{{"flight_time", json::array({0.0, r.flight_max})}};
+        json wj{{"flight_time", json::array({r.flight_lo, r.flight_hi})},
+                {"flight_time_source", json::array({lo_src, hi_src})},
+                {"open_ended", r.open_ended}};
+        if (q.options.max_throw_speed) {
+            wj["max_throw_speed"] = *q.options.max_throw_speed;
+            wj["max_throw_speed_source"] = q.speed_source;
+        }
+        j["window"] = std::move(wj);
+        j["requested"] = r.requested;
+        j["found"] = found;
         j["rejected_singular"] = r.rejected_singular;
+        j["rejected_speed"] = r.rejected_speed;
         if (!r.reason.empty()) j["reason"] = r.reason;
         json arr = json::array();
         for (const auto& s : r.solutions) {
@@ -183,21 +259,32 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r, bool
         j["solutions"] = std::move(arr);
         return dump(j);
     }
-    std::string out = fmt::format("{}: {} ({} frame), catch within {:.3f} s of the throw\n", sc.name,
-                                  both_closed ? "close both orbits (paper 2.2)"
-                                              : "stop the relative drift (paper 2.1)",
-                                  frame_name(sc.frame), r.flight_max);
+    std::string out = fmt::format(
+        "{}: {} ({} frame)\n  window: flight time t_m - t_e in [{:.3f}, {:.3f}] s (lower bound: {}; "
+        "upper bound: {})",
+        sc.name, both_closed ? "close both orbits (paper 2.2)" : "stop the relative drift (paper 2.1)",
+        frame_name(sc.frame), r.flight_lo, r.flight_hi, lo_src, hi_src);
+    out += q.options.max_throw_speed
+               ? fmt::format(", |dv| <= {} m/s (from {})\n", *q.options.max_throw_speed, q.speed_source)
+               : std::string(", no speed limit\n");
+    if (r.rejected_speed > 0)
+        out += fmt::format("  {} root{} dropped: |dv| above max_throw_speed\n", r.rejected_speed,
+                           r.rejected_speed == 1 ? "" : "s");
     if (r.status != DriftStopStatus::ok) return out + "  no solution: " + r.reason + "\n";
     int i = 0;
     for (const auto& s : r.solutions) {
         out += fmt::format("root {}:\n", ++i);
         out += exchange_text(sc, s);
     }
+    if (short_of)
+        out += fmt::format("note: found {} of the {} roots requested in this window; widen it with "
+                           "--window or search.flight_time\n",
+                           found, r.requested);
     return out;
 }
 
 std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::string_view plan,
-                                Format f) {
+                                const std::vector<Warning>& warnings, Format f) {
     auto fv = [&](const Vec3& v) { return from_paper(v, sc.frame); };
     const TimingBudget& t = b.timing;
     const VelocityBudget& v = b.velocity;
@@ -206,6 +293,7 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::s
     const MissEllipsoid el = miss_ellipsoid(v.position_from_velocity, sc.errors.velocity_covariance);
     if (f == Format::json) {
         json j = header(sc);
+        j["warnings"] = warnings_json(warnings);
         j["plan"] = json{{"t_e", b.t_e}, {"t_m", b.t_m}, {"flight_time", b.t_m - b.t_e},
                          {"u", sc.problem.omega * (b.t_m - b.t_e)}, {"source", std::string(plan)}};
         j["capture_radius"] = b.capture_radius;
@@ -390,10 +478,12 @@ std::string_view value_unit(Objective o) {
 } // namespace
 
 std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
-                            std::string_view window_source, Format f) {
+                            std::string_view window_source, const std::vector<Warning>& warnings,
+                            Format f) {
     const SearchWindow& w = r.window;
     if (f == Format::json) {
         json j = header(sc);
+        j["warnings"] = warnings_json(warnings);
         j["objective"] = std::string(to_string(r.objective));
         j["status"] = std::string(to_string(r.status));
         j["window"] = window_json(w, window_source);

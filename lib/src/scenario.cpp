@@ -1,5 +1,7 @@
 #include "massx/scenario.hpp"
 
+#include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -259,12 +261,49 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                 fail(sc.source, "/orbit",
                      "give either \"mean_motion\" or \"radius\" (with optional \"mu\"), not both");
             p.omega = orbit.positive("mean_motion");
+            const double w = p.omega;
+            if (w > max_mean_motion && w <= 20.0 && std::isfinite(w))
+                // LEO to GEO is 1 to 16 revolutions per day
+                fail(sc.source, "/orbit/mean_motion",
+                     "mean motion " + num(w) + " 1/s is outside [" + num(min_mean_motion) + ", " +
+                         num(max_mean_motion) + "] 1/s; " + num(w) +
+                         " looks like revolutions per day (" + num(w) + " rev/day = " +
+                         fmt::format("{:.6g}", w * 2.0 * pi / 86400.0) +
+                         " 1/s): mean_motion is in rad/s");
             check_omega(p.omega, "/orbit/mean_motion");
+            sc.orbit_radius = std::cbrt(mu_earth / (w * w));
+            sc.orbit_radius_source = "from mean_motion with Earth's mu";
+            if (sc.orbit_radius < earth_radius) {
+                // an Earth orbit cannot be this fast; deg/s would be (LEO is ~0.06 deg/s)
+                const double rad = w * pi / 180.0;
+                std::string msg = fmt::format(
+                    "mean_motion {} 1/s would put an orbit about the Earth at {:.6g} m from its "
+                    "centre, below its surface", num(w), sc.orbit_radius);
+                if (std::cbrt(mu_earth / (rad * rad)) >= earth_radius)
+                    msg += fmt::format("; {} looks like degrees per second ({:.6g} rad/s): "
+                                       "mean_motion is in rad/s", num(w), rad);
+                sc.warnings.push_back({"mean_motion", w, std::sqrt(mu_earth / std::pow(earth_radius, 3)),
+                                       msg + " (the CW results hold for any central body; the "
+                                             "validity warnings assume the Earth)"});
+            }
         } else if (orbit.has("radius")) {
             const double r = orbit.positive("radius");
-            const double mu = orbit.has("mu") ? orbit.positive("mu") : mu_earth;
+            const bool earth = !orbit.has("mu");
+            const double mu = earth ? mu_earth : orbit.positive("mu");
             p.omega = std::sqrt(mu / r / r / r);
+            if (earth && r < earth_radius) {
+                std::string msg = "radius " + num(r) + " m is below the Earth's surface (" +
+                                  num(earth_radius) + " m) with the default mu";
+                if (r * 1e3 >= earth_radius && r * 1e3 < 1e9)
+                    msg += "; " + num(r) + " looks like kilometres (" + num(r) + " km = " +
+                           num(r * 1e3) + " m): radius is in m";
+                else
+                    msg += ": radius is in m; give \"mu\" for another central body";
+                fail(sc.source, "/orbit/radius", msg);
+            }
             check_omega(p.omega, "/orbit/radius");
+            sc.orbit_radius = r;
+            sc.orbit_radius_source = "given";
         } else {
             fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
         }

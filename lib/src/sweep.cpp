@@ -219,6 +219,10 @@ std::vector<std::string> result_keys(const SweepGrid& g) {
 void compute(const SweepGrid& g, const Scenario& sc, json& row) {
     const std::string& sub = g.command[0];
     json r = json::object();
+    std::vector<Warning> warnings = sc.warnings;
+    auto warn = [&](const ExchangeResult& e) {
+        for (Warning& w : cw_validity(sc.problem, e, sc.orbit_radius)) warnings.push_back(std::move(w));
+    };
     auto no_solution = [&](const std::string& why) {
         row["status"] = "no_solution";
         row["reason"] = why;
@@ -227,14 +231,17 @@ void compute(const SweepGrid& g, const Scenario& sc, json& row) {
         const OptimizeResult o = optimize(sc.problem, *parse_objective(g.command[1]), scenario_window(sc));
         if (o.status != OptimizeStatus::ok) return no_solution(o.reason);
         const Optimum& b = o.optima[0];
+        warn(b.exchange);
         r = {{"t_e", b.exchange.t_e}, {"t_m", b.exchange.t_m}, {"flight_time", b.exchange.t_m - b.exchange.t_e},
              {"dv_norm", b.exchange.thrown.dv.norm()}, {"value", b.value}, {"active_bounds", b.active_bounds}};
     } else if (sub == "solve-drift-stop") {
         const double t_e = sc.throw_spec.t_e.value_or(sc.problem.epoch);
-        const DriftStopResult d = solve_drift_stop(sc.problem, t_e, 1,
-                                                   sc.search.flight_time ? sc.search.flight_time->hi : 0.0);
+        // the first root, in the scenario's window and under its speed limit, as the CLI has it
+        const DriftStopResult d =
+            solve_drift_stop(sc.problem, t_e, drift_stop_request(sc, 1, std::nullopt).options);
         if (d.status != DriftStopStatus::ok) return no_solution(d.reason);
         const ExchangeResult& e = d.solutions[0];
+        warn(e);
         const Shape s = shape(e.relative);
         r = {{"t_e", e.t_e}, {"t_m", e.t_m}, {"flight_time", e.t_m - e.t_e}, {"dv_norm", e.thrown.dv.norm()},
              {"relative_A", s.A}, {"relative_B", s.B}};
@@ -242,6 +249,7 @@ void compute(const SweepGrid& g, const Scenario& sc, json& row) {
         const ThrowTimes t = resolve_throw_times(sc, std::nullopt, std::nullopt);
         const ExchangeResult e = exchange(sc.problem, t.t_e, t.t_m);
         if (!e.ok()) return no_solution(std::string(explain(e.thrown.status)));
+        warn(e);
         const Shape s = shape(e.relative);
         r = {{"dv_norm", e.thrown.dv.norm()}, {"relative_C1", e.relative[0]}, {"relative_A", s.A},
              {"relative_B", s.B}, {"drift_per_rev", s.drift_per_rev}};
@@ -249,23 +257,34 @@ void compute(const SweepGrid& g, const Scenario& sc, json& row) {
         ThrowTimes t{};
         if (g.command.size() == 3) {
             const PlannedThrow pt = plan_throw(sc.problem, g.command[2], sc.throw_spec.t_e.value_or(sc.problem.epoch),
-                                               sc.search.flight_time ? sc.search.flight_time->hi : 0.0,
+                                               drift_stop_request(sc, 1, std::nullopt).options,
                                                scenario_window(sc));
             if (!pt.ok) return no_solution(pt.reason);
             t = {pt.t_e, pt.t_m};
         } else {
             t = resolve_throw_times(sc, std::nullopt, std::nullopt);
         }
-        if (!exchange(sc.problem, t.t_e, t.t_m).ok()) return no_solution("the planned throw is singular");
+        const ExchangeResult e = exchange(sc.problem, t.t_e, t.t_m);
+        if (!e.ok()) return no_solution("the planned throw is singular");
+        warn(e);
         const ErrorBudget b = error_budget(sc.problem, t.t_e, t.t_m, sc.errors.capture_radius);
         r = {{"t_e", t.t_e}, {"t_m", t.t_m}, {"timing_max_error_linear", b.timing.max_error_linear},
              {"velocity_worst_direction_bound", b.velocity.worst_direction_bound},
              {"offcenter_max_drift_per_rev", b.offcenter.max_drift_per_rev}};
-        if (sc.has_errors)
+        if (sc.has_errors) {
             r["capture_probability"] = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, 1).capture_probability;
+            if (!has_error_source(sc.errors)) warnings.push_back(no_error_source_warning(sc.errors.samples));
+        }
     }
     row["status"] = "ok";
     row["results"] = std::move(r);
+    // as in the CLI's JSON, without the message (JSONL only; the CSV keeps its columns)
+    if (!warnings.empty()) {
+        json ws = json::array();
+        for (const Warning& w : warnings)
+            ws.push_back({{"quantity", w.quantity}, {"value", w.value}, {"threshold", w.threshold}});
+        row["warnings"] = std::move(ws);
+    }
 }
 
 std::string csv_field(const json& v) {

@@ -7,33 +7,15 @@
 /// singular (Δ = 0 too) are not roots and are counted as rejected.
 
 #include "massx/exchange.hpp"
+#include "massx/roots.hpp"
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace massx {
-
-/// Zeros of a continuous f in (lo, hi], increasing: samples every `step`, brackets each sign
-/// change and refines it (TOMS 748); where |f| has a local minimum between samples without a
-/// sign change, a golden-section search looks for a double crossing. At most max_roots.
-/// Counts every evaluation of f in *evaluations when given.
-[[nodiscard]] std::vector<double> bracket_roots(const std::function<double(double)>& f, double lo,
-                                                double hi, double step, std::size_t max_roots,
-                                                std::size_t* evaluations = nullptr);
-
-/// The same from samples already taken: fs[i] = f(xs[i]), xs increasing; roots in
-/// (xs.front(), xs.back()]. f is called only to refine brackets and look for double crossings.
-[[nodiscard]] std::vector<double> bracket_sampled(const std::function<double(double)>& f,
-                                                  std::vector<double> xs, std::vector<double> fs,
-                                                  std::size_t max_roots,
-                                                  std::size_t* evaluations = nullptr);
-
-/// Golden-section search for a minimum of f on [a, b] until the bracket is narrower than tol
-/// (at most max_iter steps); returns the better of the last two interior points.
-[[nodiscard]] double golden_section_min(const std::function<double(double)>& f, double a, double b,
-                                        double tol, int max_iter);
 
 /// sin u, 1 − cos u and Δ(u) of a flight u = ωτ, for evaluating many residuals at one u.
 struct FlightTrig {
@@ -48,14 +30,14 @@ struct FlightTrig {
 [[nodiscard]] double drift_stop_residual(const State& thrower_te, const State& catcher_te,
                                          double dvx_star, const FlightTrig& flight, double omega);
 
-/// Flights u ∈ (u_lo, u_hi] (rad) of a throw at t_e whose exchange has C̄1 = 0 and whose throw
-/// is not singular, in increasing order, at most max_roots of them. `step` is the scan step in
-/// u (rad); tangential double roots between samples are caught by a local-minimum check.
-/// `rejected`, when given, receives the number of zeros of g dropped as singular throws.
-[[nodiscard]] std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e,
-                                                     double u_lo, double u_hi,
-                                                     std::size_t max_roots, double step,
-                                                     std::size_t* rejected = nullptr);
+/// Flights u (rad) in the window w of a throw at t_e whose exchange has C̄1 = 0 and whose
+/// throw is not singular, strictly increasing, at most max_roots of them (roots.hpp's rules).
+/// `step` is the scan step in u (rad). `rejected`, when given, receives the number of zeros of
+/// g dropped as singular throws. `keep`, when given, decides whether a regular root counts
+/// towards max_roots (the speed limit); it is called once per regular root, in order.
+[[nodiscard]] std::vector<double> drift_stop_flights(
+    const ExchangeProblem& p, double t_e, const RootWindow& w, std::size_t max_roots, double step,
+    std::size_t* rejected = nullptr, const std::function<bool(double)>& keep = {});
 
 /// Longest window accepted for a search (drift stop, optimisation, scenario files), in periods.
 inline constexpr double max_window_periods = 100.0;
@@ -81,23 +63,45 @@ enum class DriftStopStatus {
 
 [[nodiscard]] std::string_view to_string(DriftStopStatus s);
 
-struct DriftStopResult {
-    DriftStopStatus status = DriftStopStatus::ok;
-    std::string reason;                  ///< why, when status is not ok
-    double flight_max = 0.0;             ///< the window searched: t_m − t_e ∈ (0, flight_max], s
-    std::size_t rejected_singular = 0;   ///< zeros of g dropped as singular throws
-    std::vector<ExchangeResult> solutions; ///< in increasing t_m
+/// What to search for. The window is t_m − t_e ∈ [flight_lo, flight_hi] (a root at
+/// flight_lo = 0 is no flight and never counts).
+struct DriftStopOptions {
+    std::size_t max_roots = 3;
+    double flight_lo = 0.0;                ///< s, ≥ 0
+    std::optional<double> flight_hi;       ///< s; none: up to max_window_periods, stopping at
+                                           ///< the end of the period holding the last root wanted
+    std::optional<double> max_throw_speed; ///< m/s: a root with a faster throw is not a solution
 };
 
-/// §2.1: the first max_roots catch times t_m ∈ (t_e, t_e + flight_max] with C̄1 = 0. When
-/// flight_max ≤ 0, searches period by period up to 100 periods until max_roots are found.
+struct DriftStopResult {
+    DriftStopStatus status = DriftStopStatus::ok;
+    std::string reason;                 ///< why, when status is not ok
+    double flight_lo = 0.0;             ///< the window searched: t_m − t_e ∈ [flight_lo, flight_hi], s
+    double flight_hi = 0.0;
+    bool open_ended = false;            ///< no flight_hi was given: searched period by period
+    std::size_t requested = 0;          ///< max_roots asked for
+    std::size_t rejected_singular = 0;  ///< zeros of g dropped as singular throws
+    std::size_t rejected_speed = 0;     ///< roots dropped because |δv| > max_throw_speed
+    std::vector<ExchangeResult> solutions; ///< strictly increasing t_m
+};
+
+/// §2.1: the first max_roots catch times t_m with t_m − t_e in the window and C̄1 = 0.
+/// Throws std::invalid_argument for a window that is not finite, starts below 0, ends before it
+/// starts, or is longer than max_window_periods.
+[[nodiscard]] DriftStopResult solve_drift_stop(const ExchangeProblem& p, double t_e,
+                                               const DriftStopOptions& o);
+
+/// The same with a window (0, flight_max] (flight_max ≤ 0: open-ended) and no speed limit.
 [[nodiscard]] DriftStopResult solve_drift_stop(const ExchangeProblem& p, double t_e,
                                                std::size_t max_roots, double flight_max = 0.0);
 
 /// §2.2: throws after which both satellites' orbits are closed (C1 = 0 for each). An exchange
 /// conserves the mass-weighted C1 of the system, so this is possible only if system_c1 = 0
 /// (the paper's case: the catcher at rest and the thrower's orbit closed); then the roots are
-/// those of §2.1. Otherwise status system_drifts with the reason.
+/// those of §2.1. Otherwise status system_drifts with the reason (and the window that would
+/// have been searched).
+[[nodiscard]] DriftStopResult solve_both_closed(const ExchangeProblem& p, double t_e,
+                                                const DriftStopOptions& o);
 [[nodiscard]] DriftStopResult solve_both_closed(const ExchangeProblem& p, double t_e,
                                                 std::size_t max_roots, double flight_max = 0.0);
 

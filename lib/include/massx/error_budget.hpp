@@ -8,6 +8,7 @@
 /// Plus a Monte Carlo over all of them. Frame: the paper's; units m, m/s, s.
 
 #include "massx/optimize.hpp"
+#include "massx/validity.hpp"
 
 #include <array>
 #include <cstdint>
@@ -96,7 +97,7 @@ struct MissEllipsoid {
                                        double capture_radius);
 
 /// A planned throw: from a drift-stop root (the first catch time after t_e that stops the drift,
-/// within flight_max when positive) or from an optimum over a window.
+/// in the window and under the speed limit of `drift_stop`) or from an optimum over a window.
 struct PlannedThrow {
     bool ok = false;
     std::string reason; ///< when not ok
@@ -106,7 +107,15 @@ struct PlannedThrow {
 /// `plan` is "drift-stop", "closest", "min-dv" or "min-time"; throws std::invalid_argument for
 /// another name.
 [[nodiscard]] PlannedThrow plan_throw(const ExchangeProblem& p, std::string_view plan, double t_e,
-                                      double flight_max, const SearchWindow& window);
+                                      const DriftStopOptions& drift_stop,
+                                      const SearchWindow& window);
+
+/// Whether any error of the model is non-zero (otherwise every Monte Carlo sample is the
+/// nominal throw).
+[[nodiscard]] bool has_error_source(const ErrorModel& m);
+
+/// The warning for a Monte Carlo without an error source.
+[[nodiscard]] Warning no_error_source_warning(std::uint64_t samples);
 
 /// Monte Carlo over the error model; deterministic for a seed, whatever the thread count.
 [[nodiscard]] MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,

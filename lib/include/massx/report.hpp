@@ -6,6 +6,7 @@
 #include "massx/optimize.hpp"
 #include "massx/scenario.hpp"
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,18 +19,45 @@ enum class Format { text, json, csv };
                                            const Constants& c, const std::vector<Sample>& states,
                                            Format f);
 
-[[nodiscard]] std::string render_exchange(const Scenario& sc, const ExchangeResult& r, Format f);
+/// The scenario's own warnings and the validity warnings (validity.hpp) of one exchange;
+/// `label` prefixes each message of the latter.
+[[nodiscard]] std::vector<Warning> exchange_warnings(const Scenario& sc, const ExchangeResult& r,
+                                                     const std::string& label = "");
+
+/// "warning: MESSAGE" lines, one per warning, for standard error.
+[[nodiscard]] std::string warning_lines(const std::vector<Warning>& ws);
+
+/// A drift-stop search as the command line asks it: the scenario's search block (flight-time
+/// bounds, max_throw_speed) and --window over its upper bound, with where each came from
+/// ("search.flight_time", "--window", "search.max_throw_speed"; empty: the default).
+struct DriftStopRequest {
+    DriftStopOptions options;
+    std::string lo_source, hi_source, speed_source;
+};
+
+/// Throws InputError naming --window when it is not a positive finite number of seconds, ends
+/// before the scenario's flight-time window starts, or makes it longer than max_window_periods.
+[[nodiscard]] DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
+                                                  std::optional<double> window);
+
+// Every JSON report has a "warnings" array (empty when there is none), after the header.
+
+[[nodiscard]] std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
+                                          const std::vector<Warning>& warnings, Format f);
 
 [[nodiscard]] std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
-                                            bool both_closed, Format f);
+                                            const DriftStopRequest& q, bool both_closed,
+                                            const std::vector<Warning>& warnings, Format f);
 
 /// `window_source` says where the window came from ("scenario" or "default").
 [[nodiscard]] std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
-                                          std::string_view window_source, Format f);
+                                          std::string_view window_source,
+                                          const std::vector<Warning>& warnings, Format f);
 
 /// `plan` names where (t_e, t_m) came from ("scenario", "options", "drift-stop", "min-dv", ...).
 [[nodiscard]] std::string render_error_budget(const Scenario& sc, const ErrorBudget& b,
-                                              std::string_view plan, Format f);
+                                              std::string_view plan,
+                                              const std::vector<Warning>& warnings, Format f);
 
 /// A trajectory file: CSV with columns t, body, x, y, z, vx, vy, vz in the scenario's frame and
 /// a header comment naming the scenario, frame, units and events.

@@ -19,12 +19,14 @@
 
 #include "massx/error_budget.hpp"
 #include "massx/frames.hpp"
+#include "massx/validity.hpp"
 
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace massx {
 
@@ -33,6 +35,9 @@ class InputError : public std::invalid_argument {
   public:
     using std::invalid_argument::invalid_argument;
 };
+
+/// Earth's equatorial radius, m (IERS 2010 / EGM2008: 6378136.3 m), for unit hints.
+inline constexpr double earth_radius = 6378136.3;
 
 /// Limit on times read from a scenario or the command line: |epoch|, |t_e|, |t_m|, s.
 inline constexpr double max_time = 1e12;
@@ -61,6 +66,9 @@ struct Scenario {
     SearchSpec search;
     ErrorModel errors; ///< paper frame; defaults: R = 1 m, no errors, 1e5 samples, seed 1
     bool has_errors = false;
+    double orbit_radius = 0.0;       ///< reference orbit radius, m (given, or from ω and Earth's μ)
+    std::string orbit_radius_source; ///< "given" or "from mean_motion with Earth's mu"
+    std::vector<Warning> warnings;   ///< about the scenario itself (e.g. a suspicious unit)
 };
 
 /// Parses and validates scenario text; `source` names it in messages. Throws InputError.

@@ -13,6 +13,7 @@ find_package(NLopt 2.7 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(Boost 1.74 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 

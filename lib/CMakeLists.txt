@@ -11,11 +11,20 @@ add_library(massx_core
   src/error_budget.cpp
   src/scenario.cpp
   src/report.cpp
+  src/commands/commands.cpp
+  src/commands/propagate.cpp
+  src/commands/exchange.cpp
+  src/commands/drift_stop.cpp
+  src/commands/optimize.cpp
+  src/commands/error_budget.cpp
   src/sweep.cpp
 )
 target_include_directories(massx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(massx_core PUBLIC cxx_std_20)
 target_link_libraries(massx_core
-  PUBLIC Eigen3::Eigen
-  PRIVATE NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt)
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11 Boost::headers
+  PRIVATE NLopt::nlopt fmt::fmt)
 target_compile_definitions(massx_core PRIVATE MASSX_VERSION="${PROJECT_VERSION}")
+include(GNUInstallDirs)
+install(TARGETS massx_core ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/massx DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

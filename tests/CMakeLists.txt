@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 include(GoogleTest)
 
-set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test roots_test validity_test optimize_test error_budget_test scenario_test
+set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test roots_test validity_test report_test optimize_test nlp_test error_budget_test scenario_test
     integration_test)
 foreach(t IN LISTS MASSX_UNIT_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -39,4 +39,8 @@ add_test(NAME determinism.all_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/
 
 # Issue 10 through the command line: roots, windows, shortfalls, warnings, unit hints.
 add_test(NAME cli.trust COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_trust_test.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
+
+# Issue 11: the CLI and a one-point sweep give the same report for every subcommand and scenario.
+add_test(NAME cli.same_as_sweep COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)

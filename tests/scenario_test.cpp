@@ -75,7 +75,6 @@ TEST(scenario, errors_name_the_path_and_value) {
               std::string::npos);
     EXPECT_NE(error_of(base(R"(, "epoch": "NaN")")).find("/epoch: must be a number"), std::string::npos);
     EXPECT_NE(error_of(base(R"(, "epoch": 1e400)")).find("/epoch"), std::string::npos);
-    EXPECT_NE(error_of(base(R"(, "throw": {"t_e": 5, "t_m": 5})")).find("/throw/t_m"), std::string::npos);
     EXPECT_NE(error_of(base(R"(, "search": {"t_e": [3, 3]})")).find("/search/t_e: empty window"),
               std::string::npos);
     EXPECT_NE(error_of(base(R"(, "search": {"flight_time": [0, 1e16]})")).find("periods"),
@@ -87,4 +86,107 @@ TEST(scenario, errors_name_the_path_and_value) {
               std::string::npos);
     EXPECT_NE(error_of(R"({"name": "t", "orbit": {"mean_motion": 0}})").find("/orbit/mean_motion"),
               std::string::npos);
+}
+
+TEST(scenario, catch_before_throw_is_refused_where_both_times_are_used) {
+    // solve-drift-stop takes only t_e: the file loads, and t_m is refused when it is used
+    for (const char* times : {R"({"t_e": 5, "t_m": 5})", R"({"t_e": 5, "t_m": 2})"}) {
+        const Scenario s = parse_scenario(base(std::string(R"(, "throw": )") + times), "s.json");
+        EXPECT_EQ(resolve_throw_time(s, std::nullopt), 5.0);
+        try {
+            (void)resolve_throw_times(s, std::nullopt, std::nullopt);
+            ADD_FAILURE() << "t_m <= t_e accepted: " << times;
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(
+                          "s.json: /throw/t_m: the catch must come after the throw: t_m = "),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+}
+
+TEST(scenario, problem_limits_are_named_by_json_path) {
+    // the limits are the library's (validate_fields); the reader names the field by its path
+    EXPECT_NE(error_of(base(R"(, "catcher": {"mass": 0})"))
+                  .find("s.json: /catcher/mass: must be positive, got 0"),
+              std::string::npos);
+    EXPECT_NE(error_of(base(R"(, "epoch": 2e12)"))
+                  .find("s.json: /epoch: 2000000000000 s is beyond 1000000000000 s"),
+              std::string::npos);
+    EXPECT_NE(error_of(base(R"(, "catcher": {"mass": 1e20})"))
+                  .find("s.json: /catcher/mass: 1e+20 kg is more than 1e+15 times "
+                        "the smallest mass (1 kg)"),
+              std::string::npos);
+    // an orbit of 15.5 rad/s: outside the limits, and most likely revolutions per day
+    const std::string fast = R"({"name": "t", "orbit": {"mean_motion": 15.5},
+        "thrower": {"mass": 20, "position": [1, 2, 3], "velocity": [0.1, 0.2, 0.3]},
+        "payload": {"mass": 1}})";
+    EXPECT_NE(error_of(fast).find("s.json: /orbit/mean_motion: mean motion 15.5 1/s is outside "
+                                  "[1e-09, 1] 1/s; 15.5 looks like revolutions per day"),
+              std::string::npos)
+        << error_of(fast);
+    const std::string slow = R"({"name": "t", "orbit": {"radius": 1e300}, "thrower": {"mass": 20,
+        "position": [1, 2, 3], "velocity": [0.1, 0.2, 0.3]}, "payload": {"mass": 1}})";
+    EXPECT_NE(error_of(slow).find("s.json: /orbit/radius: mean motion 0 1/s is outside"),
+              std::string::npos)
+        << error_of(slow);
+}
+
+TEST(scenario, a_state_component_is_named_in_the_scenario_frame) {
+    // rsw (radial, along, normal): normal is paper y, along is paper x
+    const std::string far = R"({"name": "t", "frame": "rsw", "orbit": {"mean_motion": 0.0011},
+        "thrower": {"mass": 20, "position": [1, 2, -3e8], "velocity": [0.1, -2e4, 0.3]},
+        "payload": {"mass": 1}})";
+    EXPECT_NE(error_of(far).find("s.json: /thrower/position/2: 300000000 m in magnitude is beyond "
+                                 "100000000 m"),
+              std::string::npos)
+        << error_of(far);
+    const std::string fast = R"({"name": "t", "frame": "lvlh", "orbit": {"mean_motion": 0.0011},
+        "thrower": {"mass": 20, "position": [1, 2, 3], "velocity": [0.1, 0.2, 0.3]},
+        "catcher": {"velocity": [0, 0, -2e4]}, "payload": {"mass": 1}})";
+    EXPECT_NE(error_of(fast).find("s.json: /catcher/velocity/2: 20000 m/s in magnitude is beyond "
+                                  "10000 m/s"),
+              std::string::npos)
+        << error_of(fast);
+}
+
+TEST(scenario, problem_error_names_the_field) {
+    ExchangeProblem p = parse_scenario(base(), "s.json").problem;
+    auto field_of = [](const ExchangeProblem& q) -> std::string {
+        try {
+            validate(q);
+        } catch (const ProblemError& e) {
+            const std::string what = e.what();
+            // what() is "exchange: FIELD[i]: DETAIL"
+            EXPECT_EQ(what.substr(what.size() - std::string(e.detail()).size()), e.detail());
+            std::string id(field_name(e.field()));
+            if (e.component() >= 0) id += "[" + std::to_string(e.component()) + "]";
+            EXPECT_EQ(what.rfind("exchange: " + id + ": ", 0), 0u) << what;
+            return id;
+        }
+        return "";
+    };
+    EXPECT_EQ(field_of(p), "");
+    ExchangeProblem q = p;
+    q.omega = 2.0;
+    EXPECT_EQ(field_of(q), "omega");
+    q = p;
+    q.epoch = std::nan("");
+    EXPECT_EQ(field_of(q), "epoch");
+    q = p;
+    q.payload_mass = -1.0;
+    EXPECT_EQ(field_of(q), "payload.mass");
+    q = p;
+    q.thrower.mass = INFINITY;
+    EXPECT_EQ(field_of(q), "thrower.mass");
+    q = p;
+    q.catcher.state[4] = 1e5;
+    EXPECT_EQ(field_of(q), "catcher.state[4]");
+    q = p;
+    q.thrower.state[0] = std::nan("");
+    EXPECT_EQ(field_of(q), "thrower.state[0]");
+    q = p;
+    q.catcher.state = q.thrower.state; // a relation, not a limit: validate only
+    EXPECT_EQ(field_of(q), "catcher.state");
+    EXPECT_NO_THROW(validate_fields(q));
 }

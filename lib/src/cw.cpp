@@ -1,28 +1,23 @@
 #include "massx/cw.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 namespace massx {
 
 void check_mean_motion(double omega, const char* where) {
-    if (!std::isfinite(omega) || omega <= 0.0) {
-        std::ostringstream msg;
-        msg.precision(17);
-        msg << where << ": mean motion must be positive and finite, got " << omega;
-        throw std::invalid_argument(msg.str());
-    }
+    if (!std::isfinite(omega) || omega <= 0.0)
+        throw std::invalid_argument(
+            fmt::format("{}: mean motion must be positive and finite, got {}", where, omega));
 }
 
 double mean_motion(double radius, double mu) {
-    if (!std::isfinite(radius) || radius <= 0.0 || !std::isfinite(mu) || mu <= 0.0) {
-        std::ostringstream msg;
-        msg.precision(17);
-        msg << "mean_motion: radius and mu must be positive and finite, got radius = " << radius
-            << ", mu = " << mu;
-        throw std::invalid_argument(msg.str());
-    }
+    if (!std::isfinite(radius) || radius <= 0.0 || !std::isfinite(mu) || mu <= 0.0)
+        throw std::invalid_argument(fmt::format(
+            "mean_motion: radius and mu must be positive and finite, got radius = {}, mu = {}",
+            radius, mu));
     return std::sqrt(mu / (radius * radius * radius));
 }
 
@@ -122,19 +117,14 @@ std::vector<Sample> sample_trajectory(const State& state, double t0, double from
     if (!std::isfinite(from) || !std::isfinite(to) || !std::isfinite(step) || !std::isfinite(t0) ||
         !state.allFinite())
         throw std::invalid_argument("sample_trajectory: times, step and state must be finite");
-    if (!(step > 0.0)) {
-        std::ostringstream msg;
-        msg.precision(17);
-        msg << "sample_trajectory: step must be positive, got " << step;
-        throw std::invalid_argument(msg.str());
-    }
+    if (!(step > 0.0))
+        throw std::invalid_argument(
+            fmt::format("sample_trajectory: step must be positive, got {}", step));
     if (to < from) throw std::invalid_argument("sample_trajectory: the end precedes the start");
     const double n = std::floor((to - from) / step);
-    if (n + 2.0 > static_cast<double>(max_samples)) {
-        std::ostringstream msg;
-        msg << "sample_trajectory: " << n + 1 << " samples requested, at most " << max_samples;
-        throw std::invalid_argument(msg.str());
-    }
+    if (n + 2.0 > static_cast<double>(max_samples))
+        throw std::invalid_argument(fmt::format(
+            "sample_trajectory: {} samples requested, at most {}", n + 1, max_samples));
     std::vector<Sample> out;
     const auto count = static_cast<std::size_t>(n);
     out.reserve(count + 2);

@@ -2,10 +2,11 @@
 
 #include "massx/roots.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -41,6 +42,27 @@ std::array<double, 4> paper_velocity_coefficients(double u) {
 
 namespace {
 
+/// The timing-bound scan (exact_timing_bound): its step is a quarter of the linear bound, at
+/// most the window over timing_window_steps; timing_near_steps such steps are scanned first,
+/// then the rest of the window in at most timing_far_steps.
+constexpr double timing_step_fraction = 0.25;
+constexpr double timing_window_steps = 64.0;
+constexpr double timing_near_steps = 4096.0;
+constexpr double timing_far_steps = 1e6;
+/// Steps of one ulp towards 0 to reach the captured side of a timing root.
+constexpr int timing_root_nudges = 4;
+
+/// A late throw is searched up to this fraction of the flight time (at the full flight time the
+/// payload would leave as it should arrive).
+constexpr double max_late_fraction = 0.999;
+
+/// Most threads monte_carlo() starts, and the fewest samples for which it starts more than one.
+constexpr unsigned max_threads = 64;
+constexpr std::uint64_t min_parallel_samples = 4096;
+
+/// The 97.5 % quantile of the standard normal distribution, for the Wilson 95 % interval.
+constexpr double z_95 = 1.959963984540054;
+
 /// Largest |ε| in direction `sign` with |miss(ε')| ≤ R for all 0 ≤ |ε'| ≤ |ε| (up to `cap`):
 /// the first root of |miss| − R after 0, by the shared scan (roots.hpp), so that a brief exit
 /// from the sphere between two samples (a local maximum of the miss) is caught as a double
@@ -53,17 +75,21 @@ double exact_timing_bound(const ExchangeProblem& p, double t_e, double t_m, cons
     };
     if (f(0.0) > 0.0) return 0.0;
     // a quarter of the linear bound: the miss is close to linear over one step
-    const double h = std::min(std::isfinite(linear) ? 0.25 * linear : cap / 64.0, cap / 64.0);
-    // 4096 such steps, then (if the miss is still inside, which needs a miss that stops growing)
-    // the rest of the window in at most 1e6 steps
-    const double near = std::min(cap, 4096.0 * h);
+    const double widest = cap / timing_window_steps;
+    const double h =
+        std::min(std::isfinite(linear) ? timing_step_fraction * linear : widest, widest);
+    // timing_near_steps such steps, then (if the miss is still inside, which needs a miss that
+    // stops growing) the rest of the window in at most timing_far_steps
+    const double near = std::min(cap, timing_near_steps * h);
     auto roots = find_roots(f, RootWindow{0.0, near, false}, h, 1);
     if (roots.empty() && near < cap)
-        roots = find_roots(f, RootWindow{near, cap, false}, std::max(h, (cap - near) / 1e6), 1);
+        roots = find_roots(f, RootWindow{near, cap, false},
+                           std::max(h, (cap - near) / timing_far_steps), 1);
     if (roots.empty()) return cap;
     // the captured side of the crossing (a root a hair outside would overstate the bound)
     double x = roots.front();
-    for (int i = 0; i < 4 && f(x) > 0.0 && x > 0.0; ++i) x = std::nextafter(x, 0.0);
+    for (int i = 0; i < timing_root_nudges && f(x) > 0.0 && x > 0.0; ++i)
+        x = std::nextafter(x, 0.0);
     return f(x) > 0.0 ? 0.0 : x;
 }
 
@@ -105,11 +131,12 @@ double percentile(std::vector<double>& v, double q) {
 ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m, double capture_radius) {
     const double R = capture_radius;
     if (!std::isfinite(R) || !(R > 0.0))
-        throw std::invalid_argument("error_budget: capture radius must be positive and finite");
+        throw std::invalid_argument(
+            fmt::format("error_budget: capture radius must be positive and finite, got {}", R));
     const ExchangeResult ex = exchange(p, t_e, t_m);
     if (!ex.ok())
-        throw std::invalid_argument("error_budget: the planned throw is singular: " +
-                                    std::string(explain(ex.thrown.status)));
+        throw std::invalid_argument(fmt::format("error_budget: the planned throw is singular: {}",
+                                                explain(ex.thrown.status)));
     ErrorBudget b;
     b.t_e = t_e;
     b.t_m = t_m;
@@ -125,7 +152,7 @@ ErrorBudget error_budget(const ExchangeProblem& p, double t_e, double t_m, doubl
     const double sn = b.timing.sensitivity.norm();
     b.timing.max_error_linear = sn > 0.0 ? R / sn : std::numeric_limits<double>::max();
     b.timing.max_late = exact_timing_bound(p, t_e, t_m, dv, R, b.timing.max_error_linear, 1.0,
-                                           0.999 * tau);
+                                           max_late_fraction * tau);
     b.timing.max_early = exact_timing_bound(p, t_e, t_m, dv, R, b.timing.max_error_linear, -1.0,
                                             period(w));
 
@@ -179,9 +206,10 @@ bool has_error_source(const ErrorModel& m) {
 
 Warning no_error_source_warning(std::uint64_t samples) {
     return {"monte_carlo_error_sources", 0.0, 0.0,
-            "the Monte Carlo has no error source (every sigma and the covariance in the errors "
-            "block are 0 or absent): all " + std::to_string(samples) +
-                " samples are the nominal throw, so its capture probability says nothing"};
+            fmt::format("the Monte Carlo has no error source (every sigma and the covariance in "
+                        "the errors block are 0 or absent): all {} samples are the nominal throw, "
+                        "so its capture probability says nothing",
+                        samples)};
 }
 
 PlannedThrow plan_throw(const ExchangeProblem& p, std::string_view plan, double t_e,
@@ -199,7 +227,8 @@ PlannedThrow plan_throw(const ExchangeProblem& p, std::string_view plan, double 
         return out;
     }
     const auto objective = parse_objective(plan);
-    if (!objective) throw std::invalid_argument("plan_throw: unknown plan \"" + std::string(plan) + "\"");
+    if (!objective)
+        throw std::invalid_argument(fmt::format("plan_throw: unknown plan \"{}\"", plan));
     const OptimizeResult r = optimize(p, *objective, window);
     if (r.status != OptimizeStatus::ok) {
         out.reason = r.reason;
@@ -214,13 +243,18 @@ MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
     const ExchangeResult ex = exchange(p, t_e, t_m);
     if (!ex.ok())
         throw std::invalid_argument("monte_carlo: the planned throw is singular");
-    if (model.samples == 0 || model.samples > 20000000)
-        throw std::invalid_argument("monte_carlo: samples must be in [1, 2e7]");
+    if (model.samples == 0 || model.samples > monte_carlo_max_samples)
+        throw std::invalid_argument(fmt::format("monte_carlo: samples must be in [1, {}], got {}",
+                                                monte_carlo_max_samples, model.samples));
     Mat3 lv = Mat3::Zero();
     if (model.velocity_covariance.squaredNorm() > 0.0) {
         Eigen::SelfAdjointEigenSolver<Mat3> es(model.velocity_covariance);
-        if (es.eigenvalues().minCoeff() < -1e-12 * es.eigenvalues().cwiseAbs().maxCoeff())
-            throw std::invalid_argument("monte_carlo: velocity covariance is not positive semi-definite");
+        if (es.eigenvalues().minCoeff() <
+            -covariance_tolerance * es.eigenvalues().cwiseAbs().maxCoeff())
+            throw std::invalid_argument(
+                fmt::format("monte_carlo: velocity covariance is not positive semi-definite, has "
+                            "eigenvalue {}",
+                            es.eigenvalues().minCoeff()));
         lv = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
     }
     const double w = p.omega, tau = t_m - t_e, R = model.capture_radius;
@@ -254,8 +288,8 @@ MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
             drift[i] = 6.0 * pi * (c1t - c1c);
         }
     };
-    const unsigned nt = std::max(1u, std::min<unsigned>(threads, 64));
-    if (nt == 1 || n < 4096) {
+    const unsigned nt = std::max(1u, std::min(threads, max_threads));
+    if (nt == 1 || n < min_parallel_samples) {
         run(0, n);
     } else {
         std::vector<std::thread> pool;
@@ -280,7 +314,7 @@ MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
         }
     }
     const double nn = static_cast<double>(n), ph = static_cast<double>(r.captured) / nn;
-    const double z = 1.959963984540054, z2 = z * z;
+    const double z = z_95, z2 = z * z;
     const double centre = (ph + z2 / (2 * nn)) / (1 + z2 / nn);
     const double half = z * std::sqrt(ph * (1 - ph) / nn + z2 / (4 * nn * nn)) / (1 + z2 / nn);
     r.capture_probability = ph;

@@ -1,75 +1,105 @@
 #include "massx/exchange.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
-#include <algorithm>
+#include <utility>
 
 namespace massx {
 
 namespace {
 
-void check_positive(double v, const char* name) {
-    if (!std::isfinite(v) || v <= 0.0) {
-        std::ostringstream msg;
-        msg.precision(17);
-        msg << "exchange: " << name << " must be positive and finite, got " << v;
-        throw std::invalid_argument(msg.str());
-    }
+std::string error_prefix(ProblemField field, int component) {
+    return component < 0 ? fmt::format("exchange: {}: ", field_name(field))
+                         : fmt::format("exchange: {}[{}]: ", field_name(field), component);
 }
 
-void check_state(const State& s, const char* name) {
-    if (!s.allFinite() || s.head<3>().cwiseAbs().maxCoeff() > max_position ||
-        s.tail<3>().cwiseAbs().maxCoeff() > max_velocity) {
-        std::ostringstream msg;
-        msg << "exchange: " << name << " state must be finite, positions within " << max_position
-            << " m and velocities within " << max_velocity << " m/s";
-        throw std::invalid_argument(msg.str());
+void check_mass(double m, ProblemField field) {
+    if (!(m > 0.0)) throw ProblemError(field, -1, fmt::format("must be positive, got {}", m));
+    if (!std::isfinite(m)) throw ProblemError(field, -1, fmt::format("must be finite, got {}", m));
+}
+
+void check_state(const State& s, ProblemField field) {
+    for (int i = 0; i < 6; ++i) {
+        const double v = s[i];
+        const bool position = i < 3;
+        const double limit = position ? max_position : max_velocity;
+        const char* unit = position ? "m" : "m/s";
+        if (!std::isfinite(v))
+            throw ProblemError(field, i, fmt::format("{} must be finite, got {}",
+                                                     position ? "a position" : "a velocity", v));
+        if (std::abs(v) > limit)
+            // in magnitude: a reader in another frame may see this component with the other sign
+            throw ProblemError(field, i,
+                               fmt::format("{} {} in magnitude is beyond {} {}, far outside where "
+                                           "relative (CW) motion means anything",
+                                           std::abs(v), unit, limit, unit));
     }
 }
 
 /// Relative motion far beyond where CW means anything (or beyond double precision) is refused.
 void check_domain(const State& s, double t, const char* who) {
     const double r = s.head<3>().norm();
-    if (!(r <= max_separation) || !s.allFinite()) {
-        std::ostringstream msg;
-        msg.precision(6);
-        msg << "exchange: at t = " << t << " s the " << who << " is " << r
-            << " m from the reference point, beyond " << max_separation
-            << " m where relative (CW) motion means nothing";
-        throw std::invalid_argument(msg.str());
-    }
+    if (!(r <= max_separation) || !s.allFinite())
+        throw InputError(
+            fmt::format("exchange: at t = {:.6g} s the {} is {:.6g} m from the reference point, "
+                        "beyond {:.6g} m where relative (CW) motion means nothing",
+                        t, who, r, max_separation));
 }
 
 } // namespace
 
-void validate(const ExchangeProblem& p) {
-    check_mean_motion(p.omega, "exchange");
-    if (p.omega < min_mean_motion || p.omega > max_mean_motion) {
-        std::ostringstream msg;
-        msg << "exchange: mean motion " << p.omega << " 1/s is outside [" << min_mean_motion
-            << ", " << max_mean_motion << "]";
-        throw std::invalid_argument(msg.str());
+std::string_view field_name(ProblemField f) {
+    switch (f) {
+    case ProblemField::omega: return "omega";
+    case ProblemField::epoch: return "epoch";
+    case ProblemField::thrower_mass: return "thrower.mass";
+    case ProblemField::thrower_state: return "thrower.state";
+    case ProblemField::catcher_mass: return "catcher.mass";
+    case ProblemField::catcher_state: return "catcher.state";
+    case ProblemField::payload_mass: return "payload.mass";
     }
-    if (!std::isfinite(p.epoch)) throw std::invalid_argument("exchange: epoch must be finite");
-    check_positive(p.thrower.mass, "thrower mass");
-    check_positive(p.catcher.mass, "catcher mass");
-    check_positive(p.payload_mass, "payload mass");
+    return "?";
+}
+
+ProblemError::ProblemError(ProblemField field, int component, const std::string& detail)
+    : InputError(error_prefix(field, component) + detail), field_(field),
+      component_(component), detail_offset_(error_prefix(field, component).size()) {}
+
+void validate_fields(const ExchangeProblem& p) {
+    if (!(p.omega >= min_mean_motion && p.omega <= max_mean_motion)) // NaN included
+        throw ProblemError(ProblemField::omega, -1,
+                           fmt::format("mean motion {} 1/s is outside [{}, {}] 1/s", p.omega,
+                                       min_mean_motion, max_mean_motion));
+    if (!(std::abs(p.epoch) <= max_time))
+        throw ProblemError(ProblemField::epoch, -1,
+                           fmt::format("{} s is beyond {} s", p.epoch, max_time));
+    const std::array<std::pair<double, ProblemField>, 3> masses{
+        {{p.thrower.mass, ProblemField::thrower_mass},
+         {p.catcher.mass, ProblemField::catcher_mass},
+         {p.payload_mass, ProblemField::payload_mass}}};
+    for (const auto& [m, field] : masses) check_mass(m, field);
     const double lo = std::min({p.thrower.mass, p.catcher.mass, p.payload_mass});
-    const double hi = std::max({p.thrower.mass, p.catcher.mass, p.payload_mass});
-    if (hi > max_mass_ratio * lo) {
-        std::ostringstream msg;
-        msg.precision(6);
-        msg << "exchange: the masses span a ratio of " << hi / lo << ", beyond " << max_mass_ratio
-            << ": the exchange would lose all precision";
-        throw std::invalid_argument(msg.str());
-    }
-    check_state(p.thrower.state, "thrower");
-    check_state(p.catcher.state, "catcher");
+    for (const auto& [m, field] : masses)
+        if (m > max_mass_ratio * lo)
+            throw ProblemError(field, -1,
+                               fmt::format("{} kg is more than {:g} times the smallest mass ({} "
+                                           "kg): the exchange would lose all precision",
+                                           m, max_mass_ratio, lo));
+    check_state(p.thrower.state, ProblemField::thrower_state);
+    check_state(p.catcher.state, ProblemField::catcher_state);
+}
+
+void validate(const ExchangeProblem& p) {
+    validate_fields(p);
     if (p.thrower.state == p.catcher.state)
-        throw std::invalid_argument("exchange: thrower and catcher have the same position and "
-                                    "velocity: there is nothing to exchange");
+        throw ProblemError(ProblemField::catcher_state, -1,
+                           "the same position and velocity as the thrower's: there is nothing "
+                           "to exchange");
 }
 
 State thrower_state(const ExchangeProblem& p, double t) {
@@ -132,8 +162,9 @@ std::vector<BodySample> exchange_trajectory(const ExchangeProblem& p, const Exch
     const double w = p.omega, t_end = r.t_m + period(w);
     const double span = t_end - std::min(p.epoch, r.t_e);
     if (!std::isfinite(step) || !(step > 0.0) || span / step + 2.0 > static_cast<double>(max_samples))
-        throw std::invalid_argument("exchange_trajectory: step must be positive and give at most "
-                                    "max_samples per body");
+        throw std::invalid_argument(fmt::format("exchange_trajectory: step must be positive and "
+                                                "give at most {} samples per body, got {} s",
+                                                max_samples, step));
     std::vector<BodySample> out;
     // samples of a body on [from, to] starting from state s0 at time t0, events included
     auto leg = [&](const char* body, const State& s0, double t0, double from, double to) {

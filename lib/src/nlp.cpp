@@ -3,140 +3,255 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <exception>
-#include <limits>
+#include <map>
+#include <memory>
 #include <stdexcept>
+#include <string>
+#include <type_traits>
 
 namespace massx {
 
 namespace {
 
-struct Context {
-    const Nlp* nlp;
-    const NlpFunction* f;
-    std::exception_ptr error;
-    nlopt_opt opt;
-    // best feasible point seen by the objective callback
-    std::vector<double> best_x;
-    double best_value = std::numeric_limits<double>::infinity();
-    int evaluations = 0;
+/// The NLopt handle, destroyed on every way out of solve_local.
+struct NloptDestroy {
+    void operator()(nlopt_opt opt) const noexcept { nlopt_destroy(opt); }
 };
+using NloptHandle = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, NloptDestroy>;
 
-double violation(const Nlp& nlp, const double* x, bool* feasible) {
-    double worst = 0.0;
-    bool ok = true;
-    for (std::size_t i = 0; i < nlp.dim; ++i)
-        if (!(x[i] >= nlp.lower[i] && x[i] <= nlp.upper[i])) ok = false;
-    for (std::size_t i = 0; i < nlp.equalities.size(); ++i) {
-        const double h = std::abs(nlp.equalities[i](x, nullptr));
-        worst = std::max(worst, h);
-        if (!(h <= nlp.equality_tol[i])) ok = false;
-    }
-    for (std::size_t i = 0; i < nlp.inequalities.size(); ++i) {
-        const double c = nlp.inequalities[i](x, nullptr);
-        worst = std::max(worst, std::max(c, 0.0));
-        if (!(c <= nlp.inequality_tol[i])) ok = false;
-    }
-    if (std::isnan(worst)) ok = false;
-    *feasible = ok;
-    return worst;
+/// Throws std::runtime_error naming the NLopt call when it refused its arguments.
+void check(nlopt_result r, nlopt_opt opt, const char* call) {
+    if (r >= 0) return;
+    std::string what =
+        std::string("solve_local: ") + call + " failed: " + nlopt_result_to_string(r);
+    if (const char* msg = nlopt_get_errmsg(opt)) what += std::string(" (") + msg + ")";
+    throw std::runtime_error(what);
 }
 
-double objective_cb(unsigned n, const double* x, double* grad, void* data) {
-    auto* c = static_cast<Context*>(data);
-    if (c->error) return 0.0;
-    try {
-        ++c->evaluations;
-        const double v = c->nlp->objective(x, grad);
-        bool feasible = false;
-        (void)violation(*c->nlp, x, &feasible);
-        if (feasible && std::isfinite(v) && v < c->best_value) {
-            c->best_value = v;
-            c->best_x.assign(x, x + n);
+struct Verdict {
+    double worst = 0.0; ///< largest constraint violation, in the constraints' units
+    bool feasible = false;
+};
+
+/// The problem seen through a cache of every point evaluated in this solve, keyed by the bits
+/// of x: NLopt's objective, equality and inequality callbacks at one x cost one fitness call,
+/// and so does a point SLSQP comes back to (it restarts from an earlier iterate when its line
+/// search fails). At most one entry per objective evaluation, so at most max_evaluations + 1.
+class Evaluator {
+  public:
+    Evaluator(const NlpProblem& problem, NlpBounds bounds, std::vector<double> tol)
+        : problem_(problem), n_(problem.dim()), n_eq_(problem.n_eq()),
+          n_ineq_(problem.n_ineq()), bounds_(std::move(bounds)), tol_(std::move(tol)) {}
+    Evaluator(const Evaluator&) = delete; // the iterators point into seen_
+    Evaluator& operator=(const Evaluator&) = delete;
+
+    /// The fitness at x, from the cache when x was evaluated before (with its gradient, if
+    /// needed). While `tracking`, a new point that is feasible and better than the best so far
+    /// becomes the best.
+    const Fitness& at(const double* x, bool with_gradient) {
+        auto usable = [&](Map::iterator it) {
+            return !with_gradient || it->second.has_gradient();
+        };
+        if (last_ != seen_.end() && same(last_->first, x) && usable(last_)) return last_->second;
+        Key key(n_);
+        for (std::size_t i = 0; i < n_; ++i) key[i] = std::bit_cast<std::uint64_t>(x[i]);
+        auto it = seen_.find(key);
+        if (it != seen_.end() && usable(it)) {
+            last_ = it;
+            return it->second;
         }
+        ++evaluations;
+        Fitness fit = problem_.fitness(x, with_gradient);
+        validate(fit, with_gradient);
+        if (it == seen_.end()) it = seen_.emplace(std::move(key), std::move(fit)).first;
+        else it->second = std::move(fit); // the same values, now with the gradient
+        last_ = it;
+        if (tracking) {
+            const Fitness& f = it->second;
+            if (verdict(x, f).feasible && std::isfinite(f.f) &&
+                (best_ == seen_.end() || f.f < best_->second.f))
+                best_ = it;
+        }
+        return it->second;
+    }
+
+    /// Bounds and constraints at x, whose fitness is fit.
+    [[nodiscard]] Verdict verdict(const double* x, const Fitness& fit) const {
+        Verdict v;
+        bool ok = true;
+        for (std::size_t i = 0; i < n_; ++i)
+            if (!(x[i] >= bounds_.lower[i] && x[i] <= bounds_.upper[i])) ok = false;
+        for (std::size_t i = 0; i < n_eq_; ++i) {
+            const double h = std::abs(fit.eq[i]);
+            v.worst = std::max(v.worst, h);
+            if (!(h <= tol_[i])) ok = false;
+        }
+        for (std::size_t j = 0; j < n_ineq_; ++j) {
+            const double c = fit.ineq[j];
+            v.worst = std::max(v.worst, std::max(c, 0.0));
+            if (!(c <= tol_[n_eq_ + j])) ok = false;
+        }
+        if (std::isnan(v.worst)) ok = false;
+        v.feasible = ok;
         return v;
+    }
+
+    [[nodiscard]] bool has_best() const { return best_ != seen_.end(); }
+    [[nodiscard]] std::vector<double> best_x() const {
+        std::vector<double> x(n_);
+        for (std::size_t i = 0; i < n_; ++i) x[i] = std::bit_cast<double>(best_->first[i]);
+        return x;
+    }
+    [[nodiscard]] double best_value() const { return best_->second.f; }
+
+    /// Called from inside a callback: keeps the exception for solve_local to rethrow and
+    /// stops NLopt (NLopt 2.7.1 would otherwise turn it into runtime_error("nlopt failure")).
+    void fail() noexcept {
+        if (!error) error = std::current_exception();
+        (void)nlopt_force_stop(opt); // fails only for a null handle
+    }
+
+    nlopt_opt opt = nullptr;
+    std::exception_ptr error;
+    bool tracking = true;
+    int evaluations = 0;
+    int callbacks = 0;
+
+  private:
+    using Key = std::vector<std::uint64_t>; ///< the bits of x
+    using Map = std::map<Key, Fitness>;
+
+    [[nodiscard]] bool same(const Key& a, const double* x) const {
+        for (std::size_t i = 0; i < n_; ++i)
+            if (a[i] != std::bit_cast<std::uint64_t>(x[i])) return false;
+        return true;
+    }
+
+    void validate(const Fitness& f, bool with_gradient) const {
+        if (f.eq.size() != n_eq_ || f.ineq.size() != n_ineq_)
+            throw std::invalid_argument("solve_local: fitness returned " +
+                                        std::to_string(f.eq.size()) + " equalities and " +
+                                        std::to_string(f.ineq.size()) + " inequalities, not " +
+                                        std::to_string(n_eq_) + " and " +
+                                        std::to_string(n_ineq_));
+        if (with_gradient && !f.has_gradient())
+            throw std::invalid_argument("solve_local: fitness returned no gradient when asked");
+        if (f.has_gradient() && (f.grad_f.size() != n_ || f.grad_eq.size() != n_eq_ * n_ ||
+                                 f.grad_ineq.size() != n_ineq_ * n_))
+            throw std::invalid_argument("solve_local: fitness returned gradients of wrong size");
+    }
+
+    const NlpProblem& problem_;
+    std::size_t n_, n_eq_, n_ineq_;
+    NlpBounds bounds_;
+    std::vector<double> tol_;
+    Map seen_;
+    Map::iterator last_ = seen_.end(), best_ = seen_.end();
+};
+
+double objective_cb(unsigned, const double* x, double* grad, void* data) {
+    auto* e = static_cast<Evaluator*>(data);
+    if (e->error) return 0.0;
+    try {
+        ++e->callbacks;
+        const Fitness& fit = e->at(x, grad != nullptr);
+        if (grad) std::copy(fit.grad_f.begin(), fit.grad_f.end(), grad);
+        return fit.f;
     } catch (...) {
-        c->error = std::current_exception();
-        nlopt_force_stop(c->opt);
+        e->fail();
         return 0.0;
     }
 }
 
-struct ConstraintData {
-    Context* ctx;
-    const NlpFunction* f;
-};
-
-double constraint_cb(unsigned, const double* x, double* grad, void* data) {
-    auto* d = static_cast<ConstraintData*>(data);
-    if (d->ctx->error) return 0.0;
+template <bool equality>
+void constraints_cb(unsigned m, double* result, unsigned, const double* x, double* grad,
+                    void* data) {
+    auto* e = static_cast<Evaluator*>(data);
+    std::fill(result, result + m, 0.0);
+    if (e->error) return;
     try {
-        return (*d->f)(x, grad);
+        ++e->callbacks;
+        const Fitness& fit = e->at(x, grad != nullptr);
+        const std::vector<double>& c = equality ? fit.eq : fit.ineq;
+        std::copy(c.begin(), c.end(), result);
+        if (grad) {
+            const std::vector<double>& g = equality ? fit.grad_eq : fit.grad_ineq;
+            std::copy(g.begin(), g.end(), grad);
+        }
     } catch (...) {
-        d->ctx->error = std::current_exception();
-        nlopt_force_stop(d->ctx->opt);
-        return 0.0;
+        e->fail();
     }
 }
 
 } // namespace
 
-NlpResult solve_local(const Nlp& nlp, std::vector<double> x0, const LocalOptions& o) {
-    if (nlp.dim == 0 || x0.size() != nlp.dim || nlp.lower.size() != nlp.dim ||
-        nlp.upper.size() != nlp.dim || nlp.equality_tol.size() != nlp.equalities.size() ||
-        nlp.inequality_tol.size() != nlp.inequalities.size() || !nlp.objective)
+NlpResult solve_local(const NlpProblem& problem, std::vector<double> x0, const LocalOptions& o) {
+    const std::size_t n = problem.dim();
+    NlpBounds bounds = problem.bounds();
+    std::vector<double> tol = problem.tolerances();
+    const std::size_t n_eq = problem.n_eq(), n_ineq = problem.n_ineq();
+    if (n == 0 || x0.size() != n || bounds.lower.size() != n || bounds.upper.size() != n ||
+        tol.size() != n_eq + n_ineq)
         throw std::invalid_argument("solve_local: inconsistent program");
-    for (std::size_t i = 0; i < nlp.dim; ++i) {
-        if (!std::isfinite(nlp.lower[i]) || !std::isfinite(nlp.upper[i]) ||
-            !(nlp.lower[i] <= nlp.upper[i]) || !std::isfinite(x0[i]))
+    for (const double t : tol)
+        if (!std::isfinite(t) || t < 0.0)
+            throw std::invalid_argument("solve_local: tolerances must be finite and >= 0");
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(bounds.lower[i]) || !std::isfinite(bounds.upper[i]) ||
+            !(bounds.lower[i] <= bounds.upper[i]) || !std::isfinite(x0[i]))
             throw std::invalid_argument("solve_local: bounds and start must be finite and ordered");
-        x0[i] = std::clamp(x0[i], nlp.lower[i], nlp.upper[i]);
+        x0[i] = std::clamp(x0[i], bounds.lower[i], bounds.upper[i]);
     }
-    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(nlp.dim));
+
+    Evaluator ev(problem, bounds, tol);
+    const NloptHandle handle(nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(n)));
+    nlopt_opt opt = handle.get();
     if (!opt) throw std::runtime_error("solve_local: nlopt_create failed");
-    Context ctx{&nlp, nullptr, nullptr, opt, {}, std::numeric_limits<double>::infinity(), 0};
-    std::vector<ConstraintData> cdata;
-    cdata.reserve(nlp.equalities.size() + nlp.inequalities.size());
-    nlopt_set_lower_bounds(opt, nlp.lower.data());
-    nlopt_set_upper_bounds(opt, nlp.upper.data());
-    nlopt_set_min_objective(opt, objective_cb, &ctx);
-    for (std::size_t i = 0; i < nlp.equalities.size(); ++i) {
-        cdata.push_back({&ctx, &nlp.equalities[i]});
-        nlopt_add_equality_constraint(opt, constraint_cb, &cdata.back(), nlp.equality_tol[i]);
-    }
-    for (std::size_t i = 0; i < nlp.inequalities.size(); ++i) {
-        cdata.push_back({&ctx, &nlp.inequalities[i]});
-        nlopt_add_inequality_constraint(opt, constraint_cb, &cdata.back(), nlp.inequality_tol[i]);
-    }
-    nlopt_set_xtol_abs1(opt, o.xtol_abs);
-    nlopt_set_ftol_rel(opt, o.ftol_rel);
-    nlopt_set_maxeval(opt, o.max_evaluations);
+    ev.opt = opt;
+    check(nlopt_set_lower_bounds(opt, bounds.lower.data()), opt, "nlopt_set_lower_bounds");
+    check(nlopt_set_upper_bounds(opt, bounds.upper.data()), opt, "nlopt_set_upper_bounds");
+    check(nlopt_set_min_objective(opt, objective_cb, &ev), opt, "nlopt_set_min_objective");
+    if (n_eq > 0)
+        check(nlopt_add_equality_mconstraint(opt, static_cast<unsigned>(n_eq),
+                                             constraints_cb<true>, &ev, tol.data()),
+              opt, "nlopt_add_equality_mconstraint");
+    if (n_ineq > 0)
+        check(nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(n_ineq),
+                                               constraints_cb<false>, &ev, tol.data() + n_eq),
+              opt, "nlopt_add_inequality_mconstraint");
+    check(nlopt_set_xtol_abs1(opt, o.xtol_abs), opt, "nlopt_set_xtol_abs1");
+    check(nlopt_set_ftol_rel(opt, o.ftol_rel), opt, "nlopt_set_ftol_rel");
+    check(nlopt_set_maxeval(opt, o.max_evaluations), opt, "nlopt_set_maxeval");
 
     std::vector<double> x = x0;
     double value = 0.0;
     const nlopt_result code = nlopt_optimize(opt, x.data(), &value);
-    nlopt_destroy(opt);
-    if (ctx.error) std::rethrow_exception(ctx.error);
+    if (ev.error) std::rethrow_exception(ev.error);
+    ev.tracking = false;
 
     NlpResult r;
     r.nlopt_code = static_cast<int>(code);
-    r.evaluations = ctx.evaluations;
-    // The returned point is re-evaluated; the best feasible point seen wins if better.
-    bool feasible = false;
-    for (std::size_t i = 0; i < nlp.dim; ++i)
+    // The returned point is verified, bounds and constraints (from the cache: NLopt returns a
+    // point it evaluated); the best feasible point seen wins if it is infeasible or worse.
+    for (std::size_t i = 0; i < n; ++i)
         if (!std::isfinite(x[i])) x = x0;
-    double viol = violation(nlp, x.data(), &feasible);
-    double v = nlp.objective(x.data(), nullptr);
-    if (!ctx.best_x.empty() && (!feasible || ctx.best_value < v)) {
-        x = ctx.best_x;
-        viol = violation(nlp, x.data(), &feasible);
-        v = nlp.objective(x.data(), nullptr);
+    Fitness fit = ev.at(x.data(), false);
+    Verdict v = ev.verdict(x.data(), fit);
+    if (ev.has_best() && (!v.feasible || ev.best_value() < fit.f)) {
+        x = ev.best_x();
+        fit = ev.at(x.data(), false);
+        v = ev.verdict(x.data(), fit);
     }
     r.x = std::move(x);
-    r.value = v;
-    r.max_violation = viol;
-    r.feasible = feasible && std::isfinite(v);
+    r.value = fit.f;
+    r.max_violation = v.worst;
+    r.feasible = v.feasible && std::isfinite(fit.f);
+    r.evaluations = ev.evaluations;
+    r.callbacks = ev.callbacks;
     return r;
 }
 

@@ -2,6 +2,8 @@
 
 #include "massx/nlp.hpp"
 
+#include <fmt/format.h>
+
 
 #include <algorithm>
 #include <cmath>
@@ -108,20 +110,47 @@ namespace {
 /// A slice holds a few roots per period of its length; this caps a pathological one.
 constexpr std::size_t max_slice_roots = 1000;
 
-constexpr double link_radians = 0.35; // samples of one branch on adjacent slices lie this close
+/// Samples on adjacent slices are linked into one branch when their coordinate along the slice
+/// (ωτ on slices of constant t_e, ω t_e on slices of constant τ) differs by less than this, rad.
+/// Adjacent slices are at most T/48 apart (ne, nt in optimize()), 2π/48 ≈ 0.13 rad, so 0.35
+/// follows a branch of slope up to ≈ 2.7 in its family; steeper pieces have slope below 0.37 in
+/// the other family, which follows them: every piece of C̄1 = 0 is followed by one family at
+/// least. Below 0.13 the two ranges no longer overlap: pieces of slope near 1 break at every
+/// slice in both families and each sample there becomes a branch end, hence a start (0.1
+/// doubles the local solves on paper-3). Much larger and
+/// samples of different branches are linked, a local minimum hides behind a lower sample of
+/// another branch and is never refined (1.5 fails optimize_test's brute-force comparison).
+constexpr double link_radians = 0.35;
 
-struct Point {
-    double t_e, tau;
-    double value;
-    bool feasible; // throw exists and within the speed limit
-};
+/// Value of the local program's objective and constraints where no throw exists (a singular
+/// flight, throw.hpp), with zero gradients. The scaled objective and C̄1/L are of order one and
+/// the scaled min-time objective ωτ is at most 2π·max_window_periods ≈ 630, so 1e6 is far above
+/// every value met in practice: a line-search step onto a singular point looks bad and SLSQP
+/// shortens it. Below the real values (1e-3) SLSQP walks into singular points: on paper-3
+/// min-dv an extra, worse local optimum is listed and one SLSQP result needs the branch
+/// descent. It must stay finite: at a non-finite objective NLopt 2.7.1's SLSQP skips the
+/// constraint callbacks and keeps the previous point's constraint values. Near a singularity
+/// |δv| grows like 1/Δ and a real value can exceed any fixed penalty; Search::descend, the
+/// check along the branch, covers that case.
+constexpr double penalty = 1e6;
 
-/// Everything the search needs about one problem, and its counters.
-class Search {
+/// Feasibility tolerances of the local program, on C̄1/L and on |δv|²/v² − 1 (dimensionless).
+/// NLopt's SLSQP stops on xtol/ftol only at a point within them, and only such a point counts
+/// as the best feasible one (nlp.hpp). C̄1/L is a sum of terms of order one computed to a few
+/// 1e-16; 1e-12 leaves room for that roundoff and is 1e3 below the acceptance c1_tolerance()
+/// = 1e-9 L, so projecting SLSQP's result onto C̄1 = 0 moves it by a negligible amount. At
+/// 1e-15 SLSQP's last iterates often do not count as feasible and a random case of
+/// optimize_test misses the optimum by 1e-3 (relative). At 1e-8 SLSQP stops off the curve:
+/// paper-3's closest optimum moves by 4e-6 s and needs the branch descent (slsqp_corrected).
+constexpr double nlp_c1_tol = 1e-12, nlp_speed_tol = 1e-12;
+
+/// The local program around a start point (paper §3) for solve_local (nlp.hpp): see
+/// drift_stop_fitness in optimize.hpp. One fitness is one evaluate(), gradients included
+/// (they cost nothing extra), so every point NLopt asks for costs one exchange evaluation.
+class DriftStopNlp final : public NlpProblem {
   public:
-    Search(const ExchangeProblem& p, Objective o, const SearchWindow& w)
-        : p_(p), o_(o), w_(w), omega_(p.omega), period_(period(p.omega)),
-          dvx_(drift_stop_dvx(p)) {
+    DriftStopNlp(const ExchangeProblem& p, Objective o, const SearchWindow& w)
+        : p_(p), o_(o), w_(w), omega_(p.omega) {
         const Constants ct = thrower_constants(p), cc = catcher_constants(p);
         len_scale_ = length_scale(p); // not C4: the search must not depend on the time origin
         const Shape s0 = shape(ct - cc);
@@ -136,7 +165,77 @@ class Search {
         }
     }
 
-    [[nodiscard]] double c1_tolerance() const { return 1e-9 * len_scale_; }
+    [[nodiscard]] std::size_t dim() const override { return 2; }
+    [[nodiscard]] NlpBounds bounds() const override {
+        return {{0.0, omega_ * w_.flight_lo},
+                {omega_ * (w_.te_hi - w_.te_lo), omega_ * w_.flight_hi}};
+    }
+    [[nodiscard]] std::size_t n_eq() const override { return 1; }
+    [[nodiscard]] std::size_t n_ineq() const override { return w_.max_throw_speed ? 1 : 0; }
+    [[nodiscard]] std::vector<double> tolerances() const override {
+        if (w_.max_throw_speed) return {nlp_c1_tol, nlp_speed_tol};
+        return {nlp_c1_tol};
+    }
+    [[nodiscard]] Fitness fitness(const double* x, bool) const override {
+        return fitness_at(w_.te_lo + x[0] / omega_, x[1] / omega_);
+    }
+
+    /// The fitness at (t_e, τ), s; gradients in x = ω (t_e − t_e.lo, τ), always filled.
+    [[nodiscard]] Fitness fitness_at(double t_e, double tau) const {
+        const ThrowEvaluation ev = evaluate(p_, o_, t_e, tau);
+        const std::size_t n_ineq = this->n_ineq();
+        Fitness fit;
+        if (!ev.ok) {
+            fit.f = penalty;
+            fit.eq = {penalty};
+            fit.ineq.assign(n_ineq, penalty);
+            fit.grad_f.assign(2, 0.0);
+            fit.grad_eq.assign(2, 0.0);
+            fit.grad_ineq.assign(2 * n_ineq, 0.0);
+            return fit;
+        }
+        fit.f = obj_scale_ * ev.value;
+        fit.grad_f = {obj_scale_ * ev.d_value[0] / omega_, obj_scale_ * ev.d_value[1] / omega_};
+        fit.eq = {ev.c1bar / len_scale_};
+        fit.grad_eq = {ev.d_c1bar[0] / (omega_ * len_scale_),
+                       ev.d_c1bar[1] / (omega_ * len_scale_)};
+        if (w_.max_throw_speed) {
+            const double v2 = *w_.max_throw_speed * *w_.max_throw_speed;
+            fit.ineq = {ev.speed2 / v2 - 1.0};
+            fit.grad_ineq = {ev.d_speed2[0] / (v2 * omega_), ev.d_speed2[1] / (v2 * omega_)};
+        }
+        return fit;
+    }
+
+    /// The solver's variables at (t_e, τ).
+    [[nodiscard]] std::vector<double> to_x(double t_e, double tau) const {
+        return {omega_ * (t_e - w_.te_lo), omega_ * tau};
+    }
+
+    [[nodiscard]] double len_scale() const { return len_scale_; }
+
+  private:
+    ExchangeProblem p_;
+    Objective o_;
+    SearchWindow w_;
+    double omega_;
+    double len_scale_ = 1.0, obj_scale_ = 1.0;
+};
+
+struct Point {
+    double t_e, tau;
+    double value;
+    bool feasible; // throw exists and within the speed limit
+};
+
+/// Everything the search needs about one problem, and its counters.
+class Search {
+  public:
+    Search(const ExchangeProblem& p, Objective o, const SearchWindow& w)
+        : p_(p), o_(o), w_(w), omega_(p.omega), period_(period(p.omega)),
+          dvx_(drift_stop_dvx(p)), nlp_(p, o, w) {}
+
+    [[nodiscard]] double c1_tolerance() const { return 1e-9 * nlp_.len_scale(); }
 
     ThrowEvaluation eval(double t_e, double tau) {
         ++evaluations;
@@ -197,59 +296,9 @@ class Search {
 
     /// Refines a start point with SLSQP, then projects it onto C̄1 = 0.
     std::optional<Point> refine(const Point& start) {
-        Nlp nlp;
-        nlp.dim = 2;
-        const double x_hi = omega_ * (w_.te_hi - w_.te_lo);
-        nlp.lower = {0.0, omega_ * w_.flight_lo};
-        nlp.upper = {x_hi, omega_ * w_.flight_hi};
-        auto at = [&](const double* x) {
-            return eval(w_.te_lo + x[0] / omega_, x[1] / omega_);
-        };
-        constexpr double penalty = 1e6;
-        nlp.objective = [&, at](const double* x, double* grad) {
-            const ThrowEvaluation ev = at(x);
-            if (!ev.ok) {
-                if (grad) grad[0] = grad[1] = 0.0;
-                return penalty;
-            }
-            if (grad) {
-                grad[0] = obj_scale_ * ev.d_value[0] / omega_;
-                grad[1] = obj_scale_ * ev.d_value[1] / omega_;
-            }
-            return obj_scale_ * ev.value;
-        };
-        nlp.equalities.push_back([&, at](const double* x, double* grad) {
-            const ThrowEvaluation ev = at(x);
-            if (!ev.ok) {
-                if (grad) grad[0] = grad[1] = 0.0;
-                return penalty;
-            }
-            if (grad) {
-                grad[0] = ev.d_c1bar[0] / (omega_ * len_scale_);
-                grad[1] = ev.d_c1bar[1] / (omega_ * len_scale_);
-            }
-            return ev.c1bar / len_scale_;
-        });
-        nlp.equality_tol.push_back(1e-12);
-        if (w_.max_throw_speed) {
-            const double v2 = *w_.max_throw_speed * *w_.max_throw_speed;
-            nlp.inequalities.push_back([&, at, v2](const double* x, double* grad) {
-                const ThrowEvaluation ev = at(x);
-                if (!ev.ok) {
-                    if (grad) grad[0] = grad[1] = 0.0;
-                    return penalty;
-                }
-                if (grad) {
-                    grad[0] = ev.d_speed2[0] / (v2 * omega_);
-                    grad[1] = ev.d_speed2[1] / (v2 * omega_);
-                }
-                return ev.speed2 / v2 - 1.0;
-            });
-            nlp.inequality_tol.push_back(1e-12);
-        }
         ++local_solves;
-        const NlpResult r = solve_local(
-            nlp, {omega_ * (start.t_e - w_.te_lo), omega_ * start.tau}, LocalOptions{});
+        const NlpResult r = solve_local(nlp_, nlp_.to_x(start.t_e, start.tau), LocalOptions{});
+        evaluations += static_cast<std::size_t>(r.evaluations);
         // x → times loses the last bit: snap onto the window, then onto C̄1 = 0
         double t_e = std::clamp(w_.te_lo + r.x[0] / omega_, w_.te_lo, w_.te_hi);
         double tau = std::clamp(r.x[1] / omega_, w_.flight_lo, w_.flight_hi);
@@ -407,7 +456,7 @@ class Search {
     Objective o_;
     SearchWindow w_;
     double omega_, period_, dvx_;
-    double len_scale_ = 1.0, obj_scale_ = 1.0;
+    DriftStopNlp nlp_;
 };
 
 /// Samples of one family of slices, linked into branches: next[i] / prev[i] index samples.
@@ -467,14 +516,17 @@ void local_minima(const Family& f, std::vector<Point>& out) {
     }
 }
 
-std::string num(double v) {
-    std::ostringstream o;
-    o.precision(10);
-    o << v;
-    return o.str();
-}
+/// Numbers in messages: 10 significant digits.
+std::string num(double v) { return fmt::format("{:.10g}", v); }
 
 } // namespace
+
+Fitness drift_stop_fitness(const ExchangeProblem& p, Objective o, const SearchWindow& w,
+                           double t_e, double flight_time) {
+    validate(p);
+    validate(w);
+    return DriftStopNlp(p, o, w).fitness_at(t_e, flight_time);
+}
 
 OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindow& w) {
     validate(p);
@@ -500,6 +552,8 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     if (o == Objective::min_time && w.flight_lo == 0.0 && !w.max_throw_speed) {
         auto dx = [&](double t) { return catcher_state(p, t)[0] - thrower_state(p, t)[0]; };
         std::vector<double> pass;
+        // level along-track at t_e.lo to roundoff of positions of size L: a pass there,
+        // whether or not dx changes sign afterwards (min_time_sees_a_pass_at_the_window_start)
         if (std::abs(dx(w.te_lo)) <= 1e-12 * length_scale(p)) pass.push_back(w.te_lo);
         else pass = find_roots(dx, RootWindow{w.te_lo, w.te_hi, true}, T / 256.0, 1, &search.evaluations);
         if (!pass.empty()) {
@@ -569,6 +623,12 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     std::sort(starts.begin(), starts.end(),
               [](const Point& a, const Point& b) { return a.value < b.value; });
     std::vector<Point> found;
+    // Starts are refined best sample first. A window of one period has up to ~12 starts (the
+    // 360 random windows of optimize_test); paper-3 has 5 in one period, 14 in 2, 31 in 4, and
+    // from 5 periods on the cap binds: only the 32 best samples are refined and the list of
+    // local optima is incomplete. A start costs 10-50 SLSQP points and a descent, little next
+    // to the sampling (4e5 evaluations at 5 periods). With 2, optimize_test's brute-force and
+    // time-shift tests fail.
     constexpr std::size_t max_starts = 32;
     for (std::size_t i = 0; i < starts.size() && i < max_starts; ++i) {
         // A sample is exactly on C̄1 = 0: should its refinement fail, the walk along the branch

@@ -72,15 +72,23 @@ json events_json(const Scenario& sc, const ExchangeResult& r) {
                 {"catcher_before", st(r.catcher_before)}, {"catcher_after", st(r.catcher_after)}};
 }
 
+/// Fixed-point text without "-0": a value that rounds to zero prints unsigned.
+std::string fixed(double x, int prec) {
+    std::string t = fmt::format("{:.{}f}", x, prec);
+    if (t[0] == '-' && t.find_first_not_of("-0.") == std::string::npos) return t.substr(1);
+    return t;
+}
+
 std::string v3(const Vec3& v, int prec = 6) {
-    return fmt::format("({:.{}f}, {:.{}f}, {:.{}f})", v[0], prec, v[1], prec, v[2], prec);
+    return fmt::format("({}, {}, {})", fixed(v[0], prec), fixed(v[1], prec), fixed(v[2], prec));
 }
 
 std::string orbit_line(std::string_view who, const Constants& c) {
     const Shape sh = shape(c);
-    return fmt::format("  {:<9} C = [{:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}] m   "
-                       "A = {:.4f} m  B = {:.4f} m  drift/rev = {:.4f} m\n",
-                       who, c[0], c[1], c[2], c[3], c[4], c[5], sh.A, sh.B, sh.drift_per_rev);
+    return fmt::format("  {:<9} C = [{}, {}, {}, {}, {}, {}] m   A = {} m  B = {} m  drift/rev = {} m\n",
+                       who, fixed(c[0], 4), fixed(c[1], 4), fixed(c[2], 4), fixed(c[3], 4),
+                       fixed(c[4], 4), fixed(c[5], 4), fixed(sh.A, 4), fixed(sh.B, 4),
+                       fixed(sh.drift_per_rev, 4));
 }
 
 std::string exchange_text(const Scenario& sc, const ExchangeResult& r) {
@@ -99,6 +107,15 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r) {
 }
 
 std::string dump(const json& j) { return j.dump(2) + "\n"; }
+
+/// A JSON report: into *out when the caller wants the object, else as text.
+std::string finish(json j, json* out) {
+    if (out) {
+        *out = std::move(j);
+        return {};
+    }
+    return dump(j);
+}
 
 json warnings_json(const std::vector<Warning>& ws) {
     json a = json::array();
@@ -157,7 +174,7 @@ DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
 }
 
 std::string render_propagate(const Scenario& sc, std::string_view body, const Constants& c,
-                             const std::vector<Sample>& states, Format f) {
+                             const std::vector<Sample>& states, Format f, json* json_out) {
     const Shape sh = shape(c);
     if (f == Format::json) {
         json j = header(sc);
@@ -174,7 +191,7 @@ std::string render_propagate(const Scenario& sc, std::string_view body, const Co
             arr.push_back({{"t", s.t}, {"position", vec(x.head<3>())}, {"velocity", vec(x.tail<3>())}});
         }
         j["states"] = std::move(arr);
-        return dump(j);
+        return finish(std::move(j), json_out);
     }
     if (f == Format::csv) {
         std::string out = fmt::format("# massx propagate: {} of scenario {}; frame {}; units s, m, m/s\n"
@@ -201,7 +218,7 @@ std::string render_propagate(const Scenario& sc, std::string_view body, const Co
 }
 
 std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
-                            const std::vector<Warning>& warnings, Format f) {
+                            const std::vector<Warning>& warnings, Format f, json* json_out) {
     if (f == Format::json) {
         json j = header(sc);
         j["warnings"] = warnings_json(warnings);
@@ -212,7 +229,7 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
         } else {
             j["reason"] = std::string(explain(r.thrown.status));
         }
-        return dump(j);
+        return finish(std::move(j), json_out);
     }
     std::string out = fmt::format("{}: exchange ({} frame)\n", sc.name, frame_name(sc.frame));
     if (!r.ok())
@@ -223,7 +240,7 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
 
 std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
                               const DriftStopRequest& q, bool both_closed,
-                              const std::vector<Warning>& warnings, Format f) {
+                              const std::vector<Warning>& warnings, Format f, json* json_out) {
     const std::size_t found = r.solutions.size();
     const bool short_of = r.status == DriftStopStatus::ok && found < r.requested;
     const std::string lo_src = q.lo_source.empty() ? "default" : q.lo_source;
@@ -257,7 +274,7 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
             arr.push_back(std::move(e));
         }
         j["solutions"] = std::move(arr);
-        return dump(j);
+        return finish(std::move(j), json_out);
     }
     std::string out = fmt::format(
         "{}: {} ({} frame)\n  window: flight time t_m - t_e in [{:.3f}, {:.3f}] s (lower bound: {}; "
@@ -284,7 +301,7 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
 }
 
 std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::string_view plan,
-                                const std::vector<Warning>& warnings, Format f) {
+                                const std::vector<Warning>& warnings, Format f, json* json_out) {
     auto fv = [&](const Vec3& v) { return from_paper(v, sc.frame); };
     const TimingBudget& t = b.timing;
     const VelocityBudget& v = b.velocity;
@@ -342,7 +359,7 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::s
                                     {"drift_per_rev_abs_percentiles", dp},
                                     {"drift_per_rev_mean", m.drift_mean}};
         }
-        return dump(j);
+        return finish(std::move(j), json_out);
     }
     std::string out = fmt::format("{}: error budget ({} frame), plan from {}: t_e = {:.3f} s, "
                                   "t_m = {:.3f} s (u = {:.4f}), capture radius R = {} m\n",
@@ -479,7 +496,7 @@ std::string_view value_unit(Objective o) {
 
 std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                             std::string_view window_source, const std::vector<Warning>& warnings,
-                            Format f) {
+                            Format f, json* json_out) {
     const SearchWindow& w = r.window;
     if (f == Format::json) {
         json j = header(sc);
@@ -504,7 +521,7 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
         j["slsqp_corrected"] = r.corrected;
         j["solver"] = "NLopt LD_SLSQP (analytic gradients) from every local minimum of a dense "
                       "sampling of C1bar = 0, projected onto C1bar = 0";
-        return dump(j);
+        return finish(std::move(j), json_out);
     }
     std::string out = fmt::format("{}: optimize {} subject to C1bar = 0 ({} frame)\n", sc.name,
                                   to_string(r.objective), frame_name(sc.frame));

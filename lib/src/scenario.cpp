@@ -10,6 +10,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 namespace massx {
@@ -20,21 +21,31 @@ namespace {
 
 constexpr int max_depth = 64;
 
+/// Longest JSON value quoted in a message, characters.
+constexpr std::size_t max_quote = 60;
+
+/// A mean motion in (max_mean_motion, this] 1/s is taken for revolutions per day in the message
+/// (LEO to GEO is 1 to 16 revolutions per day).
+constexpr double max_rev_per_day_hint = 20.0;
+
+/// Largest errors.seed: 2^53, the largest integer up to which a JSON number (a double) holds
+/// every integer.
+constexpr double max_seed = 9007199254740992.0;
+
+/// A radius (m) that, read as kilometres, would be an Earth orbit within this many metres is
+/// hinted at as kilometres.
+constexpr double max_km_hint = 1e9;
+
+constexpr double seconds_per_day = 86400.0;
+
 std::string quote(const json& v) {
     std::string s = v.dump();
-    if (s.size() > 60) s = s.substr(0, 57) + "...";
+    if (s.size() > max_quote) s = s.substr(0, max_quote - 3) + "...";
     return s;
 }
 
-std::string num(double v) {
-    std::ostringstream o;
-    o.precision(17);
-    o << v;
-    return o.str();
-}
-
 [[noreturn]] void fail(const std::string& source, const std::string& path, const std::string& what) {
-    throw InputError(source + ": " + (path.empty() ? "/" : path) + ": " + what);
+    throw InputError(fmt::format("{}: {}: {}", source, path.empty() ? "/" : path, what));
 }
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
@@ -60,9 +71,10 @@ class Reader {
         if (!obj_.is_object()) fail(src_, path_, "must be an object, got " + quote(obj_));
         for (const auto& [key, value] : obj_.items()) {
             if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-            std::string msg = "unknown key \"" + key + "\"";
-            if (auto near = nearest_name(key, allowed)) msg += "; did you mean \"" + *near + "\"?";
-            else {
+            std::string msg = fmt::format("unknown key \"{}\"", key);
+            if (auto near = nearest_name(key, allowed)) {
+                msg += fmt::format("; did you mean \"{}\"?", *near);
+            } else {
                 msg += "; valid keys:";
                 for (auto a : allowed) {
                     msg += ' ';
@@ -91,7 +103,7 @@ class Reader {
 
     [[nodiscard]] double positive(const char* key) const {
         const double v = number(key);
-        if (!(v > 0.0)) fail(src_, at(key), "must be positive, got " + num(v));
+        if (!(v > 0.0)) fail(src_, at(key), fmt::format("must be positive, got {}", v));
         return v;
     }
 
@@ -111,7 +123,7 @@ class Reader {
             fail(src_, at(key), "must be an array of 3 numbers, got " + quote(v));
         Vec3 out;
         for (int i = 0; i < 3; ++i)
-            out[i] = as_number(v[static_cast<std::size_t>(i)], at(key) + "/" + std::to_string(i));
+            out[i] = as_number(v[static_cast<std::size_t>(i)], fmt::format("{}/{}", at(key), i));
         return out;
     }
 
@@ -121,8 +133,8 @@ class Reader {
             fail(src_, at(key), "must be an array [lo, hi] of 2 numbers, got " + quote(v));
         Window w{as_number(v[0], at(key) + "/0"), as_number(v[1], at(key) + "/1")};
         if (!(w.hi > w.lo))
-            fail(src_, at(key), "empty window: hi must exceed lo, got [" + num(w.lo) + ", " +
-                                    num(w.hi) + "]");
+            fail(src_, at(key),
+                 fmt::format("empty window: hi must exceed lo, got [{}, {}]", w.lo, w.hi));
         return w;
     }
 
@@ -178,8 +190,8 @@ json parse_json(std::string_view text, const std::string& source) {
     };
     auto cb = [&](int depth, json::parse_event_t ev, json& parsed) {
         if (depth > max_depth)
-            throw InputError(source + ": " + path() + ": nesting deeper than " +
-                             std::to_string(max_depth) + " levels is not a scenario");
+            throw InputError(fmt::format("{}: {}: nesting deeper than {} levels is not a scenario",
+                                         source, path(), max_depth));
         switch (ev) {
         case json::parse_event_t::object_start: stack.push_back({true, {}, ""}); break;
         case json::parse_event_t::array_start: stack.push_back({false, {}, ""}); break;
@@ -192,7 +204,8 @@ json parse_json(std::string_view text, const std::string& source) {
             if (!stack.empty()) {
                 stack.back().key = k;
                 if (!stack.back().keys.insert(k).second)
-                    throw InputError(source + ": " + path() + ": duplicate key \"" + k + "\"");
+                    throw InputError(
+                        fmt::format("{}: {}: duplicate key \"{}\"", source, path(), k));
             }
             break;
         }
@@ -203,13 +216,36 @@ json parse_json(std::string_view text, const std::string& source) {
     try {
         return json::parse(text.begin(), text.end(), cb);
     } catch (const json::parse_error& e) {
-        throw InputError(source + ": malformed JSON: " + e.what());
+        throw InputError(fmt::format("{}: malformed JSON: {}", source, e.what()));
     } catch (const json::out_of_range& e) {
         // the lexer reads the value before the callback sees it: the path is that of its key
-        throw InputError(source + ": " + path() + ": not a finite double (" + e.what() + ")");
+        throw InputError(fmt::format("{}: {}: not a finite double ({})", source, path(), e.what()));
     } catch (const json::exception& e) {
-        throw InputError(source + ": invalid JSON: " + e.what());
+        throw InputError(fmt::format("{}: invalid JSON: {}", source, e.what()));
     }
+}
+
+/// The JSON path of the field a ProblemError names: `omega_key` is the orbit key ω came from,
+/// `frame` the scenario's (a state component is named in it, not in the paper's).
+std::string problem_path(const ProblemError& e, Frame frame, std::string_view omega_key) {
+    auto body_path = [&](std::string_view body) {
+        const int c = e.component();
+        if (c < 0) return fmt::format("/{}", body);
+        // v_paper = R v_frame with R a signed permutation: paper axis c % 3 is frame axis j
+        Eigen::Index j = 0;
+        (void)frame_to_paper(frame).row(c % 3).cwiseAbs().maxCoeff(&j);
+        return fmt::format("/{}/{}/{}", body, c < 3 ? "position" : "velocity", j);
+    };
+    switch (e.field()) {
+    case ProblemField::omega: return fmt::format("/orbit/{}", omega_key);
+    case ProblemField::epoch: return std::string("/epoch");
+    case ProblemField::thrower_mass: return std::string("/thrower/mass");
+    case ProblemField::thrower_state: return body_path("thrower");
+    case ProblemField::catcher_mass: return std::string("/catcher/mass");
+    case ProblemField::catcher_state: return body_path("catcher");
+    case ProblemField::payload_mass: return std::string("/payload/mass");
+    }
+    return std::string("/");
 }
 
 } // namespace
@@ -231,12 +267,6 @@ std::optional<std::string> nearest_name(std::string_view word,
 Scenario parse_scenario(std::string_view text, std::string_view source_name) {
     Scenario sc;
     sc.source = std::string(source_name);
-    auto check_omega = [&](double w, const char* where) {
-        if (!std::isfinite(w) || w < min_mean_motion || w > max_mean_motion)
-            fail(sc.source, where,
-                 "mean motion " + num(w) + " 1/s is outside [" + num(min_mean_motion) + ", " +
-                     num(max_mean_motion) + "] 1/s");
-    };
     const json doc = parse_json(text, sc.source);
     const Reader top(sc.source, doc, "", top_keys);
     sc.name = top.string("name", true);
@@ -245,15 +275,18 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         const std::string f = top.string("frame", true);
         const auto fr = parse_frame(f);
         if (!fr) {
-            std::string msg = "unknown frame \"" + f + "\"";
-            if (auto near = nearest_name(f, frame_names())) msg += "; did you mean \"" + *near + "\"?";
+            std::string msg = fmt::format("unknown frame \"{}\"", f);
+            if (auto near = nearest_name(f, frame_names()))
+                msg += fmt::format("; did you mean \"{}\"?", *near);
             msg += " (one of: paper, rsw, qsw, lvlh)";
             fail(sc.source, "/frame", msg);
         }
         sc.frame = *fr;
     }
 
+    // The problem: read here, checked against its limits by the library (validate_fields).
     ExchangeProblem& p = sc.problem;
+    const char* omega_key = "mean_motion";
     {
         const Reader orbit = top.child("orbit", orbit_keys);
         if (orbit.has("mean_motion")) {
@@ -261,97 +294,86 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                 fail(sc.source, "/orbit",
                      "give either \"mean_motion\" or \"radius\" (with optional \"mu\"), not both");
             p.omega = orbit.positive("mean_motion");
-            const double w = p.omega;
-            if (w > max_mean_motion && w <= 20.0 && std::isfinite(w))
-                // LEO to GEO is 1 to 16 revolutions per day
-                fail(sc.source, "/orbit/mean_motion",
-                     "mean motion " + num(w) + " 1/s is outside [" + num(min_mean_motion) + ", " +
-                         num(max_mean_motion) + "] 1/s; " + num(w) +
-                         " looks like revolutions per day (" + num(w) + " rev/day = " +
-                         fmt::format("{:.6g}", w * 2.0 * pi / 86400.0) +
-                         " 1/s): mean_motion is in rad/s");
-            check_omega(p.omega, "/orbit/mean_motion");
-            sc.orbit_radius = std::cbrt(mu_earth / (w * w));
-            sc.orbit_radius_source = "from mean_motion with Earth's mu";
-            if (sc.orbit_radius < earth_radius) {
-                // an Earth orbit cannot be this fast; deg/s would be (LEO is ~0.06 deg/s)
-                const double rad = w * pi / 180.0;
-                std::string msg = fmt::format(
-                    "mean_motion {} 1/s would put an orbit about the Earth at {:.6g} m from its "
-                    "centre, below its surface", num(w), sc.orbit_radius);
-                if (std::cbrt(mu_earth / (rad * rad)) >= earth_radius)
-                    msg += fmt::format("; {} looks like degrees per second ({:.6g} rad/s): "
-                                       "mean_motion is in rad/s", num(w), rad);
-                sc.warnings.push_back({"mean_motion", w, std::sqrt(mu_earth / std::pow(earth_radius, 3)),
-                                       msg + " (the CW results hold for any central body; the "
-                                             "validity warnings assume the Earth)"});
-            }
         } else if (orbit.has("radius")) {
+            omega_key = "radius";
             const double r = orbit.positive("radius");
             const bool earth = !orbit.has("mu");
             const double mu = earth ? mu_earth : orbit.positive("mu");
-            p.omega = std::sqrt(mu / r / r / r);
             if (earth && r < earth_radius) {
-                std::string msg = "radius " + num(r) + " m is below the Earth's surface (" +
-                                  num(earth_radius) + " m) with the default mu";
-                if (r * 1e3 >= earth_radius && r * 1e3 < 1e9)
-                    msg += "; " + num(r) + " looks like kilometres (" + num(r) + " km = " +
-                           num(r * 1e3) + " m): radius is in m";
+                std::string msg = fmt::format(
+                    "radius {} m is below the Earth's surface ({} m) with the default mu", r,
+                    earth_radius);
+                if (r * 1e3 >= earth_radius && r * 1e3 < max_km_hint)
+                    msg += fmt::format("; {} looks like kilometres ({} km = {} m): radius is in m",
+                                       r, r, r * 1e3);
                 else
                     msg += ": radius is in m; give \"mu\" for another central body";
                 fail(sc.source, "/orbit/radius", msg);
             }
-            check_omega(p.omega, "/orbit/radius");
+            p.omega = std::sqrt(mu / r / r / r);
             sc.orbit_radius = r;
             sc.orbit_radius_source = "given";
         } else {
             fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
         }
     }
-    const double per = 2.0 * pi / p.omega;
     p.epoch = top.maybe_number("epoch").value_or(0.0);
-    if (std::abs(p.epoch) > max_time)
-        fail(sc.source, "/epoch", num(p.epoch) + " s is beyond " + num(max_time) + " s");
 
+    // states in the scenario's frame, to the paper's
     auto read_state = [&](const Reader& r, State& s, bool required) {
         Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
-        auto bounded = [&](const char* key, double limit, const char* unit) {
-            Vec3 v = r.vector(key);
-            for (int i = 0; i < 3; ++i)
-                if (std::abs(v[i]) > limit)
-                    fail(sc.source, r.at(key) + "/" + std::to_string(i),
-                         num(v[i]) + " " + unit + " is beyond " + num(limit) + " " + unit +
-                             ", far outside where relative (CW) motion means anything");
-            return v;
-        };
-        if (required || r.has("position")) pos = bounded("position", max_position, "m");
-        if (required || r.has("velocity")) vel = bounded("velocity", max_velocity, "m/s");
+        if (required || r.has("position")) pos = r.vector("position");
+        if (required || r.has("velocity")) vel = r.vector("velocity");
         s << to_paper(pos, sc.frame), to_paper(vel, sc.frame);
     };
     {
         const Reader t = top.child("thrower", body_keys);
-        p.thrower.mass = t.positive("mass");
+        p.thrower.mass = t.number("mass");
         read_state(t, p.thrower.state, true);
     }
     p.catcher.mass = p.thrower.mass;
     p.catcher.state.setZero();
     if (top.has("catcher")) {
         const Reader c = top.child("catcher", body_keys);
-        if (c.has("mass")) p.catcher.mass = c.positive("mass");
+        if (c.has("mass")) p.catcher.mass = c.number("mass");
         read_state(c, p.catcher.state, false);
     }
-    p.payload_mass = top.child("payload", payload_keys).positive("mass");
-    {
-        const double lo = std::min({p.thrower.mass, p.catcher.mass, p.payload_mass});
-        const std::array<std::pair<double, const char*>, 3> masses{
-            {{p.thrower.mass, "/thrower/mass"}, {p.catcher.mass, "/catcher/mass"},
-             {p.payload_mass, "/payload/mass"}}};
-        for (const auto& [m, where] : masses)
-            if (m > 1e15 * lo)
-                fail(sc.source, where,
-                     num(m) + " kg is more than 1e15 times the smallest mass (" + num(lo) +
-                         " kg): the exchange would lose all precision");
+    p.payload_mass = top.child("payload", payload_keys).number("mass");
+    try {
+        validate_fields(p);
+    } catch (const ProblemError& e) {
+        std::string what = e.detail();
+        const double w = p.omega;
+        if (e.field() == ProblemField::omega && std::string_view(omega_key) == "mean_motion" &&
+            w > max_mean_motion && w <= max_rev_per_day_hint)
+            what += fmt::format("; {} looks like revolutions per day ({} rev/day = {:.6g} 1/s): "
+                                "mean_motion is in rad/s",
+                                w, w, w * 2.0 * pi / seconds_per_day);
+        fail(sc.source, problem_path(e, sc.frame, omega_key), what);
     }
+
+    const double w = p.omega, per = period(w);
+    if (std::string_view(omega_key) == "mean_motion") {
+        sc.orbit_radius = std::cbrt(mu_earth / (w * w));
+        sc.orbit_radius_source = "from mean_motion with Earth's mu";
+        if (sc.orbit_radius < earth_radius) {
+            // an Earth orbit cannot be this fast; deg/s would be (LEO is ~0.06 deg/s)
+            const double rad = w * pi / 180.0;
+            std::string msg = fmt::format(
+                "mean_motion {} 1/s would put an orbit about the Earth at {:.6g} m from its "
+                "centre, below its surface", w, sc.orbit_radius);
+            if (std::cbrt(mu_earth / (rad * rad)) >= earth_radius)
+                msg += fmt::format("; {} looks like degrees per second ({:.6g} rad/s): "
+                                   "mean_motion is in rad/s", w, rad);
+            sc.warnings.push_back({"mean_motion", w,
+                                   std::sqrt(mu_earth / std::pow(earth_radius, 3)),
+                                   msg + " (the CW results hold for any central body; the "
+                                         "validity warnings assume the Earth)"});
+        }
+    }
+
+    // t_m > t_e is checked where both times are used (resolve_throw_times): a command that
+    // takes only t_e (solve-drift-stop) accepts any t_m
     if (top.has("throw")) {
         const Reader th = top.child("throw", throw_keys);
         sc.throw_spec.t_e = th.maybe_number("t_e");
@@ -359,32 +381,30 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         for (const auto& [v, where] : {std::pair{sc.throw_spec.t_e, "/throw/t_e"},
                                        std::pair{sc.throw_spec.t_m, "/throw/t_m"}})
             if (v && std::abs(*v) > max_time)
-                fail(sc.source, where, num(*v) + " s is beyond " + num(max_time) + " s");
-        if (sc.throw_spec.t_e && sc.throw_spec.t_m && !(*sc.throw_spec.t_m > *sc.throw_spec.t_e))
-            fail(sc.source, "/throw/t_m",
-                 "the catch must come after the throw: t_m = " + num(*sc.throw_spec.t_m) +
-                     " s is not later than t_e = " + num(*sc.throw_spec.t_e) + " s");
+                fail(sc.source, where, fmt::format("{} s is beyond {} s", *v, max_time));
     }
     if (top.has("search")) {
         const Reader se = top.child("search", search_keys);
         auto bounded = [&](const char* key) {
-            const Window w = se.window(key);
-            if (w.hi - w.lo > max_window_periods * per)
+            const Window win = se.window(key);
+            if (win.hi - win.lo > max_window_periods * per)
                 fail(sc.source, se.at(key),
-                     "window of " + num((w.hi - w.lo) / per) + " periods is longer than the " +
-                         num(max_window_periods) + " periods massx searches");
-            return w;
+                     fmt::format("window of {} periods is longer than the {} periods massx "
+                                 "searches",
+                                 (win.hi - win.lo) / per, max_window_periods));
+            return win;
         };
         if (se.has("t_e")) {
             sc.search.t_e = bounded("t_e");
             if (std::abs(sc.search.t_e->lo) > max_time || std::abs(sc.search.t_e->hi) > max_time)
-                fail(sc.source, se.at("t_e"), "times beyond " + num(max_time) + " s");
+                fail(sc.source, se.at("t_e"), fmt::format("times beyond {} s", max_time));
         }
         if (se.has("flight_time")) {
             sc.search.flight_time = bounded("flight_time");
             if (sc.search.flight_time->lo < 0.0)
                 fail(sc.source, se.at("flight_time") + "/0",
-                     "flight time cannot be negative, got " + num(sc.search.flight_time->lo));
+                     fmt::format("flight time cannot be negative, got {}",
+                                 sc.search.flight_time->lo));
         }
         if (se.has("max_throw_speed")) sc.search.max_throw_speed = se.positive("max_throw_speed");
     }
@@ -393,20 +413,21 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         const Reader er = top.child("errors", error_keys);
         ErrorModel& m = sc.errors;
         if (er.has("capture_radius")) m.capture_radius = er.positive("capture_radius");
-        const double per_s = 2.0 * pi / p.omega;
         if (er.has("throw_time_sigma")) {
             m.throw_time_sigma = er.number("throw_time_sigma");
-            if (m.throw_time_sigma < 0.0 || m.throw_time_sigma > per_s)
+            if (m.throw_time_sigma < 0.0 || m.throw_time_sigma > per)
                 fail(sc.source, er.at("throw_time_sigma"),
-                     "must be in [0, one period = " + num(per_s) + " s], got " + num(m.throw_time_sigma));
+                     fmt::format("must be in [0, one period = {} s], got {}", per,
+                                 m.throw_time_sigma));
         }
         // standard deviations: not negative, and within the limits of positions and velocities
         auto sigmas = [&](const char* key, double limit) {
             Vec3 v = er.vector(key);
             for (int i = 0; i < 3; ++i)
                 if (v[i] < 0.0 || v[i] > limit)
-                    fail(sc.source, er.at(key) + "/" + std::to_string(i),
-                         "a standard deviation must be in [0, " + num(limit) + "], got " + num(v[i]));
+                    fail(sc.source, fmt::format("{}/{}", er.at(key), i),
+                         fmt::format("a standard deviation must be in [0, {}], got {}", limit,
+                                     v[i]));
             return v;
         };
         const Mat3 rot = frame_to_paper(sc.frame);
@@ -425,19 +446,23 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
             Mat3 cov;
             for (std::size_t i = 0; i < 3; ++i) {
                 if (!c[i].is_array() || c[i].size() != 3)
-                    fail(sc.source, path + "/" + std::to_string(i), "must be an array of 3 numbers");
+                    fail(sc.source, fmt::format("{}/{}", path, i), "must be an array of 3 numbers");
                 for (std::size_t j = 0; j < 3; ++j)
-                    cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = er.as_number(
-                        c[i][j], path + "/" + std::to_string(i) + "/" + std::to_string(j));
+                    cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+                        er.as_number(c[i][j], fmt::format("{}/{}/{}", path, i, j));
             }
             if (cov.cwiseAbs().maxCoeff() > max_velocity * max_velocity)
-                fail(sc.source, path, "entries beyond " + num(max_velocity * max_velocity) + " (m/s)^2");
-            if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-12 * cov.cwiseAbs().maxCoeff())
+                fail(sc.source, path,
+                     fmt::format("entries beyond {} (m/s)^2", max_velocity * max_velocity));
+            if ((cov - cov.transpose()).cwiseAbs().maxCoeff() >
+                covariance_tolerance * cov.cwiseAbs().maxCoeff())
                 fail(sc.source, path, "must be symmetric");
             Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
-            if (es.eigenvalues().minCoeff() < -1e-12 * es.eigenvalues().cwiseAbs().maxCoeff())
-                fail(sc.source, path, "must be positive semi-definite, has eigenvalue " +
-                                          num(es.eigenvalues().minCoeff()));
+            if (es.eigenvalues().minCoeff() <
+                -covariance_tolerance * es.eigenvalues().cwiseAbs().maxCoeff())
+                fail(sc.source, path,
+                     fmt::format("must be positive semi-definite, has eigenvalue {}",
+                                 es.eigenvalues().minCoeff()));
             m.velocity_covariance = rot * cov * rot.transpose();
         }
         if (er.has("release_position_sigma"))
@@ -447,22 +472,23 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         auto count = [&](const char* key, double lo, double hi) {
             const double v = er.number(key);
             if (!(v >= lo && v <= hi) || std::floor(v) != v)
-                fail(sc.source, er.at(key), "must be an integer in [" + num(lo) + ", " + num(hi) +
-                                                "], got " + num(v));
+                fail(sc.source, er.at(key),
+                     fmt::format("must be an integer in [{}, {}], got {}", lo, hi, v));
             return static_cast<std::uint64_t>(v);
         };
-        if (er.has("samples")) m.samples = count("samples", 1, 2e7);
-        if (er.has("seed")) m.seed = count("seed", 0, 9007199254740992.0);
+        if (er.has("samples"))
+            m.samples = count("samples", 1, static_cast<double>(monte_carlo_max_samples));
+        if (er.has("seed")) m.seed = count("seed", 0, max_seed);
     }
     return sc;
 }
 
 Scenario load_scenario(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot open the scenario file");
+    if (!in) throw InputError(fmt::format("{}: cannot open the scenario file", path));
     std::ostringstream buf;
     buf << in.rdbuf();
-    if (in.bad()) throw InputError(path + ": cannot read the scenario file");
+    if (in.bad()) throw InputError(fmt::format("{}: cannot read the scenario file", path));
     return parse_scenario(buf.str(), path);
 }
 
@@ -472,12 +498,12 @@ ThrowTimes resolve_throw_times(const Scenario& s, std::optional<double> te,
                     const char* field) {
         if (cli) {
             if (!std::isfinite(*cli) || std::abs(*cli) > max_time)
-                throw InputError(std::string(opt) + ": must be a finite time within " +
-                                 num(max_time) + " s, got " + num(*cli));
+                throw InputError(fmt::format("{}: must be a finite time within {} s, got {}", opt,
+                                             max_time, *cli));
             return *cli;
         }
         if (file) return *file;
-        throw InputError(s.source + ": " + field + ": required (or give " + opt + ")");
+        throw InputError(fmt::format("{}: {}: required (or give {})", s.source, field, opt));
     };
     ThrowTimes t{};
     t.t_e = pick(te, s.throw_spec.t_e.has_value() ? s.throw_spec.t_e
@@ -485,17 +511,18 @@ ThrowTimes resolve_throw_times(const Scenario& s, std::optional<double> te,
                  "--te", "/throw/t_e");
     t.t_m = pick(tm, s.throw_spec.t_m, "--tm", "/throw/t_m");
     if (!(t.t_m > t.t_e))
-        throw InputError(std::string(tm ? "--tm" : s.source + ": /throw/t_m") +
-                         ": the catch must come after the throw: t_m = " + num(t.t_m) +
-                         " s is not later than t_e = " + num(t.t_e) + " s");
+        throw InputError(fmt::format("{}: the catch must come after the throw: t_m = {} s is not "
+                                     "later than t_e = {} s",
+                                     tm ? std::string("--tm") : s.source + ": /throw/t_m", t.t_m,
+                                     t.t_e));
     return t;
 }
 
 double resolve_throw_time(const Scenario& s, std::optional<double> te) {
     if (te) {
         if (!std::isfinite(*te) || std::abs(*te) > max_time)
-            throw InputError("--te: must be a finite time within " + num(max_time) + " s, got " +
-                             num(*te));
+            throw InputError(
+                fmt::format("--te: must be a finite time within {} s, got {}", max_time, *te));
         return *te;
     }
     return s.throw_spec.t_e.value_or(s.problem.epoch);

@@ -1,5 +1,8 @@
 #include "massx/sweep.hpp"
 
+#include "massx/commands.hpp"
+
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -23,12 +26,9 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-std::string num(double v) {
-    std::ostringstream o;
-    o.precision(17);
-    o << v;
-    return o.str();
-}
+/// Numbers in CSV fields and messages: the shortest text that reads back to the same double
+/// (as nlohmann::json writes them in JSONL), so 0.2 is "0.2" in both formats.
+std::string num(double v) { return fmt::format("{}", v); }
 
 [[noreturn]] void fail(const std::string& source, const std::string& path, const std::string& what) {
     throw InputError(source + ": " + path + ": " + what);
@@ -112,6 +112,104 @@ SweepAxis parse_axis(const json& a, const std::string& source, const std::string
 
 } // namespace
 
+namespace {
+
+/// The JSON pointers of the numeric fields of a document, for suggestions.
+void numeric_leaves(const json& j, const std::string& at, std::vector<std::string>& out) {
+    if (j.is_number()) {
+        out.push_back(at);
+    } else if (j.is_object()) {
+        for (const auto& [k, v] : j.items()) numeric_leaves(v, fmt::format("{}/{}", at, k), out);
+    } else if (j.is_array()) {
+        for (std::size_t i = 0; i < j.size(); ++i) numeric_leaves(j[i], at + "/" + std::to_string(i), out);
+    }
+}
+
+/// Every axis pointer names a number of the base scenario, or a field that the base leaves
+/// out but whose object is there (e.g. /errors/samples when the base has an errors block).
+/// Otherwise the grid is refused before any point runs.
+void resolve_axes(const SweepGrid& g, const std::string& source) {
+    const json base = json::parse(g.base_text);
+    std::vector<std::string> leaves;
+    numeric_leaves(base, "", leaves);
+    const std::vector<std::string_view> names(leaves.begin(), leaves.end());
+    for (std::size_t k = 0; k < g.axes.size(); ++k) {
+        for (std::size_t j = 0; j < g.axes[k].pointers.size(); ++j) {
+            const std::string& p = g.axes[k].pointers[j];
+            const std::string at = "/axes/" + std::to_string(k) +
+                                   (g.axes[k].pointers.size() > 1 ? "/zip/" + std::to_string(j) : "") +
+                                   "/pointer";
+            const json::json_pointer ptr(p);
+            if (base.contains(ptr)) {
+                if (!base.at(ptr).is_number())
+                    fail(source, at, p + ": the base scenario has a " +
+                                         std::string(base.at(ptr).type_name()) + " there, not a number");
+                continue;
+            }
+            const json::json_pointer parent = ptr.parent_pointer();
+            if (base.contains(parent) && base.at(parent).is_object()) {
+                json doc = base;
+                doc[ptr] = g.axes[k].values.front()[j];
+                try {
+                    (void)parse_scenario(doc.dump(), "the base with " + p);
+                } catch (const InputError& e) {
+                    const std::string what = e.what();
+                    if (what.find("unknown key") != std::string::npos)
+                        fail(source, at, fmt::format("{} is not a scenario field: {}", p, what));
+                }
+                continue;
+            }
+            std::string msg = p + ": no such field in the base scenario (to sweep an optional "
+                                  "field, give it in the base)";
+            if (auto near = nearest_name(p, names)) msg += "; did you mean \"" + *near + "\"?";
+            fail(source, at, msg);
+        }
+    }
+}
+
+/// FNV-1a, 64 bits, of what makes the rows: base, command, axes, row kind and format.
+std::string grid_identity(const SweepGrid& g) {
+    json axes = json::array();
+    for (const auto& a : g.axes) axes.push_back({{"pointers", a.pointers}, {"values", a.values}});
+    const std::string key = json{{"base", json::parse(g.base_text)}, {"command", g.command},
+                                 {"axes", axes}, {"rows", g.full_rows ? "full" : "summary"},
+                                 {"csv", g.csv}}
+                                .dump();
+    std::uint64_t h = 14695981039346656037ull;
+    for (const unsigned char c : key) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    return fmt::format("{:016x}", h);
+}
+
+} // namespace
+
+CommandOptions parse_command(const std::vector<std::string>& words, const std::string& source) {
+    CommandOptions o;
+    CLI::App app{"massx sweep command", "massx"};
+    app.require_subcommand(1);
+    // the command line's own declarations; Monte Carlo threads default to 1 (the sweep runs
+    // points in parallel, and the numbers do not depend on the thread count)
+    setup_commands(app, o, 1);
+    std::vector<std::string> args(words.rbegin(), words.rend());
+    args.insert(args.begin(), "(each point's scenario)"); // the scenario positional, last
+    try {
+        app.parse(args);
+    } catch (const CLI::ParseError& e) {
+        fail(source, "/command", std::string("not a massx command: ") + e.what());
+    }
+    const CommonOptions& c = o.common();
+    if (c.json || c.csv || !c.trajectory.empty())
+        fail(source, "/command",
+             "--json, --csv and --trajectory do not apply to a sweep (rows are JSON or CSV by "
+             "\"format\"; trajectories come from the subcommand itself)");
+    // every point answers in JSON
+    o.propagate.common.json = o.exchange.common.json = o.drift_stop.common.json =
+        o.optimize.common.json = o.error_budget.common.json = true;
+    return o;
+}
+
 std::size_t SweepGrid::size() const {
     std::size_t n = 1;
     for (const auto& a : axes) n *= a.values.size();
@@ -127,8 +225,9 @@ SweepGrid parse_grid(const std::string& text, const std::string& source, const s
     }
     if (!g.is_object()) fail(source, "/", "must be an object");
     for (const auto& [key, value] : g.items())
-        if (key != "base" && key != "command" && key != "axes" && key != "format" && key != "description")
-            fail(source, "/" + key, "unknown key; a grid has base, command, axes, format, description");
+        if (key != "base" && key != "command" && key != "axes" && key != "format" &&
+            key != "description" && key != "rows")
+            fail(source, "/" + key, "unknown key; a grid has base, command, axes, format, rows, description");
     SweepGrid out;
     out.source = source;
     if (!g.contains("base")) fail(source, "/base", "required: a scenario file or an inline scenario");
@@ -153,17 +252,7 @@ SweepGrid parse_grid(const std::string& text, const std::string& source, const s
         if (!c.is_string()) fail(source, "/command", "must be an array of strings");
         out.command.push_back(c.get<std::string>());
     }
-    const std::string& sub = out.command[0];
-    const auto& cmd = out.command;
-    const bool ok_cmd =
-        (sub == "optimize" && cmd.size() == 2 && parse_objective(cmd[1])) ||
-        ((sub == "solve-drift-stop" || sub == "exchange") && cmd.size() == 1) ||
-        (sub == "error-budget" && (cmd.size() == 1 || (cmd.size() == 3 && cmd[1] == "--plan" &&
-                                                        (cmd[2] == "drift-stop" || parse_objective(cmd[2])))));
-    if (!ok_cmd)
-        fail(source, "/command",
-             "one of [\"optimize\", \"closest|min-dv|min-time\"], [\"solve-drift-stop\"], "
-             "[\"exchange\"], [\"error-budget\"], [\"error-budget\", \"--plan\", PLAN]");
+    out.options = parse_command(out.command, source);
     if (g.contains("axes")) {
         if (!g["axes"].is_array()) fail(source, "/axes", "must be an array");
         for (std::size_t k = 0; k < g["axes"].size(); ++k)
@@ -173,11 +262,20 @@ SweepGrid parse_grid(const std::string& text, const std::string& source, const s
         if (n > static_cast<double>(max_points))
             fail(source, "/axes", num(n) + " points is more than " + num(max_points));
     }
+    if (g.contains("rows")) {
+        const json& r = g["rows"];
+        if (!r.is_string() || (r != "summary" && r != "full"))
+            fail(source, "/rows", "\"summary\" (default: the results columns) or \"full\" (the "
+                                  "whole JSON report of each point)");
+        out.full_rows = r == "full";
+    }
     if (g.contains("format")) {
         const json& f = g["format"];
         if (!f.is_string() || (f != "jsonl" && f != "csv")) fail(source, "/format", "\"jsonl\" or \"csv\"");
         out.csv = f == "csv";
     }
+    resolve_axes(out, source);
+    out.identity = grid_identity(out);
     return out;
 }
 
@@ -205,83 +303,68 @@ std::vector<std::pair<std::string, double>> point_values(const SweepGrid& g, std
 
 namespace {
 
-/// Result columns of each command, in order.
-std::vector<std::string> result_keys(const SweepGrid& g) {
-    const std::string& sub = g.command[0];
-    if (sub == "optimize") return {"t_e", "t_m", "flight_time", "dv_norm", "value", "active_bounds"};
-    if (sub == "solve-drift-stop") return {"t_e", "t_m", "flight_time", "dv_norm", "relative_A", "relative_B"};
-    if (sub == "exchange") return {"dv_norm", "relative_C1", "relative_A", "relative_B", "drift_per_rev"};
-    return {"t_e", "t_m", "timing_max_error_linear", "velocity_worst_direction_bound",
-            "offcenter_max_drift_per_rev", "capture_probability"};
+/// The results columns of each subcommand: a name and the JSON pointer into the command's own
+/// JSON report (README "sweep"): the row's results are exactly those values of that report.
+const std::vector<std::pair<std::string, std::string>>& result_columns(const std::string& sub) {
+    static const std::vector<std::pair<std::string, std::string>> optimize{
+        {"t_e", "/best/t_e"}, {"t_m", "/best/t_m"}, {"flight_time", "/best/flight_time"},
+        {"dv_norm", "/best/dv_norm"}, {"value", "/best/value"},
+        {"active_bounds", "/best/active_bounds"}};
+    static const std::vector<std::pair<std::string, std::string>> drift_stop{
+        {"t_e", "/solutions/0/t_e"}, {"t_m", "/solutions/0/t_m"},
+        {"flight_time", "/solutions/0/flight_time"}, {"dv_norm", "/solutions/0/dv_norm"},
+        {"relative_A", "/solutions/0/after/relative/A"},
+        {"relative_B", "/solutions/0/after/relative/B"}};
+    static const std::vector<std::pair<std::string, std::string>> exchange{
+        {"dv_norm", "/throw/dv_norm"}, {"relative_C1", "/after/relative/C/0"},
+        {"relative_A", "/after/relative/A"}, {"relative_B", "/after/relative/B"},
+        {"drift_per_rev", "/after/relative/drift_per_rev"}};
+    static const std::vector<std::pair<std::string, std::string>> error_budget{
+        {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"},
+        {"timing_max_error_linear", "/timing/max_error_linear"},
+        {"velocity_worst_direction_bound", "/velocity/worst_direction_bound"},
+        {"offcenter_max_drift_per_rev", "/offcenter/max_drift_per_rev"},
+        {"capture_probability", "/monte_carlo/capture_probability"}};
+    static const std::vector<std::pair<std::string, std::string>> propagate{
+        {"C1", "/C/0"}, {"A", "/A"}, {"B", "/B"}, {"drift_per_rev", "/drift_per_rev"}};
+    if (sub == "optimize") return optimize;
+    if (sub == "solve-drift-stop") return drift_stop;
+    if (sub == "exchange") return exchange;
+    if (sub == "propagate") return propagate;
+    return error_budget;
 }
 
-/// Runs the command on one scenario: (status, reason, results).
+std::vector<std::string> result_keys(const SweepGrid& g) {
+    std::vector<std::string> k;
+    for (const auto& [name, ptr] : result_columns(g.options.name)) k.push_back(name);
+    return k;
+}
+
+/// Runs the grid's command on one scenario through the command layer, as the CLI would.
 void compute(const SweepGrid& g, const Scenario& sc, json& row) {
-    const std::string& sub = g.command[0];
-    json r = json::object();
-    std::vector<Warning> warnings = sc.warnings;
-    auto warn = [&](const ExchangeResult& e) {
-        for (Warning& w : cw_validity(sc.problem, e, sc.orbit_radius)) warnings.push_back(std::move(w));
-    };
-    auto no_solution = [&](const std::string& why) {
+    const Outcome o = run_command(g.options, sc);
+    if (!o.answered) {
         row["status"] = "no_solution";
-        row["reason"] = why;
-    };
-    if (sub == "optimize") {
-        const OptimizeResult o = optimize(sc.problem, *parse_objective(g.command[1]), scenario_window(sc));
-        if (o.status != OptimizeStatus::ok) return no_solution(o.reason);
-        const Optimum& b = o.optima[0];
-        warn(b.exchange);
-        r = {{"t_e", b.exchange.t_e}, {"t_m", b.exchange.t_m}, {"flight_time", b.exchange.t_m - b.exchange.t_e},
-             {"dv_norm", b.exchange.thrown.dv.norm()}, {"value", b.value}, {"active_bounds", b.active_bounds}};
-    } else if (sub == "solve-drift-stop") {
-        const double t_e = sc.throw_spec.t_e.value_or(sc.problem.epoch);
-        // the first root, in the scenario's window and under its speed limit, as the CLI has it
-        const DriftStopResult d =
-            solve_drift_stop(sc.problem, t_e, drift_stop_request(sc, 1, std::nullopt).options);
-        if (d.status != DriftStopStatus::ok) return no_solution(d.reason);
-        const ExchangeResult& e = d.solutions[0];
-        warn(e);
-        const Shape s = shape(e.relative);
-        r = {{"t_e", e.t_e}, {"t_m", e.t_m}, {"flight_time", e.t_m - e.t_e}, {"dv_norm", e.thrown.dv.norm()},
-             {"relative_A", s.A}, {"relative_B", s.B}};
-    } else if (sub == "exchange") {
-        const ThrowTimes t = resolve_throw_times(sc, std::nullopt, std::nullopt);
-        const ExchangeResult e = exchange(sc.problem, t.t_e, t.t_m);
-        if (!e.ok()) return no_solution(std::string(explain(e.thrown.status)));
-        warn(e);
-        const Shape s = shape(e.relative);
-        r = {{"dv_norm", e.thrown.dv.norm()}, {"relative_C1", e.relative[0]}, {"relative_A", s.A},
-             {"relative_B", s.B}, {"drift_per_rev", s.drift_per_rev}};
+        row["reason"] = o.reason;
     } else {
-        ThrowTimes t{};
-        if (g.command.size() == 3) {
-            const PlannedThrow pt = plan_throw(sc.problem, g.command[2], sc.throw_spec.t_e.value_or(sc.problem.epoch),
-                                               drift_stop_request(sc, 1, std::nullopt).options,
-                                               scenario_window(sc));
-            if (!pt.ok) return no_solution(pt.reason);
-            t = {pt.t_e, pt.t_m};
-        } else {
-            t = resolve_throw_times(sc, std::nullopt, std::nullopt);
-        }
-        const ExchangeResult e = exchange(sc.problem, t.t_e, t.t_m);
-        if (!e.ok()) return no_solution("the planned throw is singular");
-        warn(e);
-        const ErrorBudget b = error_budget(sc.problem, t.t_e, t.t_m, sc.errors.capture_radius);
-        r = {{"t_e", t.t_e}, {"t_m", t.t_m}, {"timing_max_error_linear", b.timing.max_error_linear},
-             {"velocity_worst_direction_bound", b.velocity.worst_direction_bound},
-             {"offcenter_max_drift_per_rev", b.offcenter.max_drift_per_rev}};
-        if (sc.has_errors) {
-            r["capture_probability"] = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, 1).capture_probability;
-            if (!has_error_source(sc.errors)) warnings.push_back(no_error_source_warning(sc.errors.samples));
-        }
+        row["status"] = "ok";
     }
-    row["status"] = "ok";
-    row["results"] = std::move(r);
-    // as in the CLI's JSON, without the message (JSONL only; the CSV keeps its columns)
-    if (!warnings.empty()) {
+    if (g.full_rows) {
+        row["output"] = o.json;
+        return;
+    }
+    if (o.answered) {
+        json r = json::object();
+        for (const auto& [name, ptr] : result_columns(g.options.name)) {
+            const json::json_pointer jp(ptr);
+            if (o.json.contains(jp)) r[name] = o.json.at(jp);
+        }
+        row["results"] = std::move(r);
+    }
+    // as in the CLI's JSON, without the message (the CSV keeps its columns)
+    if (!o.warnings.empty()) {
         json ws = json::array();
-        for (const Warning& w : warnings)
+        for (const Warning& w : o.warnings)
             ws.push_back({{"quantity", w.quantity}, {"value", w.value}, {"threshold", w.threshold}});
         row["warnings"] = std::move(ws);
     }
@@ -317,31 +400,31 @@ std::string csv_header(const SweepGrid& g) {
     return h;
 }
 
-std::string run_point(const SweepGrid& g, std::size_t i) {
+SweepRow run_point(const SweepGrid& g, std::size_t i) {
     json row;
     row["index"] = i;
     json values = json::object();
     const auto pv = point_values(g, i);
     for (const auto& [p, v] : pv) values[p] = v;
     row["values"] = values;
+    if (!g.csv) row["grid"] = g.identity;
     try {
         json doc = json::parse(g.base_text);
-        for (const auto& [p, v] : pv) {
-            const json::json_pointer ptr(p);
-            if (doc.contains(ptr) && !doc.at(ptr).is_number())
-                throw InputError("axis " + p + ": the base scenario has a " +
-                                 std::string(doc.at(ptr).type_name()) + " there, not a number");
-            if (!doc.contains(ptr) && !doc.contains(ptr.parent_pointer()))
-                throw InputError("axis " + p + ": no such field in the base scenario");
-            doc[ptr] = v;
-        }
+        for (const auto& [p, v] : pv) doc[json::json_pointer(p)] = v; // resolved by parse_grid
         const Scenario sc = parse_scenario(doc.dump(), "point " + std::to_string(i));
         compute(g, sc, row);
     } catch (const std::exception& e) {
         row["status"] = "error";
         row["reason"] = e.what();
     }
-    if (!g.csv) return row.dump() + "\n";
+    SweepRow out;
+    const std::string status = row["status"].get<std::string>();
+    out.status = status == "ok" ? SweepRow::ok : status == "no_solution" ? SweepRow::no_solution
+                                                                          : SweepRow::error;
+    if (!g.csv) {
+        out.text = row.dump() + "\n";
+        return out;
+    }
     std::string line = std::to_string(i);
     auto field = [&](const std::string& f) {
         line += ',';
@@ -353,7 +436,8 @@ std::string run_point(const SweepGrid& g, std::size_t i) {
     for (const auto& k : result_keys(g))
         field(csv_field(row.contains("results") && row["results"].contains(k) ? row["results"][k] : json()));
     line += '\n';
-    return line;
+    out.text = std::move(line);
+    return out;
 }
 
 long row_index(const std::string& line, bool csv) {
@@ -372,6 +456,35 @@ long row_index(const std::string& line, bool csv) {
         return -1;
     }
 }
+
+namespace {
+
+/// Why an existing output line is not row `want` of this grid ("" when it is).
+std::string row_mismatch(const SweepGrid& g, const std::string& line, std::size_t want) {
+    const long idx = row_index(line, g.csv);
+    if (idx < 0) return "not a massx sweep row (\"" + line.substr(0, 60) + "\")";
+    if (static_cast<std::size_t>(idx) != want)
+        return fmt::format("row index {} where index {} was due", idx, want);
+    if (want >= g.size()) return fmt::format("index {} is beyond the grid's {} points", want, g.size());
+    const auto pv = point_values(g, want);
+    if (g.csv) {
+        std::string expect = std::to_string(want);
+        for (const auto& [p, v] : pv) expect += "," + num(v);
+        if (line.rfind(expect + ",", 0) != 0) return "its axis values are not this grid's point " + std::to_string(want);
+        return {};
+    }
+    const json j = json::parse(line);
+    json values = json::object();
+    for (const auto& [p, v] : pv) values[p] = v;
+    if (!j.contains("values") || j["values"] != values)
+        return "its axis values are not this grid's point " + std::to_string(want);
+    if (!j.contains("grid") || j["grid"] != g.identity)
+        return "it comes from another grid (\"grid\": " + (j.contains("grid") ? j["grid"].dump() : "none") +
+               ", this one is \"" + g.identity + "\")";
+    return {};
+}
+
+} // namespace
 
 SweepSummary run_sweep(const SweepGrid& g, const SweepOptions& o) {
     if (o.shards == 0 || o.shard >= o.shards)
@@ -400,18 +513,26 @@ SweepSummary run_sweep(const SweepGrid& g, const SweepOptions& o) {
             std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
             const auto last_nl = text.rfind('\n');
             const std::size_t keep = last_nl == std::string::npos ? 0 : last_nl + 1;
-            std::size_t pos = 0;
+            std::size_t pos = 0, line_no = 0;
+            const std::string header = g.csv ? csv_header(g) : std::string();
             while (pos < keep) {
                 const auto nl = text.find('\n', pos);
                 const std::string line = text.substr(pos, nl - pos);
+                ++line_no;
                 if (g.csv && pos == 0 && line.rfind("index,", 0) == 0) {
+                    if (o.shard != 0 || line + "\n" != header)
+                        throw InputError(fmt::format("{}: line 1: its CSV header is not this grid's "
+                                                     "(\"{}\"); not resuming", o.out_path, line.substr(0, 80)));
                     need_header = false;
                 } else {
-                    const long idx = row_index(line, g.csv);
-                    if (idx < 0)
-                        throw InputError(o.out_path + ": not a massx sweep output (line \"" +
-                                         line.substr(0, 60) + "\")");
-                    done.insert(static_cast<std::size_t>(idx));
+                    // rows are written in index order: the file holds the first rows of the shard
+                    const std::size_t want = lo + done.size();
+                    const std::string why = row_mismatch(g, line, want);
+                    if (!why.empty())
+                        throw InputError(fmt::format("{}: line {}: {}; it is not this grid's output "
+                                                     "(or not from this shard): not resuming",
+                                                     o.out_path, line_no, why));
+                    done.insert(want);
                 }
                 pos = nl + 1;
             }
@@ -433,7 +554,7 @@ SweepSummary run_sweep(const SweepGrid& g, const SweepOptions& o) {
     }
 
     // Workers fill slots; this thread writes them in order.
-    std::vector<std::string> rows(todo.size());
+    std::vector<SweepRow> rows(todo.size());
     std::vector<char> ready(todo.size(), 0);
     std::mutex m;
     std::condition_variable cv;
@@ -442,7 +563,7 @@ SweepSummary run_sweep(const SweepGrid& g, const SweepOptions& o) {
         for (;;) {
             const std::size_t k = next.fetch_add(1);
             if (k >= todo.size()) return;
-            std::string r = run_point(g, todo[k]);
+            SweepRow r = run_point(g, todo[k]);
             {
                 std::lock_guard<std::mutex> lock(m);
                 rows[k] = std::move(r);
@@ -458,19 +579,21 @@ SweepSummary run_sweep(const SweepGrid& g, const SweepOptions& o) {
     auto last_progress = t0;
     bool write_failed = false;
     for (std::size_t k = 0; k < todo.size(); ++k) {
-        std::string r;
+        SweepRow r;
         {
             std::unique_lock<std::mutex> lock(m);
             cv.wait(lock, [&] { return ready[k] != 0; });
             r = std::move(rows[k]);
-            rows[k].clear();
-            rows[k].shrink_to_fit();
+            rows[k] = SweepRow{};
         }
-        if (!write_failed && (std::fwrite(r.data(), 1, r.size(), out) != r.size() || std::fflush(out) != 0))
+        if (!write_failed && (std::fwrite(r.text.data(), 1, r.text.size(), out) != r.text.size() ||
+                              std::fflush(out) != 0))
             write_failed = true;
-        if (r.find("\"status\":\"ok\"") != std::string::npos || r.find(",ok,") != std::string::npos) ++sum.ok;
-        else if (r.find("no_solution") != std::string::npos) ++sum.no_solution;
-        else ++sum.error;
+        switch (r.status) {
+        case SweepRow::ok: ++sum.ok; break;
+        case SweepRow::no_solution: ++sum.no_solution; break;
+        case SweepRow::error: ++sum.error; break;
+        }
         const auto now = std::chrono::steady_clock::now();
         if (o.progress && (now - last_progress > std::chrono::milliseconds(200) || k + 1 == todo.size())) {
             last_progress = now;

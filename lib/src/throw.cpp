@@ -1,8 +1,11 @@
 #include "massx/throw.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace massx {
 
@@ -19,9 +22,13 @@ std::string_view to_string(ThrowStatus s) {
 std::string_view explain(ThrowStatus s) {
     switch (s) {
     case ThrowStatus::ok: return "the throw reaches the catcher";
-    case ThrowStatus::nonpositive_flight_time:
-        return "the catch time must be later than the throw time, by at least 1e-9 rad of the "
-               "reference orbit (u = omega*(t_m - t_e) >= 1e-9)";
+    case ThrowStatus::nonpositive_flight_time: {
+        static const std::string text = fmt::format(
+            "the catch time must be later than the throw time, by at least {0} rad of the "
+            "reference orbit (u = omega*(t_m - t_e) >= {0})",
+            min_flight_angle);
+        return text;
+    }
     case ThrowStatus::in_plane_singular:
         return "singular transfer: Delta = 3u sin u - 8(1 - cos u) = 0, no in-plane ejection "
                "velocity reaches the catcher";
@@ -38,6 +45,10 @@ double throw_determinant(double u) {
 }
 
 namespace {
+
+/// When sin u = 0, a cross-track offset to cover below this times the problem's size counts as
+/// none: every ẏ reaches the catcher.
+constexpr double out_of_plane_tolerance = 1e-12;
 
 /// Solves Φ_rv(τ) v = w for v, or reports why it cannot.
 struct PositionFromVelocity {
@@ -100,7 +111,7 @@ ThrowSolution solve_throw(const State& thrower, const State& catcher, double fli
     double vy = 0.0;
     if (pv.sin_ok) {
         vy = omega * wv[1] / pv.s;
-    } else if (std::abs(wv[1]) <= 1e-12 * scale) {
+    } else if (std::abs(wv[1]) <= out_of_plane_tolerance * scale) {
         vy = v_t[1]; // every ẏ reaches: keep δẏ = 0
     } else {
         sol.status = ThrowStatus::out_of_plane_singular;

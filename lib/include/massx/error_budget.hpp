@@ -19,6 +19,14 @@
 
 namespace massx {
 
+/// Most samples monte_carlo() takes (errors.samples in a scenario).
+inline constexpr std::uint64_t monte_carlo_max_samples = 20000000;
+
+/// Relative tolerance on a velocity covariance: an eigenvalue down to −tolerance times the
+/// largest |eigenvalue| counts as 0 (positive semi-definite), and the scenario reader accepts an
+/// asymmetry up to tolerance times the largest |entry|.
+inline constexpr double covariance_tolerance = 1e-12;
+
 /// Error model for the Monte Carlo, all zero-mean Gaussian, in the paper's frame.
 struct ErrorModel {
     double capture_radius = 1.0;            ///< R, m

@@ -9,17 +9,27 @@
 /// The relative orbit is the thrower's minus the catcher's (catcher including the payload).
 /// Frame: the paper's (cw.hpp). Units: kg, m, m/s, s.
 
+#include "massx/errors.hpp"
 #include "massx/throw.hpp"
 
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <string_view>
 #include <vector>
 
 namespace massx {
 
 /// Limits on a problem: beyond them CW relative motion, or double precision, means nothing.
+/// validate_fields() is the one place that checks them.
 inline constexpr double min_mean_motion = 1e-9; ///< 1/s: a period of 200 years
 inline constexpr double max_mean_motion = 1.0;  ///< 1/s: a period of 6.3 s
 inline constexpr double max_position = 1e8;     ///< m, per component, at the epoch
 inline constexpr double max_velocity = 1e4;     ///< m/s, per component, at the epoch
+
+/// Largest |time|, s (about 32 000 years): a problem's epoch, and the throw and catch times a
+/// scenario or the command line gives.
+inline constexpr double max_time = 1e12;
 
 /// Largest ratio between two of the three masses, beyond which an exchange loses all precision.
 inline constexpr double max_mass_ratio = 1e15;
@@ -42,8 +52,49 @@ struct ExchangeProblem {
     double payload_mass = 0.0; ///< kg
 };
 
-/// Throws std::invalid_argument naming the field when a mass, ω or a state is not finite and
-/// positive (masses, ω) or not finite (states), or when thrower and catcher share one state.
+/// A field of an ExchangeProblem, as validate_fields() and validate() name it.
+enum class ProblemField {
+    omega,
+    epoch,
+    thrower_mass,
+    thrower_state,
+    catcher_mass,
+    catcher_state,
+    payload_mass,
+};
+
+/// The field's id: "omega", "epoch", "thrower.mass", "thrower.state", "catcher.mass",
+/// "catcher.state" or "payload.mass".
+[[nodiscard]] std::string_view field_name(ProblemField f);
+
+/// A problem outside the limits above. what() is "exchange: FIELD: DETAIL" (FIELD as
+/// field_name(), with "[i]" for one component of a state); detail() is DETAIL alone, with the
+/// offending value and the limit, for callers that name the field their own way (the scenario
+/// reader names it by its JSON path).
+class ProblemError : public InputError {
+  public:
+    ProblemError(ProblemField field, int component, const std::string& detail);
+    [[nodiscard]] ProblemField field() const noexcept { return field_; }
+    /// For thrower_state and catcher_state, the offending component 0..5 of the state
+    /// (x, y, z, ẋ, ẏ, ż; paper frame), or −1 when the whole state is meant; −1 for the other
+    /// fields.
+    [[nodiscard]] int component() const noexcept { return component_; }
+    [[nodiscard]] const char* detail() const noexcept { return what() + detail_offset_; }
+
+  private:
+    ProblemField field_;
+    int component_;
+    std::size_t detail_offset_;
+};
+
+/// Throws ProblemError when a field is outside its limits: ω not in [min_mean_motion,
+/// max_mean_motion]; the epoch not finite or beyond max_time; a mass not positive and finite,
+/// or more than max_mass_ratio times the smallest; a state component not finite or beyond
+/// max_position (m) or max_velocity (m/s). In that order: the first failure is thrown.
+void validate_fields(const ExchangeProblem& p);
+
+/// validate_fields(), and then that thrower and catcher do not share one state (ProblemError
+/// naming catcher.state: there is nothing to exchange).
 void validate(const ExchangeProblem& p);
 
 /// State of the thrower (with its payload) and of the catcher at absolute time t, before any

@@ -12,6 +12,7 @@
 /// to machine precision and verified. The result lists every local optimum found.
 
 #include "massx/drift_stop.hpp"
+#include "massx/nlp.hpp"
 
 #include <optional>
 #include <string>
@@ -50,6 +51,17 @@ struct ThrowEvaluation {
 [[nodiscard]] ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e,
                                        double flight_time);
 
+/// The local program that the search refines each start point with (nlp.hpp), at (t_e, τ):
+///   f    = k Φ, with k making Φ of order one (1/(A² + B² + 1) for closest, 1/(ωL)² for min-dv,
+///          ω for min-time; A, B of the initial relative orbit, L = length_scale(p)),
+///   eq   = {C̄1 / L},
+///   ineq = {|δv|² / v² − 1} with a speed limit v (w.max_throw_speed), else none,
+/// gradients with respect to the solver's variables x = ω (t_e − w.te_lo, τ) (dimensionless,
+/// bounds [0, ω (w.te_hi − w.te_lo)] × [ω w.flight_lo, ω w.flight_hi]). Where no throw exists
+/// (a singular flight) f and every constraint are a large penalty with zero gradients.
+[[nodiscard]] Fitness drift_stop_fitness(const ExchangeProblem& p, Objective o,
+                                         const SearchWindow& w, double t_e, double flight_time);
+
 enum class OptimizeStatus {
     ok,
     infeasible, ///< no throw in the window stops the drift (within the speed limit)
@@ -74,7 +86,8 @@ struct OptimizeResult {
     std::vector<Optimum> optima; ///< distinct local optima, best first
     std::size_t branches = 0;    ///< branches of C̄1 = 0 seen along slices of constant t_e
     std::size_t samples = 0;     ///< feasible sample points
-    std::size_t evaluations = 0; ///< residual, objective and constraint evaluations
+    std::size_t evaluations = 0; ///< residual and exchange evaluations (one per
+                                 ///< distinct point SLSQP asks for)
     std::size_t local_solves = 0;
     std::size_t corrected = 0;   ///< SLSQP results that the check along the branch improved
 };

@@ -6,6 +6,8 @@
 #include "massx/optimize.hpp"
 #include "massx/scenario.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 #include <utility>
@@ -15,9 +17,13 @@ namespace massx {
 
 enum class Format { text, json, csv };
 
+// Every render_* function returns the report as text (Format::text, csv) or as indented JSON;
+// with Format::json and `out` given, it stores the JSON object in *out instead and returns "".
+
 [[nodiscard]] std::string render_propagate(const Scenario& sc, std::string_view body,
                                            const Constants& c, const std::vector<Sample>& states,
-                                           Format f);
+                                           Format f,
+                                          nlohmann::ordered_json* out = nullptr);
 
 /// The scenario's own warnings and the validity warnings (validity.hpp) of one exchange;
 /// `label` prefixes each message of the latter.
@@ -43,21 +49,25 @@ struct DriftStopRequest {
 // Every JSON report has a "warnings" array (empty when there is none), after the header.
 
 [[nodiscard]] std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
-                                          const std::vector<Warning>& warnings, Format f);
+                                          const std::vector<Warning>& warnings, Format f,
+                                          nlohmann::ordered_json* out = nullptr);
 
 [[nodiscard]] std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
                                             const DriftStopRequest& q, bool both_closed,
-                                            const std::vector<Warning>& warnings, Format f);
+                                            const std::vector<Warning>& warnings, Format f,
+                                          nlohmann::ordered_json* out = nullptr);
 
 /// `window_source` says where the window came from ("scenario" or "default").
 [[nodiscard]] std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                                           std::string_view window_source,
-                                          const std::vector<Warning>& warnings, Format f);
+                                          const std::vector<Warning>& warnings, Format f,
+                                          nlohmann::ordered_json* out = nullptr);
 
 /// `plan` names where (t_e, t_m) came from ("scenario", "options", "drift-stop", "min-dv", ...).
 [[nodiscard]] std::string render_error_budget(const Scenario& sc, const ErrorBudget& b,
                                               std::string_view plan,
-                                              const std::vector<Warning>& warnings, Format f);
+                                              const std::vector<Warning>& warnings, Format f,
+                                          nlohmann::ordered_json* out = nullptr);
 
 /// A trajectory file: CSV with columns t, body, x, y, z, vx, vy, vz in the scenario's frame and
 /// a header comment naming the scenario, frame, units and events.

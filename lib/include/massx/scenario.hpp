@@ -30,18 +30,10 @@
 
 namespace massx {
 
-/// Bad input: a scenario field, a file, or a command-line value. The message names it.
-class InputError : public std::invalid_argument {
-  public:
-    using std::invalid_argument::invalid_argument;
-};
+// InputError (errors.hpp): bad input, a scenario field, a file, or a command-line value.
 
 /// Earth's equatorial radius, m (IERS 2010 / EGM2008: 6378136.3 m), for unit hints.
 inline constexpr double earth_radius = 6378136.3;
-
-/// Limit on times read from a scenario or the command line: |epoch|, |t_e|, |t_m|, s.
-inline constexpr double max_time = 1e12;
-
 
 struct Window {
     double lo = 0.0, hi = 0.0; ///< s

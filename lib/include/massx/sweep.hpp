@@ -12,7 +12,7 @@
 /// The points are the Cartesian product of the axes, the last axis varying fastest; point i of
 /// a shard I/N lies in the contiguous block [I·n/N, (I+1)·n/N).
 
-#include "massx/report.hpp"
+#include "massx/commands.hpp"
 
 #include <cstddef>
 #include <string>
@@ -28,11 +28,20 @@ struct SweepAxis {
 struct SweepGrid {
     std::string source;              ///< the grid file, for messages
     std::string base_text;           ///< the base scenario, JSON text
-    std::vector<std::string> command; ///< subcommand and its arguments
+    std::vector<std::string> command; ///< subcommand and its arguments, as in the grid
+    CommandOptions options;           ///< those words parsed by the command line's declarations
+    bool full_rows = false;           ///< "rows": "full": each row holds the whole JSON report
+    std::string identity;             ///< hash of base, command, axes, rows and format: every
+                                      ///< JSONL row carries it as "grid", so --resume knows it
     std::vector<SweepAxis> axes;
     bool csv = false;
     [[nodiscard]] std::size_t size() const;
 };
+
+/// Parses a grid's command words (e.g. {"error-budget", "--plan", "min-dv"}) with the command
+/// line's own subcommand declarations; throws InputError naming `source` and /command.
+[[nodiscard]] CommandOptions parse_command(const std::vector<std::string>& words,
+                                           const std::string& source);
 
 /// Reads and validates a grid file; throws InputError naming the field.
 [[nodiscard]] SweepGrid load_grid(const std::string& path);
@@ -43,9 +52,15 @@ struct SweepGrid {
 [[nodiscard]] std::vector<std::pair<std::string, double>> point_values(const SweepGrid& g,
                                                                        std::size_t i);
 
-/// Runs point i: a complete output row (a JSON line, or a CSV line), newline included. A bad
-/// point gives a row with status "error" and the reason; no exception escapes.
-[[nodiscard]] std::string run_point(const SweepGrid& g, std::size_t i);
+/// One output row and how the point ended.
+struct SweepRow {
+    enum Status { ok, no_solution, error } status = error;
+    std::string text; ///< a JSON line or a CSV line, newline included
+};
+
+/// Runs point i. A bad point gives a row with status "error" and the reason; no exception
+/// escapes.
+[[nodiscard]] SweepRow run_point(const SweepGrid& g, std::size_t i);
 
 /// The CSV header line for the grid (CSV format only), newline included.
 [[nodiscard]] std::string csv_header(const SweepGrid& g);

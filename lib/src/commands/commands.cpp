@@ -1,0 +1,93 @@
+#include "internal.hpp"
+
+#include <cmath>
+
+namespace massx {
+
+const CLI::Validator& finite_number() {
+    static const CLI::Validator v(
+        [](std::string& s) -> std::string {
+            double x = 0.0;
+            if (!CLI::detail::lexical_cast(s, x)) return "not a number: " + s;
+            if (!std::isfinite(x)) return "must be a finite number, got " + s;
+            return {};
+        },
+        "FINITE");
+    return v;
+}
+
+const CLI::Validator& positive_number() {
+    static const CLI::Validator v(
+        [](std::string& s) -> std::string {
+            double x = 0.0;
+            if (!CLI::detail::lexical_cast(s, x) || !std::isfinite(x) || !(x > 0.0))
+                return "must be a positive finite number, got " + s;
+            return {};
+        },
+        "POSITIVE");
+    return v;
+}
+
+const CommonOptions& CommandOptions::common() const {
+    if (name == "propagate") return propagate.common;
+    if (name == "exchange") return exchange.common;
+    if (name == "solve-drift-stop") return drift_stop.common;
+    if (name == "optimize") return optimize.common;
+    return error_budget.common;
+}
+
+const std::vector<std::string>& command_names() {
+    static const std::vector<std::string> names{"propagate", "exchange", "solve-drift-stop",
+                                                "optimize", "error-budget"};
+    return names;
+}
+
+void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default) {
+    commands::setup_propagate(app, o.propagate);
+    commands::setup_exchange(app, o.exchange);
+    commands::setup_drift_stop(app, o.drift_stop);
+    commands::setup_optimize(app, o.optimize);
+    commands::setup_error_budget(app, o.error_budget, threads_default);
+    for (const auto& n : command_names())
+        app.get_subcommand(n)->final_callback([&o, n] { o.name = n; });
+}
+
+Outcome run_command(const CommandOptions& o, const Scenario& sc) {
+    if (o.name == "propagate") return run_propagate(o.propagate, sc);
+    if (o.name == "exchange") return run_exchange(o.exchange, sc);
+    if (o.name == "solve-drift-stop") return run_drift_stop(o.drift_stop, sc);
+    if (o.name == "optimize") return run_optimize(o.optimize, sc);
+    if (o.name == "error-budget") return run_error_budget(o.error_budget, sc);
+    throw std::logic_error("run_command: no subcommand \"" + o.name + "\"");
+}
+
+namespace commands {
+
+CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<double>& into,
+                      const std::string& help) {
+    return app.add_option_function<double>(name, [&into](const double& v) { into = v; }, help)
+        ->check(finite_number());
+}
+
+void add_common(CLI::App& app, CommonOptions& c, const std::string& scenario_help) {
+    app.add_option("scenario", c.scenario, scenario_help)->required();
+    app.add_flag("--json", c.json, "Print JSON");
+}
+
+void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help) {
+    app.add_option("--trajectory", c.trajectory, help);
+}
+
+void write_trajectory(const CommonOptions& c, const Scenario& sc, const ExchangeResult& r) {
+    if (c.trajectory.empty()) return;
+    // 400 samples per period, coarser for long spans: at most about 2e5 per body
+    const double per = period(sc.problem.omega);
+    const double span = r.t_m + per - std::min(sc.problem.epoch, r.t_e);
+    const double step = std::max(per / 400.0, span / 2e5);
+    write_file_atomically(c.trajectory,
+                          render_trajectory(sc, r, exchange_trajectory(sc.problem, r, step)));
+}
+
+} // namespace commands
+
+} // namespace massx

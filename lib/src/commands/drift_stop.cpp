@@ -1,0 +1,47 @@
+// massx solve-drift-stop: catch times that stop the relative drift (§2.1) or close both orbits (§2.2).
+#include "internal.hpp"
+
+namespace massx {
+
+namespace commands {
+
+void setup_drift_stop(CLI::App& app, DriftStopCommandOptions& o) {
+    auto* c = app.add_subcommand(
+        "solve-drift-stop", "Catch times that stop the relative drift (2.1) or close both orbits (2.2)");
+    add_common(*c, o.common, "Scenario file (JSON)");
+    c->add_option("--roots", o.roots, "How many roots, in increasing t_m (default 3)")
+        ->check(CLI::Range(1, 1000));
+    add_time(*c, "--window", o.window,
+             "Longest flight time t_m - t_e searched [s] (default: search.flight_time's upper "
+             "bound, else until --roots are found)");
+    add_time(*c, "--te", o.te, "Throw time, absolute [s] (default: throw.t_e, else epoch)");
+    c->add_flag("--both-closed", o.both_closed, "Close both orbits in the frame (paper 2.2)");
+    add_trajectory(*c, o.common, "Write the first root's trajectory (CSV, as for exchange)");
+}
+
+} // namespace commands
+
+Outcome run_drift_stop(const DriftStopCommandOptions& o, const Scenario& sc) {
+    if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
+    const double t_e = resolve_throw_time(sc, o.te);
+    const DriftStopRequest q = drift_stop_request(sc, o.roots, o.window);
+    const DriftStopResult r = o.both_closed ? solve_both_closed(sc.problem, t_e, q.options)
+                                            : solve_drift_stop(sc.problem, t_e, q.options);
+    Outcome out;
+    out.warnings = sc.warnings;
+    for (std::size_t i = 0; i < r.solutions.size(); ++i)
+        for (Warning& w : cw_validity(sc.problem, r.solutions[i], sc.orbit_radius,
+                                      "root " + std::to_string(i + 1) + ": "))
+            out.warnings.push_back(std::move(w));
+    if (!r.solutions.empty()) commands::write_trajectory(o.common, sc, r.solutions.front());
+    commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
+        return render_drift_stop(sc, r, q, o.both_closed, out.warnings, f, j);
+    });
+    if (r.status != DriftStopStatus::ok) {
+        out.answered = false;
+        out.reason = r.reason;
+    }
+    return out;
+}
+
+} // namespace massx

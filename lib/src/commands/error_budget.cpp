@@ -1,0 +1,83 @@
+// massx error-budget: how precise the throw must be (paper §4).
+#include "internal.hpp"
+
+#include <fmt/format.h>
+
+#include <limits>
+
+namespace massx {
+
+namespace commands {
+
+void setup_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads_default) {
+    auto* c = app.add_subcommand("error-budget", "How precise the throw must be (paper 4)");
+    add_common(*c, o.common,
+               "Scenario file (JSON); its errors block sets R and the Monte Carlo");
+    add_time(*c, "--te", o.te, "Planned throw time, absolute [s]");
+    auto* tm = add_time(*c, "--tm", o.tm, "Planned catch time, absolute [s]");
+    c->add_option("--plan", o.plan,
+                  "Plan the throw first: drift-stop (first root at t_e), closest, min-dv or "
+                  "min-time (optimize over the search window)")
+        ->check(CLI::IsMember({"drift-stop", "closest", "min-dv", "min-time"}))
+        ->excludes(tm);
+    c->add_option_function<std::uint64_t>(
+         "--samples", [&o](const std::uint64_t& v) { o.samples = v; },
+         "Monte Carlo samples (default: errors.samples)")
+        ->check(CLI::Range(std::uint64_t{1}, monte_carlo_max_samples));
+    c->add_option_function<std::uint64_t>("--seed", [&o](const std::uint64_t& v) { o.seed = v; },
+                                          "Monte Carlo seed (default: errors.seed)");
+    o.threads = threads_default;
+    c->add_option("--threads", o.threads,
+                  "Monte Carlo threads (default: all cores); results do not depend on it")
+        ->check(CLI::Range(1u, 64u));
+}
+
+} // namespace commands
+
+Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc_in) {
+    Scenario sc = sc_in;
+    if (o.samples) sc.errors.samples = *o.samples;
+    if (o.seed) sc.errors.seed = *o.seed;
+    Outcome out;
+    ThrowTimes t{};
+    std::string source = "scenario";
+    if (!o.plan.empty()) {
+        source = o.plan;
+        if (o.plan != "drift-stop" && o.te)
+            throw InputError("--te: applies to --plan drift-stop only; the optimising plans take "
+                             "the scenario's search window");
+        const PlannedThrow pt =
+            plan_throw(sc.problem, o.plan, resolve_throw_time(sc, o.te),
+                       drift_stop_request(sc, 1, std::nullopt).options, scenario_window(sc));
+        if (!pt.ok) {
+            out.answered = false;
+            out.reason = "--plan " + o.plan + ": " + pt.reason;
+            out.warnings = sc.warnings;
+            return out;
+        }
+        t = {pt.t_e, pt.t_m};
+    } else {
+        if (o.te || o.tm) source = "options";
+        t = resolve_throw_times(sc, o.te, o.tm);
+    }
+    const ExchangeResult ex = exchange(sc.problem, t.t_e, t.t_m);
+    if (!ex.ok()) {
+        out.answered = false;
+        out.reason = fmt::format("no throw reaches the catcher at t_m = {} s: {}", t.t_m,
+                                 explain(ex.thrown.status));
+        out.warnings = sc.warnings;
+        return out;
+    }
+    ErrorBudget b = error_budget(sc.problem, t.t_e, t.t_m, sc.errors.capture_radius);
+    out.warnings = exchange_warnings(sc, ex);
+    if (sc.has_errors || o.samples) {
+        b.monte_carlo = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, o.threads);
+        if (!has_error_source(sc.errors)) out.warnings.push_back(no_error_source_warning(sc.errors.samples));
+    }
+    commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
+        return render_error_budget(sc, b, source, out.warnings, f, j);
+    });
+    return out;
+}
+
+} // namespace massx

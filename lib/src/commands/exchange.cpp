@@ -1,0 +1,39 @@
+// massx exchange: one throw at t_e caught at t_m (paper §1.2–1.3).
+#include "internal.hpp"
+
+#include <fmt/format.h>
+
+namespace massx {
+
+namespace commands {
+
+void setup_exchange(CLI::App& app, ExchangeOptions& o) {
+    auto* c = app.add_subcommand("exchange", "One throw and catch: dv and the orbits after (1.2-1.3)");
+    add_common(*c, o.common, "Scenario file (JSON)");
+    add_time(*c, "--te", o.te, "Throw time, absolute [s] (default: throw.t_e)");
+    add_time(*c, "--tm", o.tm, "Catch time, absolute [s] (default: throw.t_m)");
+    add_trajectory(*c, o.common,
+                   "Write the bodies' motion through the exchange and one period after it (CSV)");
+}
+
+} // namespace commands
+
+Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc) {
+    if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
+    const ThrowTimes t = resolve_throw_times(sc, o.te, o.tm);
+    const ExchangeResult r = exchange(sc.problem, t.t_e, t.t_m);
+    if (r.ok()) commands::write_trajectory(o.common, sc, r);
+    Outcome out;
+    out.warnings = exchange_warnings(sc, r);
+    commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
+        return render_exchange(sc, r, out.warnings, f, j);
+    });
+    if (!r.ok()) {
+        out.answered = false;
+        out.reason = fmt::format("no throw reaches the catcher at t_m = {} s: {}", t.t_m,
+                                 explain(r.thrown.status));
+    }
+    return out;
+}
+
+} // namespace massx

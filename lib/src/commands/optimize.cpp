@@ -1,0 +1,48 @@
+// massx optimize: the best drift-stopping throw in the scenario's search window (paper §3).
+#include "internal.hpp"
+
+namespace massx {
+
+namespace commands {
+
+void setup_optimize(CLI::App& app, OptimizeOptions& o) {
+    auto* c = app.add_subcommand("optimize",
+                                 "Best drift-stopping throw in the scenario's search window (paper 3)");
+    c->add_option("objective", o.objective,
+                  "closest: (Abar - A)^2 + (Bbar - B)^2 [m^2]; min-dv: |dv|^2 [(m/s)^2]; "
+                  "min-time: t_m - t_e [s]")
+        ->required()
+        ->check(CLI::IsMember({"closest", "min-dv", "min-time"}));
+    c->add_option("scenario", o.common.scenario,
+                  "Scenario file (JSON); its search block is the window")
+        ->required();
+    c->add_flag("--json", o.common.json, "Print JSON");
+    add_trajectory(*c, o.common, "Write the best throw's trajectory (CSV, as for exchange)");
+}
+
+} // namespace commands
+
+Outcome run_optimize(const OptimizeOptions& o, const Scenario& sc) {
+    if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
+    const auto objective = parse_objective(o.objective);
+    if (!objective) throw InputError("objective: \"" + o.objective + "\" is not closest, min-dv or min-time");
+    const bool from_file = sc.search.t_e || sc.search.flight_time || sc.search.max_throw_speed;
+    const OptimizeResult r = optimize(sc.problem, *objective, scenario_window(sc));
+    Outcome out;
+    if (!r.optima.empty()) {
+        commands::write_trajectory(o.common, sc, r.optima.front().exchange);
+        out.warnings = exchange_warnings(sc, r.optima.front().exchange);
+    } else {
+        out.warnings = sc.warnings;
+    }
+    commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
+        return render_optimize(sc, r, from_file ? "scenario" : "default", out.warnings, f, j);
+    });
+    if (r.status != OptimizeStatus::ok) {
+        out.answered = false;
+        out.reason = r.reason;
+    }
+    return out;
+}
+
+} // namespace massx

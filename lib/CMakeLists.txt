@@ -6,6 +6,7 @@ add_library(massx_core
   src/exchange.cpp
   src/drift_stop.cpp
   src/validity.cpp
+  src/truth.cpp
   src/nlp.cpp
   src/optimize.cpp
   src/error_budget.cpp
@@ -17,6 +18,7 @@ add_library(massx_core
   src/commands/drift_stop.cpp
   src/commands/optimize.cpp
   src/commands/error_budget.cpp
+  src/commands/truth.cpp
   src/sweep.cpp
 )
 target_include_directories(massx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

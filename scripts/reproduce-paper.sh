@@ -42,5 +42,9 @@ plot exchange "$out/paper-3.3-min-time.csv" "$out/fig10-3.3-min-time.png" --titl
 plot compare "$out/fig11-3-relative-orbits.png" "$out/paper-3.1-closest.csv=3.1 closest" \
   "$out/paper-3.2-min-dv.csv=3.2 min-dv" "$out/paper-3.3-min-time.csv=3.3 min-time" \
   --title "Relative trajectories after the three optimised exchanges (Fig. 11)"
+echo
+echo "What these plans become in a real orbit (massx truth: two-body and two-body + J2, re-targeted;"
+echo "docs/truth.md):"
+"$py" scripts/truth_table.py --massx "$massx" --root .
 echo "figures and trajectories in $out/"
 exit "$status"

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 include(GoogleTest)
 
-set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test roots_test validity_test report_test optimize_test nlp_test error_budget_test scenario_test
+set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test roots_test validity_test report_test truth_test optimize_test nlp_test error_budget_test scenario_test
     integration_test)
 foreach(t IN LISTS MASSX_UNIT_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -44,3 +44,7 @@ add_test(NAME cli.trust COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR
 # Issue 11: the CLI and a one-point sweep give the same report for every subcommand and scenario.
 add_test(NAME cli.same_as_sweep COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
+
+# Issue 12: docs/truth.md's table is what massx truth gives now.
+add_test(NAME truth.table COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/truth_table.py
+         --massx $<TARGET_FILE:massx> --root ${PROJECT_SOURCE_DIR} --check)

@@ -161,14 +161,16 @@ class Reader {
     std::string path_;
 };
 
-constexpr std::array<std::string_view, 11> top_keys{
+constexpr std::array<std::string_view, 12> top_keys{
     "name", "description", "frame", "orbit", "epoch", "thrower", "catcher", "payload", "throw",
-    "search", "errors"};
+    "search", "errors", "truth"};
+constexpr std::array<std::string_view, 6> truth_keys{"gravity", "mu", "earth_radius", "j2", "rtol", "revs"};
 constexpr std::array<std::string_view, 8> error_keys{
     "capture_radius",         "throw_time_sigma",   "throw_velocity_sigma",
     "throw_velocity_covariance", "release_position_sigma", "catch_offset_sigma",
     "samples",                "seed"};
-constexpr std::array<std::string_view, 3> orbit_keys{"mean_motion", "radius", "mu"};
+constexpr std::array<std::string_view, 6> orbit_keys{"mean_motion", "radius", "mu", "inclination_deg",
+                                                     "raan_deg", "arg_latitude_deg"};
 constexpr std::array<std::string_view, 3> body_keys{"mass", "position", "velocity"};
 constexpr std::array<std::string_view, 1> payload_keys{"mass"};
 constexpr std::array<std::string_view, 2> throw_keys{"t_e", "t_m"};
@@ -315,6 +317,51 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
             sc.orbit_radius_source = "given";
         } else {
             fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
+        }
+        if (orbit.has("mu")) sc.orbit_mu = orbit.positive("mu");
+        // the reference orbit's orientation, for the truth model
+        if (orbit.has("inclination_deg")) {
+            const double i = orbit.number("inclination_deg");
+            if (!(i >= 0.0 && i <= 180.0))
+                fail(sc.source, "/orbit/inclination_deg",
+                     fmt::format("{} deg is outside [0, 180] deg", i));
+            sc.orientation.inclination_deg = i;
+        }
+        for (const auto& [key, into] : {std::pair{"raan_deg", &sc.orientation.raan_deg},
+                                        std::pair{"arg_latitude_deg", &sc.orientation.arg_latitude_deg}}) {
+            if (!orbit.has(key)) continue;
+            const double v = orbit.number(key);
+            if (!(std::abs(v) <= 3600.0))
+                fail(sc.source, fmt::format("/orbit/{}", key), fmt::format("{} deg is beyond 3600 deg", v));
+            *into = v;
+        }
+    }
+    if (top.has("truth")) {
+        const Reader tr = top.child("truth", truth_keys);
+        TruthSpec& t = sc.truth;
+        if (tr.has("gravity")) {
+            t.gravity = tr.string("gravity", true);
+            if (t.gravity != "two-body" && t.gravity != "j2")
+                fail(sc.source, "/truth/gravity",
+                     fmt::format("\"{}\" is not \"two-body\" or \"j2\"", t.gravity));
+        }
+        if (tr.has("mu")) t.mu = tr.positive("mu");
+        if (tr.has("earth_radius")) t.earth_radius = tr.positive("earth_radius");
+        if (tr.has("j2")) {
+            t.j2 = tr.number("j2");
+            if (!(std::abs(t.j2) < 1.0)) fail(sc.source, "/truth/j2", fmt::format("{} is not a J2 (|J2| < 1)", t.j2));
+        }
+        if (tr.has("rtol")) {
+            t.rtol = tr.positive("rtol");
+            if (t.rtol < 1e-14 || t.rtol > 1e-6)
+                fail(sc.source, "/truth/rtol", fmt::format("{} is outside [1e-14, 1e-6]", t.rtol));
+        }
+        if (tr.has("revs")) {
+            const double r = tr.number("revs");
+            if (!(r >= 1.0 && r <= max_truth_revs) || std::floor(r) != r)
+                fail(sc.source, "/truth/revs",
+                     fmt::format("{} is not a whole number of revolutions in [1, {}]", r, max_truth_revs));
+            t.revs = static_cast<int>(r);
         }
     }
     p.epoch = top.maybe_number("epoch").value_or(0.0);

@@ -206,7 +206,7 @@ CommandOptions parse_command(const std::vector<std::string>& words, const std::s
              "\"format\"; trajectories come from the subcommand itself)");
     // every point answers in JSON
     o.propagate.common.json = o.exchange.common.json = o.drift_stop.common.json =
-        o.optimize.common.json = o.error_budget.common.json = true;
+        o.optimize.common.json = o.error_budget.common.json = o.truth.common.json = true;
     return o;
 }
 
@@ -327,6 +327,14 @@ const std::vector<std::pair<std::string, std::string>>& result_columns(const std
         {"capture_probability", "/monte_carlo/capture_probability"}};
     static const std::vector<std::pair<std::string, std::string>> propagate{
         {"C1", "/C/0"}, {"A", "/A"}, {"B", "/B"}, {"drift_per_rev", "/drift_per_rev"}};
+    static const std::vector<std::pair<std::string, std::string>> truth{
+        {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"}, {"truth_miss_norm", "/truth/miss_norm"},
+        {"truth_drift_per_rev", "/truth/drift_per_rev"},
+        {"retarget_status", "/retarget/status"}, {"retarget_t_m", "/retarget/t_m"},
+        {"retarget_dv_change_norm", "/retarget/dv_change_norm"},
+        {"retarget_miss_norm", "/retarget/miss_norm"},
+        {"retarget_drift_per_rev", "/retarget/drift_per_rev"}};
+    if (sub == "truth") return truth;
     if (sub == "optimize") return optimize;
     if (sub == "solve-drift-stop") return drift_stop;
     if (sub == "exchange") return exchange;

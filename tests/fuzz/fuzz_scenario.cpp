@@ -15,6 +15,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!s.problem.thrower.state.allFinite() || !s.problem.catcher.state.allFinite() ||
             !std::isfinite(s.problem.omega) || !std::isfinite(s.problem.epoch))
             std::abort();
+        // and its truth-model keys are within their documented ranges
+        if (s.orientation.inclination_deg &&
+            !(*s.orientation.inclination_deg >= 0.0 && *s.orientation.inclination_deg <= 180.0))
+            std::abort();
+        if (!(s.truth.rtol >= 1e-14 && s.truth.rtol <= 1e-6) || s.truth.revs < 1 ||
+            !std::isfinite(s.orientation.raan_deg) || !std::isfinite(s.orientation.arg_latitude_deg))
+            std::abort();
     } catch (const massx::InputError&) {
     }
     return 0;

@@ -70,6 +70,15 @@ struct ErrorBudgetOptions {
     unsigned threads = 1; ///< Monte Carlo threads: the numbers do not depend on it
 };
 
+struct TruthOptions {
+    CommonOptions common;
+    std::optional<double> te, tm;
+    std::string plan;    ///< empty: the scenario's or the options' times
+    std::string gravity; ///< empty: the scenario's truth.gravity
+    bool retarget = false;
+    std::optional<int> revs;
+};
+
 /// All the options of one invocation; `name` is the subcommand that was given.
 struct CommandOptions {
     std::string name;
@@ -78,6 +87,7 @@ struct CommandOptions {
     DriftStopCommandOptions drift_stop;
     OptimizeOptions optimize;
     ErrorBudgetOptions error_budget;
+    TruthOptions truth;
     [[nodiscard]] const CommonOptions& common() const;
 };
 
@@ -93,6 +103,13 @@ void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default);
 [[nodiscard]] Outcome run_drift_stop(const DriftStopCommandOptions& o, const Scenario& sc);
 [[nodiscard]] Outcome run_optimize(const OptimizeOptions& o, const Scenario& sc);
 [[nodiscard]] Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc);
+
+[[nodiscard]] Outcome run_truth(const TruthOptions& o, const Scenario& sc);
+
+/// The truth model of a scenario (its orbit orientation and truth block; gravity overrides
+/// truth.gravity when not empty). Throws InputError without orbit.inclination_deg or when the
+/// reference orbit lies below the Earth's surface.
+[[nodiscard]] TruthModel truth_model(const Scenario& sc, const std::string& gravity = "");
 
 /// Runs the subcommand o.name on sc.
 [[nodiscard]] Outcome run_command(const CommandOptions& o, const Scenario& sc);

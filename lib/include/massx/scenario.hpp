@@ -19,6 +19,7 @@
 
 #include "massx/error_budget.hpp"
 #include "massx/frames.hpp"
+#include "massx/truth.hpp"
 #include "massx/validity.hpp"
 
 #include <optional>
@@ -49,6 +50,23 @@ struct ThrowSpec {
     std::optional<double> t_e, t_m; ///< absolute s
 };
 
+/// The reference orbit's orientation (degrees), for the truth model; the inclination is needed
+/// there and has no default.
+struct OrbitOrientation {
+    std::optional<double> inclination_deg;
+    double raan_deg = 0.0, arg_latitude_deg = 0.0;
+};
+
+/// The scenario's `truth` block: the force model and how the drift is measured.
+struct TruthSpec {
+    std::string gravity = "j2"; ///< "two-body" | "j2"
+    std::optional<double> mu;   ///< m³/s², default: the orbit's mu, else Earth's
+    double earth_radius = earth_equatorial_radius;
+    double j2 = earth_j2;
+    double rtol = 1e-12;
+    int revs = 10;
+};
+
 struct Scenario {
     std::string source; ///< file name, for messages
     std::string name, description;
@@ -61,6 +79,9 @@ struct Scenario {
     double orbit_radius = 0.0;       ///< reference orbit radius, m (given, or from ω and Earth's μ)
     std::string orbit_radius_source; ///< "given" or "from mean_motion with Earth's mu"
     std::vector<Warning> warnings;   ///< about the scenario itself (e.g. a suspicious unit)
+    std::optional<double> orbit_mu;  ///< the orbit block's mu, when given
+    OrbitOrientation orientation;
+    TruthSpec truth;
 };
 
 /// Parses and validates scenario text; `source` names it in messages. Throws InputError.

@@ -33,12 +33,13 @@ const CommonOptions& CommandOptions::common() const {
     if (name == "exchange") return exchange.common;
     if (name == "solve-drift-stop") return drift_stop.common;
     if (name == "optimize") return optimize.common;
+    if (name == "truth") return truth.common;
     return error_budget.common;
 }
 
 const std::vector<std::string>& command_names() {
     static const std::vector<std::string> names{"propagate", "exchange", "solve-drift-stop",
-                                                "optimize", "error-budget"};
+                                                "optimize", "error-budget", "truth"};
     return names;
 }
 
@@ -48,6 +49,7 @@ void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default) 
     commands::setup_drift_stop(app, o.drift_stop);
     commands::setup_optimize(app, o.optimize);
     commands::setup_error_budget(app, o.error_budget, threads_default);
+    commands::setup_truth(app, o.truth);
     for (const auto& n : command_names())
         app.get_subcommand(n)->final_callback([&o, n] { o.name = n; });
 }
@@ -58,6 +60,7 @@ Outcome run_command(const CommandOptions& o, const Scenario& sc) {
     if (o.name == "solve-drift-stop") return run_drift_stop(o.drift_stop, sc);
     if (o.name == "optimize") return run_optimize(o.optimize, sc);
     if (o.name == "error-budget") return run_error_budget(o.error_budget, sc);
+    if (o.name == "truth") return run_truth(o.truth, sc);
     throw std::logic_error("run_command: no subcommand \"" + o.name + "\"");
 }
 
@@ -76,6 +79,30 @@ void add_common(CLI::App& app, CommonOptions& c, const std::string& scenario_hel
 
 void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help) {
     app.add_option("--trajectory", c.trajectory, help);
+}
+
+PlannedTimes plan_times(const Scenario& sc, const std::string& plan, std::optional<double> te,
+                        std::optional<double> tm) {
+    PlannedTimes out;
+    if (plan.empty()) {
+        if (te || tm) out.source = "options";
+        out.times = resolve_throw_times(sc, te, tm);
+        return out;
+    }
+    out.source = plan;
+    if (plan != "drift-stop" && te)
+        throw InputError("--te: applies to --plan drift-stop only; the optimising plans take the "
+                         "scenario's search window");
+    const PlannedThrow p = plan_throw(sc.problem, plan, resolve_throw_time(sc, te),
+                                      drift_stop_request(sc, 1, std::nullopt).options,
+                                      scenario_window(sc));
+    if (!p.ok) {
+        out.answered = false;
+        out.reason = "--plan " + plan + ": " + p.reason;
+        return out;
+    }
+    out.times = {p.t_e, p.t_m};
+    return out;
 }
 
 void write_trajectory(const CommonOptions& c, const Scenario& sc, const ExchangeResult& r) {

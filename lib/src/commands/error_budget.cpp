@@ -39,27 +39,15 @@ Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc_in) {
     if (o.samples) sc.errors.samples = *o.samples;
     if (o.seed) sc.errors.seed = *o.seed;
     Outcome out;
-    ThrowTimes t{};
-    std::string source = "scenario";
-    if (!o.plan.empty()) {
-        source = o.plan;
-        if (o.plan != "drift-stop" && o.te)
-            throw InputError("--te: applies to --plan drift-stop only; the optimising plans take "
-                             "the scenario's search window");
-        const PlannedThrow pt =
-            plan_throw(sc.problem, o.plan, resolve_throw_time(sc, o.te),
-                       drift_stop_request(sc, 1, std::nullopt).options, scenario_window(sc));
-        if (!pt.ok) {
-            out.answered = false;
-            out.reason = "--plan " + o.plan + ": " + pt.reason;
-            out.warnings = sc.warnings;
-            return out;
-        }
-        t = {pt.t_e, pt.t_m};
-    } else {
-        if (o.te || o.tm) source = "options";
-        t = resolve_throw_times(sc, o.te, o.tm);
+    out.warnings = sc.warnings;
+    const commands::PlannedTimes pt = commands::plan_times(sc, o.plan, o.te, o.tm);
+    if (!pt.answered) {
+        out.answered = false;
+        out.reason = pt.reason;
+        return out;
     }
+    const ThrowTimes t = pt.times;
+    const std::string& source = pt.source;
     const ExchangeResult ex = exchange(sc.problem, t.t_e, t.t_m);
     if (!ex.ok()) {
         out.answered = false;

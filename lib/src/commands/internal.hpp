@@ -10,6 +10,7 @@ void setup_exchange(CLI::App& app, ExchangeOptions& o);
 void setup_drift_stop(CLI::App& app, DriftStopCommandOptions& o);
 void setup_optimize(CLI::App& app, OptimizeOptions& o);
 void setup_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads_default);
+void setup_truth(CLI::App& app, TruthOptions& o);
 
 /// --name VALUE stored into an optional, checked finite.
 CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<double>& into,
@@ -23,6 +24,18 @@ void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help);
 
 /// Writes the trajectory file of r when one was asked for (atomically).
 void write_trajectory(const CommonOptions& c, const Scenario& sc, const ExchangeResult& r);
+
+/// The throw and catch times of a plan (--plan drift-stop|closest|min-dv|min-time, as
+/// error-budget plans them) or of the options and the scenario; `source` names where they came
+/// from. Not answered (with the reason) when the plan has no solution.
+struct PlannedTimes {
+    bool answered = true;
+    std::string reason;
+    ThrowTimes times{};
+    std::string source = "scenario";
+};
+[[nodiscard]] PlannedTimes plan_times(const Scenario& sc, const std::string& plan,
+                                      std::optional<double> te, std::optional<double> tm);
 
 /// Fills out.json (Format::json) or out.text from a render_* call taking (Format, json*).
 template <class Render> void render_into(Outcome& out, Format f, Render&& render) {

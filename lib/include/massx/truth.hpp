@@ -1,0 +1,127 @@
+#pragma once
+/// The truth model: a CW plan flown in two-body (+ J2) gravity, its miss and drift measured,
+/// and the plan re-targeted so that it really hits and really stops the drift.
+///
+/// Reference orbit. The CW reference point moves on the circular Kepler orbit of radius r with
+/// inclination i, right ascension of the ascending node Ω and argument of latitude
+/// u(t) = u0 + ω (t − epoch), ω = sqrt(μ/r³). Its unit vectors (inertial, EME2000-like axes):
+///   P = (cos Ω, sin Ω, 0), Q = (−sin Ω cos i, cos Ω cos i, sin i), e_n = (sin Ω sin i, −cos Ω sin i, cos i),
+///   e_r = cos u P + sin u Q (radial), e_t = −sin u P + cos u Q (along-track).
+/// From CW to inertial (rectilinear): with ρ = z e_r + x e_t + y e_n (paper frame: x along-track,
+/// y orbit normal, z radial),
+///   r = r_ref + ρ,   v = v_ref + ż e_r + ẋ e_t + ẏ e_n + ω e_n × ρ.
+/// The exchange is the same momentum bookkeeping as in CW: at t_e the payload leaves with the
+/// thrower's inertial velocity plus δv (δv in the reference axes at t_e), the thrower recoils by
+/// −(m/M_t) δv; at t_m the payload merges with the catcher, inelastically, at the catcher's
+/// position. The miss is the payload's position minus the catcher's at t_m.
+///
+/// Drift in truth (same sign as CW's drift_per_rev = 6π C1): after the catch, thrower and catcher
+/// are flown for `revs` revolutions; the along-track separation is the catcher's radius times the
+/// signed angle from the catcher's position to the thrower's about the catcher's orbit normal,
+/// sampled 40 times per revolution; a least-squares fit of a constant, a line and the first two
+/// harmonics of the orbital period gives its slope; drift_per_rev = −slope · period.
+///
+/// Integration: Boost.Odeint's Runge–Kutta–Fehlberg 7(8), controlled, relative tolerance rtol
+/// and absolute tolerance rtol · r; all bodies of a phase in one system, so that they share the
+/// step sequence and their differences are accurate far below a millimetre.
+
+#include "massx/exchange.hpp"
+
+#include <string>
+#include <vector>
+
+namespace massx {
+
+/// Earth, as the truth model's defaults (IERS 2010 / EGM2008).
+inline constexpr double earth_mu = 3.986004418e14;      ///< m³/s²
+inline constexpr double earth_equatorial_radius = 6378136.3; ///< m
+inline constexpr double earth_j2 = 1.0826266835e-3;
+
+/// Most revolutions flown after the catch to measure the drift.
+inline constexpr int max_truth_revs = 1000;
+
+struct ReferenceOrbit {
+    double radius = 0.0;      ///< m
+    double mu = earth_mu;     ///< m³/s²
+    double inclination = 0.0; ///< rad
+    double raan = 0.0;        ///< rad
+    double arg_latitude = 0.0; ///< at the epoch, rad
+    double epoch = 0.0;       ///< s
+    [[nodiscard]] double omega() const;
+};
+
+struct TruthModel {
+    ReferenceOrbit reference;
+    bool j2 = true;                       ///< false: two-body
+    double earth_radius = earth_equatorial_radius;
+    double j2_coefficient = earth_j2;
+    double rtol = 1e-12;
+};
+
+/// Position and velocity, inertial, m and m/s.
+using Inertial = State;
+
+/// The reference point's inertial state at t, and its axes (columns e_r, e_t, e_n).
+[[nodiscard]] Inertial reference_state(const ReferenceOrbit& ref, double t);
+[[nodiscard]] Mat3 reference_axes(const ReferenceOrbit& ref, double t);
+
+/// A CW state (paper frame) at t to inertial, and back (the map above and its inverse).
+[[nodiscard]] Inertial cw_to_inertial(const ReferenceOrbit& ref, double t, const State& cw);
+[[nodiscard]] State inertial_to_cw(const ReferenceOrbit& ref, double t, const Inertial& x);
+
+/// Gravitational acceleration at r: −μ r/|r|³, plus J2 when the model has it.
+[[nodiscard]] Vec3 gravity(const TruthModel& m, const Vec3& r);
+
+/// Flies several bodies from t0 to t1 together (one step sequence). Throws
+/// std::invalid_argument for t1 < t0 or non-finite input.
+[[nodiscard]] std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies,
+                                        double t0, double t1);
+
+/// One body with its 6×6 state transition matrix over [t0, t1].
+struct FlightWithStm {
+    Inertial state;
+    Mat6 stm;
+};
+[[nodiscard]] FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0,
+                                         double t1);
+
+/// What one plan does in the truth model.
+struct TruthFlight {
+    Vec3 miss = Vec3::Zero();   ///< payload − catcher at t_m, reference axes at t_m (paper frame), m
+    double miss_norm = 0.0;
+    Inertial thrower_after;     ///< at t_m (after its recoil at t_e)
+    Inertial catcher_after;     ///< at t_m, with the payload
+    Inertial payload_release;   ///< at t_e
+    Mat3 miss_from_dv = Mat3::Zero(); ///< ∂miss/∂δv (inertial), s, when asked for
+    double drift_per_rev = 0.0; ///< after the catch, m per revolution (0 when revs = 0)
+    double A = 0.0, B = 0.0;    ///< the relative orbit's CW size in the catcher's frame at t_m
+    std::vector<double> sample_t, sample_along; ///< the drift samples, s and m
+};
+
+/// Flies the plan (throw at t_e with δv in the reference axes at t_e, catch at t_m). revs > 0
+/// measures the drift after the catch; with_stm fills miss_from_dv.
+[[nodiscard]] TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e,
+                                   double t_m, const Vec3& dv, int revs, bool with_stm = false);
+
+struct Retarget {
+    std::string status = "ok"; ///< ok | no_convergence_hit | no_convergence_drift
+    std::string reason;
+    double t_e = 0.0, t_m = 0.0;
+    Vec3 dv = Vec3::Zero();    ///< reference axes at t_e (paper frame)
+    double miss_norm = 0.0, drift_per_rev = 0.0;
+    int iterations = 0;        ///< truth flights of the payload (Newton steps), all told
+    int drift_iterations = 0;  ///< steps of the 1-D solve on t_m
+    [[nodiscard]] bool ok() const { return status == "ok"; }
+};
+
+/// Tolerances of the re-targeting.
+inline constexpr double retarget_miss_tol = 1e-4;  ///< m
+inline constexpr double retarget_drift_tol = 1e-3; ///< m per revolution
+
+/// Corrects the plan so that it works in truth: Newton on δv with the truth STM until the miss
+/// is below retarget_miss_tol, then a secant solve on t_m (t_e held), re-hitting at every
+/// step, until the drift after the catch is below retarget_drift_tol.
+[[nodiscard]] Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e,
+                                double t_m, const Vec3& dv, int revs);
+
+} // namespace massx

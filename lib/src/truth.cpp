@@ -1,0 +1,358 @@
+#include "massx/truth.hpp"
+
+#include <boost/numeric/odeint.hpp>
+#include <fmt/format.h>
+
+#include <Eigen/QR>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace massx {
+
+namespace odeint = boost::numeric::odeint;
+
+double ReferenceOrbit::omega() const { return std::sqrt(mu / (radius * radius * radius)); }
+
+namespace {
+
+Vec3 e_normal(const ReferenceOrbit& ref) {
+    const double si = std::sin(ref.inclination), ci = std::cos(ref.inclination);
+    return {std::sin(ref.raan) * si, -std::cos(ref.raan) * si, ci};
+}
+
+} // namespace
+
+Mat3 reference_axes(const ReferenceOrbit& ref, double t) {
+    const double cO = std::cos(ref.raan), sO = std::sin(ref.raan);
+    const double ci = std::cos(ref.inclination), si = std::sin(ref.inclination);
+    const Vec3 P(cO, sO, 0.0), Q(-sO * ci, cO * ci, si);
+    const double u = ref.arg_latitude + ref.omega() * (t - ref.epoch);
+    Mat3 e;
+    e.col(0) = std::cos(u) * P + std::sin(u) * Q; // radial
+    e.col(1) = -std::sin(u) * P + std::cos(u) * Q; // along-track
+    e.col(2) = e_normal(ref);
+    return e;
+}
+
+Inertial reference_state(const ReferenceOrbit& ref, double t) {
+    const Mat3 e = reference_axes(ref, t);
+    Inertial x;
+    x << ref.radius * e.col(0), ref.radius * ref.omega() * e.col(1);
+    return x;
+}
+
+Inertial cw_to_inertial(const ReferenceOrbit& ref, double t, const State& cw) {
+    const Mat3 e = reference_axes(ref, t);
+    const Vec3 rho = cw[2] * e.col(0) + cw[0] * e.col(1) + cw[1] * e.col(2);
+    const Vec3 rho_dot = cw[5] * e.col(0) + cw[3] * e.col(1) + cw[4] * e.col(2);
+    const Inertial r0 = reference_state(ref, t);
+    Inertial x;
+    x << r0.head<3>() + rho, r0.tail<3>() + rho_dot + ref.omega() * e.col(2).cross(rho);
+    return x;
+}
+
+State inertial_to_cw(const ReferenceOrbit& ref, double t, const Inertial& x) {
+    const Mat3 e = reference_axes(ref, t);
+    const Inertial r0 = reference_state(ref, t);
+    const Vec3 rho = x.head<3>() - r0.head<3>();
+    const Vec3 w = x.tail<3>() - r0.tail<3>() - ref.omega() * e.col(2).cross(rho);
+    State s;
+    s << rho.dot(e.col(1)), rho.dot(e.col(2)), rho.dot(e.col(0)), w.dot(e.col(1)), w.dot(e.col(2)),
+        w.dot(e.col(0));
+    return s;
+}
+
+Vec3 gravity(const TruthModel& m, const Vec3& r) {
+    const double mu = m.reference.mu;
+    const double r2 = r.squaredNorm(), rn = std::sqrt(r2);
+    Vec3 a = -mu / (r2 * rn) * r;
+    if (m.j2) {
+        // −∇ of the J2 potential U = −μ J2 R² (3 z² − r²) / (2 r⁵)
+        const double k = -1.5 * m.j2_coefficient * mu * m.earth_radius * m.earth_radius / (r2 * r2 * rn);
+        const double q = 5.0 * r[2] * r[2] / r2;
+        a += k * Vec3(r[0] * (1.0 - q), r[1] * (1.0 - q), r[2] * (3.0 - q));
+    }
+    return a;
+}
+
+namespace {
+
+using Y = std::vector<double>;
+
+// GCC 12 warns, falsely, that odeint's RKF78 temporaries "may be used uninitialized".
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+auto stepper(const TruthModel& m) {
+    const double abs_tol = m.rtol * m.reference.radius;
+    return odeint::make_controlled(abs_tol, m.rtol, odeint::runge_kutta_fehlberg78<Y>());
+}
+
+/// d/dt of n bodies (6 numbers each).
+struct Bodies {
+    const TruthModel* m;
+    void operator()(const Y& y, Y& d, double) const {
+        for (std::size_t b = 0; b + 6 <= y.size(); b += 6) {
+            const Vec3 a = gravity(*m, Vec3(y[b], y[b + 1], y[b + 2]));
+            d[b] = y[b + 3];
+            d[b + 1] = y[b + 4];
+            d[b + 2] = y[b + 5];
+            d[b + 3] = a[0];
+            d[b + 4] = a[1];
+            d[b + 5] = a[2];
+        }
+    }
+};
+
+void check_span(double t0, double t1, const char* who) {
+    if (!std::isfinite(t0) || !std::isfinite(t1) || t1 < t0)
+        throw std::invalid_argument(fmt::format("{}: needs finite times t0 <= t1, got {} and {}", who, t0, t1));
+}
+
+Y pack(const std::vector<Inertial>& bodies) {
+    Y y;
+    y.reserve(6 * bodies.size());
+    for (const auto& b : bodies)
+        for (int i = 0; i < 6; ++i) y.push_back(b[i]);
+    return y;
+}
+
+Inertial body(const Y& y, std::size_t k) {
+    Inertial x;
+    for (int i = 0; i < 6; ++i) x[i] = y[6 * k + static_cast<std::size_t>(i)];
+    return x;
+}
+
+double first_step(const TruthModel& m, double span) {
+    return std::min(span, period(m.reference.omega()) / 200.0);
+}
+
+} // namespace
+
+std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies, double t0, double t1) {
+    check_span(t0, t1, "fly");
+    for (const auto& b : bodies)
+        if (!b.allFinite()) throw std::invalid_argument("fly: a body's state is not finite");
+    if (t1 == t0 || bodies.empty()) return bodies;
+    Y y = pack(bodies);
+    (void)odeint::integrate_adaptive(stepper(m), Bodies{&m}, y, t0, t1, first_step(m, t1 - t0));
+    for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k] = body(y, k);
+    return bodies;
+}
+
+FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0, double t1) {
+    check_span(t0, t1, "fly_with_stm");
+    Y y(42, 0.0);
+    for (int i = 0; i < 6; ++i) y[static_cast<std::size_t>(i)] = x0[i];
+    for (int i = 0; i < 6; ++i) y[6 + static_cast<std::size_t>(7 * i)] = 1.0; // Φ(t0) = I
+    auto rhs = [&m](const Y& s, Y& d, double) {
+        const Vec3 r(s[0], s[1], s[2]);
+        const Vec3 a = gravity(m, r);
+        // the gravity gradient ∂a/∂r by central differences (1 m at ~7e6 m: truncation ~1e-13
+        // relative, rounding ~1e-9 relative of the gradient, ample for Newton)
+        Mat3 G;
+        constexpr double h = 1.0;
+        for (int j = 0; j < 3; ++j) {
+            Vec3 dr = Vec3::Zero();
+            dr[j] = h;
+            G.col(j) = (gravity(m, r + dr) - gravity(m, r - dr)) / (2.0 * h);
+        }
+        for (int i = 0; i < 3; ++i) {
+            d[static_cast<std::size_t>(i)] = s[static_cast<std::size_t>(i) + 3];
+            d[static_cast<std::size_t>(i) + 3] = a[i];
+        }
+        // Φ' = [[0, I], [G, 0]] Φ, Φ stored row-major after the state
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j) {
+                double v = 0.0;
+                if (i < 3) {
+                    v = s[6 + static_cast<std::size_t>(6 * (i + 3) + j)];
+                } else {
+                    for (int k = 0; k < 3; ++k)
+                        v += G(i - 3, k) * s[6 + static_cast<std::size_t>(6 * k + j)];
+                }
+                d[6 + static_cast<std::size_t>(6 * i + j)] = v;
+            }
+    };
+    if (t1 > t0) (void)odeint::integrate_adaptive(stepper(m), rhs, y, t0, t1, first_step(m, t1 - t0));
+    FlightWithStm out;
+    for (int i = 0; i < 6; ++i) out.state[i] = y[static_cast<std::size_t>(i)];
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) out.stm(i, j) = y[6 + static_cast<std::size_t>(6 * i + j)];
+    return out;
+}
+
+namespace {
+
+/// The catcher-centred CW frame of a body (radial, along-track, normal) and its rate.
+struct LocalFrame {
+    Mat3 e;
+    double rate;
+};
+
+LocalFrame local_frame(const Inertial& c) {
+    const Vec3 r = c.head<3>(), v = c.tail<3>();
+    const Vec3 h = r.cross(v);
+    LocalFrame f;
+    f.e.col(0) = r.normalized();
+    f.e.col(2) = h.normalized();
+    f.e.col(1) = f.e.col(2).cross(f.e.col(0));
+    f.rate = h.norm() / r.squaredNorm();
+    return f;
+}
+
+double along_track(const Inertial& thrower, const Inertial& catcher) {
+    const Vec3 rc = catcher.head<3>(), rt = thrower.head<3>();
+    const Vec3 n = rc.cross(catcher.tail<3>()).normalized();
+    return rc.norm() * std::atan2(rc.cross(rt).dot(n), rc.dot(rt));
+}
+
+} // namespace
+
+TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
+                     const Vec3& dv, int revs, bool with_stm) {
+    if (!(t_e >= p.epoch))
+        throw InputError(fmt::format("truth: the throw t_e = {} s is before the epoch {} s", t_e, p.epoch));
+    if (!(t_m > t_e)) throw InputError("truth: t_m must be later than t_e");
+    if (revs < 0 || revs > max_truth_revs)
+        throw InputError(fmt::format("truth: revs = {} is outside [0, {}]", revs, max_truth_revs));
+    const ReferenceOrbit& ref = m.reference;
+    auto start = fly(m, {cw_to_inertial(ref, p.epoch, p.thrower.state), cw_to_inertial(ref, p.epoch, p.catcher.state)},
+                     p.epoch, t_e);
+    const Mat3 ee = reference_axes(ref, t_e);
+    const Vec3 dv_in = dv[2] * ee.col(0) + dv[0] * ee.col(1) + dv[1] * ee.col(2);
+    Inertial payload = start[0];
+    payload.tail<3>() += dv_in;
+    Inertial thrower = start[0];
+    thrower.tail<3>() -= (p.payload_mass / p.thrower.mass) * dv_in;
+    TruthFlight f;
+    f.payload_release = payload;
+    const auto at_tm = fly(m, {thrower, start[1], payload}, t_e, t_m);
+    const Vec3 miss_in = at_tm[2].head<3>() - at_tm[1].head<3>();
+    const Mat3 em = reference_axes(ref, t_m);
+    f.miss << miss_in.dot(em.col(1)), miss_in.dot(em.col(2)), miss_in.dot(em.col(0));
+    f.miss_norm = miss_in.norm();
+    if (with_stm) f.miss_from_dv = fly_with_stm(m, payload, t_e, t_m).stm.topRightCorner<3, 3>();
+    f.thrower_after = at_tm[0];
+    Inertial catcher = at_tm[1];
+    catcher.tail<3>() = (p.catcher.mass * at_tm[1].tail<3>() + p.payload_mass * at_tm[2].tail<3>()) /
+                        (p.catcher.mass + p.payload_mass);
+    f.catcher_after = catcher;
+    {
+        const LocalFrame lf = local_frame(catcher);
+        const Vec3 rho = f.thrower_after.head<3>() - catcher.head<3>();
+        const Vec3 w = f.thrower_after.tail<3>() - catcher.tail<3>() - lf.rate * lf.e.col(2).cross(rho);
+        State s;
+        s << rho.dot(lf.e.col(1)), rho.dot(lf.e.col(2)), rho.dot(lf.e.col(0)), w.dot(lf.e.col(1)),
+            w.dot(lf.e.col(2)), w.dot(lf.e.col(0));
+        const Shape sh = shape(constants_from_state(s, 0.0, p.omega));
+        f.A = sh.A;
+        f.B = sh.B;
+    }
+    if (revs == 0) return f;
+    const double T = period(ref.omega());
+    const int n = 40 * revs;
+    std::vector<double> times(static_cast<std::size_t>(n) + 1);
+    for (int k = 0; k <= n; ++k) times[static_cast<std::size_t>(k)] = t_m + T * k / 40.0;
+    Y y = pack({f.thrower_after, catcher});
+    f.sample_t.reserve(times.size());
+    f.sample_along.reserve(times.size());
+    (void)odeint::integrate_times(stepper(m), Bodies{&m}, y, times.begin(), times.end(), T / 200.0,
+                                  [&](const Y& s, double t) {
+                                      f.sample_t.push_back(t);
+                                      f.sample_along.push_back(along_track(body(s, 0), body(s, 1)));
+                                  });
+    // least squares: a + b τ + the first two harmonics of the period
+    const auto ns = static_cast<Eigen::Index>(f.sample_t.size());
+    Eigen::MatrixXd X(ns, 6);
+    Eigen::VectorXd yv(ns);
+    const double w = 2.0 * pi / T;
+    for (Eigen::Index k = 0; k < ns; ++k) {
+        const double tau = f.sample_t[static_cast<std::size_t>(k)] - t_m;
+        X.row(k) << 1.0, tau / T, std::cos(w * tau), std::sin(w * tau), std::cos(2 * w * tau),
+            std::sin(2 * w * tau);
+        yv[k] = f.sample_along[static_cast<std::size_t>(k)];
+    }
+    const Eigen::VectorXd c = X.colPivHouseholderQr().solve(yv);
+    f.drift_per_rev = -c[1]; // slope per revolution
+    return f;
+}
+
+#pragma GCC diagnostic pop
+
+Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
+                  const Vec3& dv0, int revs) {
+    Retarget out;
+    out.t_e = t_e;
+    const Mat3 ee = reference_axes(m.reference, t_e);
+    auto to_inertial = [&](const Vec3& d) { return Vec3(d[2] * ee.col(0) + d[0] * ee.col(1) + d[1] * ee.col(2)); };
+    auto to_paper = [&](const Vec3& d) { return Vec3(d.dot(ee.col(1)), d.dot(ee.col(2)), d.dot(ee.col(0))); };
+    // Newton on δv: miss(δv + Δ) ≈ miss + Φ_rv Δ (inertial)
+    auto hit = [&](double tm, Vec3& dv, double& miss) {
+        for (int k = 0; k < 20; ++k) {
+            const TruthFlight f = fly_plan(m, p, t_e, tm, dv, 0, true);
+            ++out.iterations;
+            miss = f.miss_norm;
+            if (miss < retarget_miss_tol) return true;
+            const Mat3 em = reference_axes(m.reference, tm);
+            const Vec3 miss_in = f.miss[2] * em.col(0) + f.miss[0] * em.col(1) + f.miss[1] * em.col(2);
+            const Vec3 step = f.miss_from_dv.colPivHouseholderQr().solve(-miss_in);
+            if (!step.allFinite()) return false;
+            dv = to_paper(to_inertial(dv) + step);
+        }
+        return false;
+    };
+    Vec3 dv = dv0;
+    double miss = 0.0;
+    auto drift_at = [&](double tm, Vec3& d, bool& ok) {
+        ok = hit(tm, d, miss);
+        return ok ? fly_plan(m, p, t_e, tm, d, revs).drift_per_rev : 0.0;
+    };
+    bool ok = false;
+    double t0 = t_m, d0 = drift_at(t0, dv, ok);
+    if (!ok) {
+        out.status = "no_convergence_hit";
+        out.reason = fmt::format("Newton on dv did not bring the miss below {} m in 20 steps (miss {} m)",
+                                 retarget_miss_tol, miss);
+        return out;
+    }
+    Vec3 dv_best = dv;
+    double t_best = t0, d_best = d0, miss_best = miss;
+    if (std::abs(d0) >= retarget_drift_tol) {
+        const double T = period(m.reference.omega());
+        double t1 = t0 + 1e-3 * T;
+        Vec3 dv1 = dv;
+        double d1 = drift_at(t1, dv1, ok);
+        for (int k = 0; k < 40 && ok; ++k) {
+            ++out.drift_iterations;
+            if (std::abs(d1) < std::abs(d_best)) {
+                t_best = t1;
+                d_best = d1;
+                dv_best = dv1;
+                miss_best = miss;
+            }
+            if (std::abs(d1) < retarget_drift_tol || d1 == d0) break;
+            double t2 = t1 - d1 * (t1 - t0) / (d1 - d0);
+            // keep the step within a tenth of a period of the plan: the CW root is close
+            t2 = std::clamp(t2, t1 - 0.1 * T, t1 + 0.1 * T);
+            if (!(t2 > t_e)) t2 = 0.5 * (t_e + t1);
+            t0 = t1;
+            d0 = d1;
+            t1 = t2;
+            d1 = drift_at(t1, dv1, ok);
+        }
+    }
+    out.t_m = t_best;
+    out.dv = dv_best;
+    out.miss_norm = miss_best;
+    out.drift_per_rev = d_best;
+    if (!(std::abs(d_best) < retarget_drift_tol)) {
+        out.status = "no_convergence_drift";
+        out.reason = fmt::format("the drift after the catch stays at {} m/rev (tolerance {} m/rev)",
+                                 d_best, retarget_drift_tol);
+    }
+    return out;
+}
+
+} // namespace massx

@@ -1,0 +1,247 @@
+// The truth model against checks that share no code with it: Kepler's equation, conserved
+// quantities, a finite-difference gradient of the J2 potential, the secular J2 rates of
+// Curtis' example, the CW limit, and an integration of its own for the re-targeted plan.
+
+#include "massx/truth.hpp"
+
+#include "test_util.hpp"
+
+#include <boost/numeric/odeint.hpp>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+// GCC 12 warns, falsely, that odeint's RKF78 temporaries "may be used uninitialized".
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+using namespace massx;
+
+namespace {
+
+constexpr double MU = 3.986004418e14, RE = 6378136.3, J2 = 1.0826266835e-3;
+
+TruthModel model(bool j2, double rtol = 1e-12) {
+    TruthModel m;
+    m.reference.radius = 6906385.3;
+    m.reference.inclination = 51.6 * pi / 180;
+    m.reference.raan = 0.3;
+    m.reference.arg_latitude = 1.1;
+    m.j2 = j2;
+    m.rtol = rtol;
+    return m;
+}
+
+/// The J2 potential (negative of the potential energy per unit mass), as in Vallado eq. 8-...:
+/// U = μ/r · [1 − J2 (R/r)² (3 sin²φ − 1)/2].
+double potential(const Vec3& r, bool j2) {
+    const double rn = r.norm(), s = r[2] / rn;
+    return MU / rn * (1.0 - (j2 ? J2 * (RE / rn) * (RE / rn) * (3 * s * s - 1) / 2 : 0.0));
+}
+
+/// Kepler's problem in closed form: position and velocity at time t of the orbit
+/// (a, e, i, Ω, ω, mean anomaly M0 at t = 0), from Kepler's equation solved by Newton.
+Inertial kepler_state(double a, double e, double inc, double raan, double argp, double m0, double t) {
+    const double n = std::sqrt(MU / (a * a * a));
+    const double M = m0 + n * t;
+    double E = M;
+    for (int k = 0; k < 50; ++k) E -= (E - e * std::sin(E) - M) / (1 - e * std::cos(E));
+    const double b = a * std::sqrt(1 - e * e), d = 1 - e * std::cos(E);
+    const double x = a * (std::cos(E) - e), y = b * std::sin(E);
+    const double vx = -a * n * std::sin(E) / d, vy = b * n * std::cos(E) / d;
+    const Vec3 P(std::cos(raan) * std::cos(argp) - std::sin(raan) * std::sin(argp) * std::cos(inc),
+                 std::sin(raan) * std::cos(argp) + std::cos(raan) * std::sin(argp) * std::cos(inc),
+                 std::sin(argp) * std::sin(inc));
+    const Vec3 Q(-std::cos(raan) * std::sin(argp) - std::sin(raan) * std::cos(argp) * std::cos(inc),
+                 -std::sin(raan) * std::sin(argp) + std::cos(raan) * std::cos(argp) * std::cos(inc),
+                 std::cos(argp) * std::sin(inc));
+    Inertial s;
+    s << x * P + y * Q, vx * P + vy * Q;
+    return s;
+}
+
+} // namespace
+
+TEST(truth, cw_to_inertial_round_trip) {
+    std::mt19937 rng(test::seed);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    const TruthModel m = model(true);
+    for (int k = 0; k < 500; ++k) {
+        State s;
+        for (int i = 0; i < 3; ++i) s[i] = 1000 * uni(rng), s[i + 3] = uni(rng);
+        const double t = 1e4 * uni(rng);
+        const State back = inertial_to_cw(m.reference, t, cw_to_inertial(m.reference, t, s));
+        EXPECT_LT((back - s).head<3>().norm(), 1e-8);
+        EXPECT_LT((back - s).tail<3>().norm(), 1e-11);
+    }
+    // the reference point itself: on its circle at its speed, the origin of CW
+    const Inertial x0 = cw_to_inertial(m.reference, 500.0, State::Zero());
+    EXPECT_NEAR(x0.head<3>().norm(), m.reference.radius, 1e-6);
+    EXPECT_NEAR(x0.tail<3>().norm(), std::sqrt(MU / m.reference.radius), 1e-9);
+    EXPECT_NEAR(x0.head<3>().dot(x0.tail<3>()), 0.0, 1e-3);
+}
+
+TEST(truth, two_body_against_keplers_equation) {
+    const double a = 7.2e6, e = 0.05, inc = 0.9, raan = 0.4, argp = 1.3;
+    const double T = 2 * pi * std::sqrt(a * a * a / MU);
+    const Inertial x0 = kepler_state(a, e, inc, raan, argp, 0.2, 0.0);
+    const Inertial want = kepler_state(a, e, inc, raan, argp, 0.2, 10 * T);
+    // at the tightest tolerance the error after 10 revolutions is 1.9e-6 m: the rounding floor
+    // of positions of 7e6 m (ulp 1e-9 m) over the ~4000 steps, and of the closed form's n·t
+    TruthModel fine = model(false, 1e-15);
+    const double err_fine = (fly(fine, {x0}, 0.0, 10 * T)[0].head<3>() - want.head<3>()).norm();
+    EXPECT_LT(err_fine, 5e-6) << err_fine;
+    // at the default 1e-12 the absolute position drifts by millimetres, but differences of
+    // nearby bodies flown together (what the truth model reports) are far better: see below
+    const TruthModel m = model(false);
+    const double err = (fly(m, {x0}, 0.0, 10 * T)[0].head<3>() - want.head<3>()).norm();
+    EXPECT_LT(err, 1e-2) << err;
+    // two bodies 100 m apart, flown together: their separation against Kepler's
+    const Inertial y0 = kepler_state(a, e + 1e-5, inc, raan, argp, 0.2 + 1e-5, 0.0);
+    const Inertial ywant = kepler_state(a, e + 1e-5, inc, raan, argp, 0.2 + 1e-5, 10 * T);
+    const auto both = fly(m, {x0, y0}, 0.0, 10 * T);
+    const Vec3 sep = both[1].head<3>() - both[0].head<3>(), sep_want = ywant.head<3>() - want.head<3>();
+    EXPECT_LT((sep - sep_want).norm(), 1e-4) << (sep - sep_want).norm() << " of " << sep_want.norm();
+}
+
+TEST(truth, j2_conserves_energy_and_polar_angular_momentum) {
+    const TruthModel m = model(true);
+    const Inertial x0 = cw_to_inertial(m.reference, 0.0, (State() << 100, 50, -30, 0.1, -0.05, 0.02).finished());
+    const double T = period(m.reference.omega());
+    auto energy = [](const Inertial& x) { return 0.5 * x.tail<3>().squaredNorm() - potential(x.head<3>(), true); };
+    auto hz = [](const Inertial& x) { return x[0] * x[4] - x[1] * x[3]; };
+    const auto x1 = fly(m, {x0}, 0.0, 10 * T);
+    EXPECT_LT(std::abs(energy(x1[0]) / energy(x0) - 1), 1e-10);
+    EXPECT_LT(std::abs(hz(x1[0]) / hz(x0) - 1), 1e-10);
+}
+
+TEST(truth, j2_acceleration_is_the_gradient_of_its_potential) {
+    std::mt19937 rng(test::seed + 1);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    const TruthModel m = model(true);
+    for (int k = 0; k < 200; ++k) {
+        const Vec3 r = Vec3(uni(rng), uni(rng), uni(rng)).normalized() * (6.7e6 + 3e6 * std::abs(uni(rng)));
+        Vec3 grad;
+        for (int i = 0; i < 3; ++i) {
+            const double h = 10.0;
+            Vec3 d = Vec3::Zero();
+            d[i] = h;
+            // 4th-order central difference of U
+            grad[i] = (-potential(r + 2 * d, true) + 8 * potential(r + d, true) - 8 * potential(r - d, true) +
+                       potential(r - 2 * d, true)) / (12 * h);
+        }
+        EXPECT_LT((gravity(m, r) - grad).norm() / grad.norm(), 1e-9);
+    }
+}
+
+TEST(truth, secular_j2_rates_of_curtis_example) {
+    // Curtis, Orbital Mechanics for Engineering Students, the J2 example: perigee 300 km,
+    // apogee 3062 km altitude, i = 28°: dΩ/dt = −0.172 °/h, dω/dt = +0.282 °/h.
+    TruthModel m = model(true);
+    const double rp = 6378e3 + 300e3, ra = 6378e3 + 3062e3, a = 0.5 * (rp + ra), e = (ra - rp) / (ra + rp);
+    const Inertial x0 = kepler_state(a, e, 28 * pi / 180, 0.0, 0.5, 0.0, 0.0);
+    auto elements = [](const Inertial& x) {
+        const Vec3 r = x.head<3>(), v = x.tail<3>(), h = r.cross(v);
+        const Vec3 n = Vec3(0, 0, 1).cross(h);
+        const Vec3 ev = v.cross(h) / MU - r.normalized();
+        const double raan = std::atan2(n[1], n[0]);
+        double argp = std::acos(n.normalized().dot(ev.normalized()));
+        if (ev[2] < 0) argp = 2 * pi - argp;
+        return std::pair{raan, argp};
+    };
+    // sample 48 h hourly, unwrap and fit a line
+    std::vector<double> ts, raans, argps;
+    Inertial x = x0;
+    for (int k = 0; k <= 48; ++k) {
+        if (k > 0) x = fly(m, {x}, (k - 1) * 3600.0, k * 3600.0)[0];
+        const auto [O, w] = elements(x);
+        ts.push_back(k);
+        raans.push_back(O);
+        argps.push_back(w);
+    }
+    auto slope = [&](std::vector<double> y) {
+        for (std::size_t i = 1; i < y.size(); ++i)
+            while (y[i] - y[i - 1] > pi) y[i] -= 2 * pi;
+        for (std::size_t i = 1; i < y.size(); ++i)
+            while (y[i] - y[i - 1] < -pi) y[i] += 2 * pi;
+        double st = 0, sy = 0, stt = 0, sty = 0;
+        const double n = static_cast<double>(y.size());
+        for (std::size_t i = 0; i < y.size(); ++i) st += ts[i], sy += y[i], stt += ts[i] * ts[i], sty += ts[i] * y[i];
+        return (n * sty - st * sy) / (n * stt - st * st) * 180 / pi;
+    };
+    EXPECT_NEAR(slope(raans), -0.172, 0.002);
+    EXPECT_NEAR(slope(argps), 0.282, 0.003);
+}
+
+TEST(truth, the_cw_limit_miss_falls_as_the_square_of_the_size) {
+    // two-body: the CW plan's miss is the nonlinear remainder, O(ρ²/r)
+    const TruthModel m = model(false);
+    ExchangeProblem p = test::paper21();
+    p.omega = m.reference.omega();
+    double prev = 0.0;
+    for (const double s : {1.0, 0.5, 0.25, 0.125}) {
+        ExchangeProblem q = p;
+        q.thrower.state *= s;
+        const ExchangeResult ex = exchange(q, 0.0, 5000.0);
+        ASSERT_TRUE(ex.ok());
+        const double miss = fly_plan(m, q, 0.0, 5000.0, ex.thrown.dv, 0).miss_norm;
+        if (prev > 0) {
+            EXPECT_NEAR(prev / miss, 4.0, 0.1) << "s = " << s;
+        }
+        prev = miss;
+    }
+}
+
+TEST(truth, retargeted_plan_hits_and_stops_the_drift_in_an_integration_of_its_own) {
+    const TruthModel m = model(true);
+    ExchangeProblem p = test::paper21();
+    p.omega = m.reference.omega();
+    const ExchangeResult ex = exchange(p, 0.0, 8070.0);
+    ASSERT_TRUE(ex.ok());
+    const TruthFlight cw_plan = fly_plan(m, p, 0.0, 8070.0, ex.thrown.dv, 10);
+    EXPECT_GT(cw_plan.miss_norm, 1.0); // the CW plan misses the 1 m capture radius in truth
+    const Retarget r = retarget(m, p, 0.0, 8070.0, ex.thrown.dv, 10);
+    ASSERT_TRUE(r.ok()) << r.reason;
+    EXPECT_LT(r.miss_norm, retarget_miss_tol);
+    EXPECT_LT(std::abs(r.drift_per_rev), retarget_drift_tol);
+    // own integration: own map from CW, own J2, own RKF78 at 1e-13
+    using Y = std::array<double, 18>;
+    const double w = m.reference.omega(), R = m.reference.radius;
+    const double ci = std::cos(m.reference.inclination), si = std::sin(m.reference.inclination);
+    const Vec3 P(std::cos(m.reference.raan), std::sin(m.reference.raan), 0);
+    const Vec3 Q(-std::sin(m.reference.raan) * ci, std::cos(m.reference.raan) * ci, si), N = P.cross(Q);
+    auto axes = [&](double t) {
+        const double u = m.reference.arg_latitude + w * t;
+        return std::array<Vec3, 3>{std::cos(u) * P + std::sin(u) * Q, -std::sin(u) * P + std::cos(u) * Q, N};
+    };
+    auto to_in = [&](const State& s, double t) {
+        const auto e = axes(t);
+        const Vec3 rho = s[2] * e[0] + s[0] * e[1] + s[1] * e[2];
+        Inertial x;
+        x << R * e[0] + rho, R * w * e[1] + s[5] * e[0] + s[3] * e[1] + s[4] * e[2] + w * N.cross(rho);
+        return x;
+    };
+    auto acc = [](const Vec3& r) {
+        const double rn = r.norm(), z2 = r[2] * r[2] / (rn * rn);
+        const double k = 1.5 * J2 * MU * RE * RE / std::pow(rn, 5);
+        return Vec3(-MU * r / std::pow(rn, 3) -
+                    k * Vec3(r[0] * (1 - 5 * z2), r[1] * (1 - 5 * z2), r[2] * (3 - 5 * z2)));
+    };
+    auto rhs = [&](const Y& y, Y& d, double) {
+        for (int b = 0; b < 3; ++b) {
+            const Vec3 a = acc(Vec3(y[6 * b], y[6 * b + 1], y[6 * b + 2]));
+            for (int i = 0; i < 3; ++i) d[6 * b + i] = y[6 * b + 3 + i], d[6 * b + 3 + i] = a[i];
+        }
+    };
+    namespace odeint = boost::numeric::odeint;
+    Y y{};
+    const Inertial t0 = to_in(p.thrower.state, 0.0), c0 = to_in(p.catcher.state, 0.0);
+    const auto e0 = axes(0.0);
+    const Vec3 dv = r.dv[2] * e0[0] + r.dv[0] * e0[1] + r.dv[1] * e0[2];
+    for (int i = 0; i < 6; ++i) y[i] = t0[i], y[6 + i] = c0[i], y[12 + i] = t0[i];
+    for (int i = 0; i < 3; ++i) y[15 + i] += dv[i];
+    odeint::integrate_adaptive(odeint::make_controlled(1e-13 * R, 1e-13, odeint::runge_kutta_fehlberg78<Y>()),
+                               rhs, y, 0.0, r.t_m, 10.0);
+    const Vec3 miss(y[12] - y[6], y[13] - y[7], y[14] - y[8]);
+    EXPECT_LT(miss.norm(), 1e-3) << miss.transpose();
+}

@@ -7,6 +7,7 @@ add_library(massx_core
   src/drift_stop.cpp
   src/validity.cpp
   src/truth.cpp
+  src/oem.cpp
   src/nlp.cpp
   src/optimize.cpp
   src/error_budget.cpp

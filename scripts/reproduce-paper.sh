@@ -42,6 +42,10 @@ plot exchange "$out/paper-3.3-min-time.csv" "$out/fig10-3.3-min-time.png" --titl
 plot compare "$out/fig11-3-relative-orbits.png" "$out/paper-3.1-closest.csv=3.1 closest" \
   "$out/paper-3.2-min-dv.csv=3.2 min-dv" "$out/paper-3.3-min-time.csv=3.3 min-time" \
   --title "Relative trajectories after the three optimised exchanges (Fig. 11)"
+"$massx" truth configs/paper-2.1-iss.json --plan drift-stop --trajectory "$out/paper-2.1-iss-truth.csv" >/dev/null || true
+plot compare "$out/fig12-2.1-truth-vs-cw.png" "$out/paper-2.1-root1.csv=CW (closed)" \
+  "$out/paper-2.1-iss-truth.csv=truth, two-body + J2 at 51.6 deg (drifts)" \
+  --title "2.1, first root: the relative orbit in CW and in truth (10 revolutions)"
 echo
 echo "What these plans become in a real orbit (massx truth: two-body and two-body + J2, re-targeted;"
 echo "docs/truth.md):"

@@ -221,5 +221,39 @@ d, err = run_json("exchange", degs)
 check(any(w["quantity"] == "mean_motion" and "looks like degrees per second" in w["message"]
           and w["value"] == 0.0667 for w in d["warnings"]), f"deg/s hint: {d['warnings']}")
 
+# 6. truth: OEM and trajectory files, epoch_utc
+ISS = os.path.join(CONFIGS, "paper-2.1-iss.json")
+with open(ISS) as f:
+    iss = json.load(f)
+iss["epoch_utc"] = "2026-12-13T10:00:00Z"
+iss_path = os.path.join(TMP, "iss.json")
+with open(iss_path, "w") as f:
+    json.dump(iss, f)
+oem, csv = os.path.join(TMP, "t.oem"), os.path.join(TMP, "t.csv")
+rc, out, err = run("truth", iss_path, "--plan", "drift-stop", "--revs", 2, "--oem", oem, "--trajectory", csv)
+check(rc == 0 and "MISSED" in out, f"truth on paper-2.1-iss: {rc} {err.strip()}")
+with open(oem) as f:
+    text = f.read()
+check(text.startswith("CCSDS_OEM_VERS = 2.0\nCREATION_DATE = 2026-12-13T10:00:00.000000\n"), "OEM header")
+segments = text.split("META_START")[1:]
+check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segments] == ["thrower", "payload", "catcher"],
+      "OEM: one segment per body")
+for seg in segments:
+    meta, data = seg.split("META_STOP")
+    check("REF_FRAME = EME2000" in meta and "CENTER_NAME = EARTH" in meta and "TIME_SYSTEM = UTC" in meta, "OEM meta")
+    lines = [l.split() for l in data.strip().splitlines()]
+    times = [l[0] for l in lines]
+    check(times == sorted(times) and len(set(times)) == len(times), "OEM epochs strictly increasing")
+    check(f"START_TIME = {times[0]}" in meta and f"STOP_TIME = {times[-1]}" in meta, "OEM start/stop")
+    r = math.sqrt(sum(float(x) ** 2 for x in lines[0][1:4]))
+    check(abs(r - 6906.385) < 1.0, f"OEM positions in km: |r| = {r}")
+check(segments[0].split("START_TIME = ")[1].startswith("2026-12-13T10:00:00.000000"), "OEM epoch from epoch_utc")
+with open(csv) as f:
+    rows = [l for l in f if not l.startswith("#")]
+check(rows[0].strip() == "t,body,x,y,z,vx,vy,vz" and any(",relative," in l for l in rows), "truth trajectory CSV")
+bad_utc = scenario("iss-bad-utc", lambda d: d.update(epoch_utc="2026-02-30T00:00:00Z"), "paper-2.1-iss.json")
+rc, out, err = run("truth", bad_utc)
+check(rc == 2 and "/epoch_utc" in err and "2026-02-30" in err, f"bad epoch_utc: {rc} {err.strip()}")
+
 print(f"{len(failures)} failed" if failures else "all checks passed")
 sys.exit(1 if failures else 0)

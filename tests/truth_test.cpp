@@ -245,3 +245,23 @@ TEST(truth, retargeted_plan_hits_and_stops_the_drift_in_an_integration_of_its_ow
     const Vec3 miss(y[12] - y[6], y[13] - y[7], y[14] - y[8]);
     EXPECT_LT(miss.norm(), 1e-3) << miss.transpose();
 }
+
+TEST(truth, drag_decays_a_circular_orbit_at_the_textbook_rate) {
+    // a circular polar orbit at 400 km: per revolution Δa = −2π ρ (c_d A/m) a² (the atmosphere's
+    // rotation is across a polar orbit's velocity and changes |v_r| by 0.2%)
+    TruthModel m = model(false);
+    m.drag = DragModel{};
+    const double a = RE + 400e3, bc = 2.2 * 1.0 / 100.0;
+    Inertial x0;
+    x0 << a, 0, 0, 0, 0, std::sqrt(MU / a);
+    const double T = 2 * pi * std::sqrt(a * a * a / MU);
+    const Inertial x1 = fly(m, {x0}, 0.0, T, {bc})[0];
+    auto sma = [](const Inertial& x) { return 1.0 / (2.0 / x.head<3>().norm() - x.tail<3>().squaredNorm() / MU); };
+    const double rho = 3.725e-12; // Vallado table 8-4 at 400 km
+    const double want = -2 * pi * rho * bc * a * a;
+    EXPECT_NEAR((sma(x1) - sma(x0)) / want, 1.0, 0.01) << sma(x1) - sma(x0) << " vs " << want;
+    EXPECT_DOUBLE_EQ(atmosphere_density(400e3), rho);
+    EXPECT_NEAR(atmosphere_density(450e3 - 1e-6), 3.725e-12 * std::exp(-50 / 58.515), 1e-18);
+    // no drag without a ballistic coefficient
+    EXPECT_EQ(fly(m, {x0}, 0.0, T, {0.0})[0], fly(model(false), {x0}, 0.0, T)[0]);
+}

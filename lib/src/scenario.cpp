@@ -1,5 +1,7 @@
 #include "massx/scenario.hpp"
 
+#include "massx/oem.hpp"
+
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
@@ -161,10 +163,12 @@ class Reader {
     std::string path_;
 };
 
-constexpr std::array<std::string_view, 12> top_keys{
+constexpr std::array<std::string_view, 13> top_keys{
     "name", "description", "frame", "orbit", "epoch", "thrower", "catcher", "payload", "throw",
-    "search", "errors", "truth"};
-constexpr std::array<std::string_view, 6> truth_keys{"gravity", "mu", "earth_radius", "j2", "rtol", "revs"};
+    "search", "errors", "truth", "epoch_utc"};
+constexpr std::array<std::string_view, 7> truth_keys{"gravity", "mu", "earth_radius", "j2", "rtol", "revs", "drag"};
+constexpr std::array<std::string_view, 3> drag_keys{"thrower", "payload", "catcher"};
+constexpr std::array<std::string_view, 2> drag_body_keys{"cd", "area"};
 constexpr std::array<std::string_view, 8> error_keys{
     "capture_radius",         "throw_time_sigma",   "throw_velocity_sigma",
     "throw_velocity_covariance", "release_position_sigma", "catch_offset_sigma",
@@ -356,6 +360,24 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
             if (t.rtol < 1e-14 || t.rtol > 1e-6)
                 fail(sc.source, "/truth/rtol", fmt::format("{} is outside [1e-14, 1e-6]", t.rtol));
         }
+        if (tr.has("drag")) {
+            const Reader dr = tr.child("drag", drag_keys);
+            DragModel d;
+            for (const auto& [key, into] : {std::pair{"thrower", &d.thrower}, std::pair{"payload", &d.payload},
+                                            std::pair{"catcher", &d.catcher}}) {
+                if (!dr.has(key)) continue;
+                const Reader b = dr.child(key, drag_body_keys);
+                for (const auto& [k2, v2] : {std::pair{"cd", &into->cd}, std::pair{"area", &into->area}}) {
+                    if (!b.has(k2)) continue;
+                    const double v = b.number(k2);
+                    if (!(v >= 0.0 && v <= 1e4))
+                        fail(sc.source, fmt::format("/truth/drag/{}/{}", key, k2),
+                             fmt::format("{} is outside [0, 1e4] ({})", v, k2 == std::string_view("cd") ? "drag coefficient" : "m^2"));
+                    *v2 = v;
+                }
+            }
+            t.drag = d;
+        }
         if (tr.has("revs")) {
             const double r = tr.number("revs");
             if (!(r >= 1.0 && r <= max_truth_revs) || std::floor(r) != r)
@@ -365,6 +387,8 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         }
     }
     p.epoch = top.maybe_number("epoch").value_or(0.0);
+    if (top.has("epoch_utc"))
+        sc.epoch_utc = parse_utc(top.string("epoch_utc", true), sc.source + ": /epoch_utc");
 
     // states in the scenario's frame, to the paper's
     auto read_state = [&](const Reader& r, State& s, bool required) {

@@ -6,6 +6,7 @@
 #include <Eigen/QR>
 
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 namespace massx {
@@ -76,6 +77,34 @@ Vec3 gravity(const TruthModel& m, const Vec3& r) {
     return a;
 }
 
+double atmosphere_density(double h) {
+    // h0 [km], rho0 [kg/m^3], H [km]: Vallado, table 8-4
+    static constexpr double table[][3] = {
+        {0, 1.225, 7.249},        {25, 3.899e-2, 6.349},   {30, 1.774e-2, 6.682},
+        {40, 3.972e-3, 7.554},    {50, 1.057e-3, 8.382},   {60, 3.206e-4, 7.714},
+        {70, 8.770e-5, 6.549},    {80, 1.905e-5, 5.799},   {90, 3.396e-6, 5.382},
+        {100, 5.297e-7, 5.877},   {110, 9.661e-8, 7.263},  {120, 2.438e-8, 9.473},
+        {130, 8.484e-9, 12.636},  {140, 3.845e-9, 16.149}, {150, 2.070e-9, 22.523},
+        {180, 5.464e-10, 29.740}, {200, 2.789e-10, 37.105}, {250, 7.248e-11, 45.546},
+        {300, 2.418e-11, 53.628}, {350, 9.518e-12, 53.298}, {400, 3.725e-12, 58.515},
+        {450, 1.585e-12, 60.828}, {500, 6.967e-13, 63.822}, {600, 1.454e-13, 71.835},
+        {700, 3.614e-14, 88.667}, {800, 1.170e-14, 124.64}, {900, 5.245e-15, 181.05},
+        {1000, 3.019e-15, 268.00}};
+    const double km = h / 1000.0;
+    if (!(km >= 0.0)) return table[0][1];
+    std::size_t i = 0;
+    while (i + 1 < std::size(table) && km >= table[i + 1][0]) ++i;
+    return table[i][1] * std::exp(-(km - table[i][0]) / table[i][2]);
+}
+
+Vec3 drag_acceleration(const TruthModel& m, const Inertial& x, double bc) {
+    if (!m.drag || bc == 0.0) return Vec3::Zero();
+    const Vec3 r = x.head<3>();
+    const Vec3 vr = x.tail<3>() - m.drag->rotation_rate * Vec3(0, 0, 1).cross(r);
+    const double rho = atmosphere_density(r.norm() - m.earth_radius);
+    return -0.5 * rho * bc * vr.norm() * vr;
+}
+
 namespace {
 
 using Y = std::vector<double>;
@@ -92,9 +121,15 @@ auto stepper(const TruthModel& m) {
 /// d/dt of n bodies (6 numbers each).
 struct Bodies {
     const TruthModel* m;
+    std::vector<double> ballistic; ///< per body; empty: no drag
     void operator()(const Y& y, Y& d, double) const {
         for (std::size_t b = 0; b + 6 <= y.size(); b += 6) {
-            const Vec3 a = gravity(*m, Vec3(y[b], y[b + 1], y[b + 2]));
+            Vec3 a = gravity(*m, Vec3(y[b], y[b + 1], y[b + 2]));
+            if (m->drag && b / 6 < ballistic.size() && ballistic[b / 6] != 0.0) {
+                Inertial x;
+                for (int i = 0; i < 6; ++i) x[i] = y[b + static_cast<std::size_t>(i)];
+                a += drag_acceleration(*m, x, ballistic[b / 6]);
+            }
             d[b] = y[b + 3];
             d[b + 1] = y[b + 4];
             d[b + 2] = y[b + 5];
@@ -130,25 +165,29 @@ double first_step(const TruthModel& m, double span) {
 
 } // namespace
 
-std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies, double t0, double t1) {
+std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies, double t0, double t1,
+                          const std::vector<double>& ballistic) {
     check_span(t0, t1, "fly");
     for (const auto& b : bodies)
         if (!b.allFinite()) throw std::invalid_argument("fly: a body's state is not finite");
     if (t1 == t0 || bodies.empty()) return bodies;
     Y y = pack(bodies);
-    (void)odeint::integrate_adaptive(stepper(m), Bodies{&m}, y, t0, t1, first_step(m, t1 - t0));
+    (void)odeint::integrate_adaptive(stepper(m), Bodies{&m, ballistic}, y, t0, t1, first_step(m, t1 - t0));
     for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k] = body(y, k);
     return bodies;
 }
 
-FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0, double t1) {
+FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0, double t1,
+                           double ballistic) {
     check_span(t0, t1, "fly_with_stm");
     Y y(42, 0.0);
     for (int i = 0; i < 6; ++i) y[static_cast<std::size_t>(i)] = x0[i];
     for (int i = 0; i < 6; ++i) y[6 + static_cast<std::size_t>(7 * i)] = 1.0; // Φ(t0) = I
-    auto rhs = [&m](const Y& s, Y& d, double) {
+    auto rhs = [&m, ballistic](const Y& s, Y& d, double) {
         const Vec3 r(s[0], s[1], s[2]);
-        const Vec3 a = gravity(m, r);
+        Inertial xs;
+        for (int i = 0; i < 6; ++i) xs[i] = s[static_cast<std::size_t>(i)];
+        const Vec3 a = gravity(m, r) + drag_acceleration(m, xs, ballistic);
         // the gravity gradient ∂a/∂r by central differences (1 m at ~7e6 m: truncation ~1e-13
         // relative, rounding ~1e-9 relative of the gradient, ample for Newton)
         Mat3 G;
@@ -157,6 +196,22 @@ FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0, d
             Vec3 dr = Vec3::Zero();
             dr[j] = h;
             G.col(j) = (gravity(m, r + dr) - gravity(m, r - dr)) / (2.0 * h);
+        }
+        // drag: its dependence on r (density, rotation) and on v, by central differences
+        Mat3 Gv = Mat3::Zero();
+        if (m.drag && ballistic != 0.0) {
+            for (int j = 0; j < 3; ++j) {
+                Inertial p = xs, q = xs;
+                p[j] += h;
+                q[j] -= h;
+                G.col(j) += (drag_acceleration(m, p, ballistic) - drag_acceleration(m, q, ballistic)) / (2.0 * h);
+                const double hv = 1e-3; // m/s
+                p = xs;
+                q = xs;
+                p[3 + j] += hv;
+                q[3 + j] -= hv;
+                Gv.col(j) = (drag_acceleration(m, p, ballistic) - drag_acceleration(m, q, ballistic)) / (2.0 * hv);
+            }
         }
         for (int i = 0; i < 3; ++i) {
             d[static_cast<std::size_t>(i)] = s[static_cast<std::size_t>(i) + 3];
@@ -170,7 +225,8 @@ FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0, d
                     v = s[6 + static_cast<std::size_t>(6 * (i + 3) + j)];
                 } else {
                     for (int k = 0; k < 3; ++k)
-                        v += G(i - 3, k) * s[6 + static_cast<std::size_t>(6 * k + j)];
+                        v += G(i - 3, k) * s[6 + static_cast<std::size_t>(6 * k + j)] +
+                             Gv(i - 3, k) * s[6 + static_cast<std::size_t>(6 * (k + 3) + j)];
                 }
                 d[6 + static_cast<std::size_t>(6 * i + j)] = v;
             }
@@ -202,6 +258,20 @@ LocalFrame local_frame(const Inertial& c) {
     return f;
 }
 
+} // namespace
+
+State relative_state(const Inertial& body, const Inertial& origin) {
+    const LocalFrame lf = local_frame(origin);
+    const Vec3 rho = body.head<3>() - origin.head<3>();
+    const Vec3 w = body.tail<3>() - origin.tail<3>() - lf.rate * lf.e.col(2).cross(rho);
+    State s;
+    s << rho.dot(lf.e.col(1)), rho.dot(lf.e.col(2)), rho.dot(lf.e.col(0)), w.dot(lf.e.col(1)),
+        w.dot(lf.e.col(2)), w.dot(lf.e.col(0));
+    return s;
+}
+
+namespace {
+
 double along_track(const Inertial& thrower, const Inertial& catcher) {
     const Vec3 rc = catcher.head<3>(), rt = thrower.head<3>();
     const Vec3 n = rc.cross(catcher.tail<3>()).normalized();
@@ -209,6 +279,67 @@ double along_track(const Inertial& thrower, const Inertial& catcher) {
 }
 
 } // namespace
+
+namespace {
+
+/// The grid t0, t0 + step, ..., t1 (t1 included).
+std::vector<double> grid(double t0, double t1, double step) {
+    std::vector<double> ts;
+    const auto n = static_cast<std::size_t>(std::ceil((t1 - t0) / step));
+    for (std::size_t k = 0; k < n; ++k) ts.push_back(t0 + step * static_cast<double>(k));
+    ts.push_back(t1);
+    return ts;
+}
+
+} // namespace
+
+std::vector<TruthSample> truth_trajectory(const TruthModel& m, const ExchangeProblem& p, double t_e,
+                                          double t_m, const Vec3& dv, int revs, double step) {
+    if (!(step > 0.0) || !std::isfinite(step)) throw std::invalid_argument("truth_trajectory: step must be positive");
+    const TruthFlight f = fly_plan(m, p, t_e, t_m, dv, 0);
+    const double T = period(m.reference.omega());
+    const double t_end = t_m + std::max(1, revs) * T;
+    if ((t_end - p.epoch) / step > 2e6) throw std::invalid_argument("truth_trajectory: too many samples");
+    std::vector<TruthSample> thrower, payload, catcher;
+    auto phase = [&](std::vector<Inertial> bodies, double t0, double t1, std::vector<std::vector<TruthSample>*> into,
+                     std::vector<const char*> names, std::vector<double> bcs) {
+        if (t1 <= t0) return;
+        Y y = pack(bodies);
+        const auto ts = grid(t0, t1, step);
+        (void)odeint::integrate_times(stepper(m), Bodies{&m, std::move(bcs)}, y, ts.begin(), ts.end(), step,
+                                      [&](const Y& s, double t) {
+                                          for (std::size_t k = 0; k < into.size(); ++k)
+                                              into[k]->push_back({t, names[k], body(s, k)});
+                                      });
+    };
+    // the same ballistic coefficients as fly_plan
+    auto bc = [&](auto member, double mass) {
+        return m.drag ? ((*m.drag).*member).cd * ((*m.drag).*member).area / mass : 0.0;
+    };
+    const double mt = p.thrower.mass, mc = p.catcher.mass, mp = p.payload_mass;
+    const ReferenceOrbit& ref = m.reference;
+    const Inertial t0 = cw_to_inertial(ref, p.epoch, p.thrower.state), c0 = cw_to_inertial(ref, p.epoch, p.catcher.state);
+    phase({t0, c0}, p.epoch, t_e, {&thrower, &catcher}, {"thrower", "catcher"},
+          {bc(&DragModel::thrower, mt + mp), bc(&DragModel::catcher, mc)});
+    const auto at_te = fly(m, {t0, c0}, p.epoch, t_e, {bc(&DragModel::thrower, mt + mp), bc(&DragModel::catcher, mc)});
+    Inertial thr = at_te[0];
+    const Mat3 ee = reference_axes(ref, t_e);
+    const Vec3 dv_in = dv[2] * ee.col(0) + dv[0] * ee.col(1) + dv[1] * ee.col(2);
+    thr.tail<3>() -= (mp / mt) * dv_in;
+    phase({thr, at_te[1], f.payload_release}, t_e, t_m, {&thrower, &catcher, &payload},
+          {"thrower", "catcher", "payload"},
+          {bc(&DragModel::thrower, mt), bc(&DragModel::catcher, mc), bc(&DragModel::payload, mp)});
+    phase({f.thrower_after, f.catcher_after}, t_m, t_end, {&thrower, &catcher}, {"thrower", "catcher"},
+          {bc(&DragModel::thrower, mt), bc(&DragModel::catcher, mc + mp)});
+    std::vector<TruthSample> out;
+    for (auto* v : {&thrower, &payload, &catcher})
+        for (const auto& smp : *v) {
+            // at an event the next phase's first sample (after the throw or the catch) wins
+            if (!out.empty() && out.back().body == smp.body && smp.t <= out.back().t) out.back() = smp;
+            else out.push_back(smp);
+        }
+    return out;
+}
 
 TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
                      const Vec3& dv, int revs, bool with_stm) {
@@ -218,8 +349,17 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
     if (revs < 0 || revs > max_truth_revs)
         throw InputError(fmt::format("truth: revs = {} is outside [0, {}]", revs, max_truth_revs));
     const ReferenceOrbit& ref = m.reference;
+    // ballistic coefficients c_d A / m: the thrower holds the payload until t_e, the catcher
+    // from t_m
+    auto bc = [&](auto member, double mass) {
+        return m.drag ? ((*m.drag).*member).cd * ((*m.drag).*member).area / mass : 0.0;
+    };
+    const double mt = p.thrower.mass, mc = p.catcher.mass, mp = p.payload_mass;
+    const double bc_thrower_loaded = bc(&DragModel::thrower, mt + mp), bc_thrower = bc(&DragModel::thrower, mt);
+    const double bc_catcher = bc(&DragModel::catcher, mc), bc_catcher_loaded = bc(&DragModel::catcher, mc + mp);
+    const double bc_payload = bc(&DragModel::payload, mp);
     auto start = fly(m, {cw_to_inertial(ref, p.epoch, p.thrower.state), cw_to_inertial(ref, p.epoch, p.catcher.state)},
-                     p.epoch, t_e);
+                     p.epoch, t_e, {bc_thrower_loaded, bc_catcher});
     const Mat3 ee = reference_axes(ref, t_e);
     const Vec3 dv_in = dv[2] * ee.col(0) + dv[0] * ee.col(1) + dv[1] * ee.col(2);
     Inertial payload = start[0];
@@ -228,25 +368,19 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
     thrower.tail<3>() -= (p.payload_mass / p.thrower.mass) * dv_in;
     TruthFlight f;
     f.payload_release = payload;
-    const auto at_tm = fly(m, {thrower, start[1], payload}, t_e, t_m);
+    const auto at_tm = fly(m, {thrower, start[1], payload}, t_e, t_m, {bc_thrower, bc_catcher, bc_payload});
     const Vec3 miss_in = at_tm[2].head<3>() - at_tm[1].head<3>();
     const Mat3 em = reference_axes(ref, t_m);
     f.miss << miss_in.dot(em.col(1)), miss_in.dot(em.col(2)), miss_in.dot(em.col(0));
     f.miss_norm = miss_in.norm();
-    if (with_stm) f.miss_from_dv = fly_with_stm(m, payload, t_e, t_m).stm.topRightCorner<3, 3>();
+    if (with_stm) f.miss_from_dv = fly_with_stm(m, payload, t_e, t_m, bc_payload).stm.topRightCorner<3, 3>();
     f.thrower_after = at_tm[0];
     Inertial catcher = at_tm[1];
     catcher.tail<3>() = (p.catcher.mass * at_tm[1].tail<3>() + p.payload_mass * at_tm[2].tail<3>()) /
                         (p.catcher.mass + p.payload_mass);
     f.catcher_after = catcher;
     {
-        const LocalFrame lf = local_frame(catcher);
-        const Vec3 rho = f.thrower_after.head<3>() - catcher.head<3>();
-        const Vec3 w = f.thrower_after.tail<3>() - catcher.tail<3>() - lf.rate * lf.e.col(2).cross(rho);
-        State s;
-        s << rho.dot(lf.e.col(1)), rho.dot(lf.e.col(2)), rho.dot(lf.e.col(0)), w.dot(lf.e.col(1)),
-            w.dot(lf.e.col(2)), w.dot(lf.e.col(0));
-        const Shape sh = shape(constants_from_state(s, 0.0, p.omega));
+        const Shape sh = shape(constants_from_state(relative_state(f.thrower_after, catcher), 0.0, p.omega));
         f.A = sh.A;
         f.B = sh.B;
     }
@@ -258,7 +392,7 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
     Y y = pack({f.thrower_after, catcher});
     f.sample_t.reserve(times.size());
     f.sample_along.reserve(times.size());
-    (void)odeint::integrate_times(stepper(m), Bodies{&m}, y, times.begin(), times.end(), T / 200.0,
+    (void)odeint::integrate_times(stepper(m), Bodies{&m, {bc_thrower, bc_catcher_loaded}}, y, times.begin(), times.end(), T / 200.0,
                                   [&](const Y& s, double t) {
                                       f.sample_t.push_back(t);
                                       f.sample_along.push_back(along_track(body(s, 0), body(s, 1)));

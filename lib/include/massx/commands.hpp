@@ -77,6 +77,7 @@ struct TruthOptions {
     std::string gravity; ///< empty: the scenario's truth.gravity
     bool retarget = false;
     std::optional<int> revs;
+    std::string oem; ///< --oem FILE: the bodies' inertial motion, CCSDS OEM 2.0 (KVN)
 };
 
 /// All the options of one invocation; `name` is the subcommand that was given.

@@ -65,6 +65,7 @@ struct TruthSpec {
     double j2 = earth_j2;
     double rtol = 1e-12;
     int revs = 10;
+    std::optional<DragModel> drag; ///< none: no atmosphere
 };
 
 struct Scenario {
@@ -82,6 +83,7 @@ struct Scenario {
     std::optional<double> orbit_mu;  ///< the orbit block's mu, when given
     OrbitOrientation orientation;
     TruthSpec truth;
+    std::optional<double> epoch_utc; ///< the UTC of `epoch`, s since 2000-01-01T00:00:00 (OEM files)
 };
 
 /// Parses and validates scenario text; `source` names it in messages. Throws InputError.

@@ -27,6 +27,7 @@
 
 #include "massx/exchange.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,12 +51,34 @@ struct ReferenceOrbit {
     [[nodiscard]] double omega() const;
 };
 
+/// Earth's rotation rate (IERS), rad/s: the atmosphere co-rotates with it.
+inline constexpr double earth_rotation_rate = 7.292115e-5;
+
+/// Cannonball drag of one body: a = −½ ρ(h) (c_d A / m) |v_r| v_r, v_r = v − ω_E × r.
+struct DragBody {
+    double cd = 0.0;   ///< drag coefficient
+    double area = 0.0; ///< m²
+};
+
+/// The drag model: per body, the thrower (holding the payload before the throw, with mass
+/// M_t + m), the payload in flight, and the catcher (holding it after the catch, M_c + m).
+struct DragModel {
+    DragBody thrower, payload, catcher;
+    double rotation_rate = earth_rotation_rate; ///< of the atmosphere, rad/s, about +z
+};
+
+/// The exponential atmosphere of Vallado (Fundamentals of Astrodynamics, table 8-4):
+/// ρ = ρ0 exp(−(h − h0)/H) in the band holding the altitude h = |r| − R_E (m), kg/m³; 0 above
+/// 1000 km's band (the table's last band, extended).
+[[nodiscard]] double atmosphere_density(double altitude);
+
 struct TruthModel {
     ReferenceOrbit reference;
     bool j2 = true;                       ///< false: two-body
     double earth_radius = earth_equatorial_radius;
     double j2_coefficient = earth_j2;
     double rtol = 1e-12;
+    std::optional<DragModel> drag;        ///< none: no atmosphere
 };
 
 /// Position and velocity, inertial, m and m/s.
@@ -69,13 +92,23 @@ using Inertial = State;
 [[nodiscard]] Inertial cw_to_inertial(const ReferenceOrbit& ref, double t, const State& cw);
 [[nodiscard]] State inertial_to_cw(const ReferenceOrbit& ref, double t, const Inertial& x);
 
+/// The state of `body` relative to `origin` in the origin's own CW frame (paper frame: x along
+/// its velocity's transverse direction, y along its orbit normal, z radial), rectilinear, with
+/// the origin's instantaneous rate |h|/r². The relative orbit of two bodies in truth.
+[[nodiscard]] State relative_state(const Inertial& body, const Inertial& origin);
+
 /// Gravitational acceleration at r: −μ r/|r|³, plus J2 when the model has it.
 [[nodiscard]] Vec3 gravity(const TruthModel& m, const Vec3& r);
 
-/// Flies several bodies from t0 to t1 together (one step sequence). Throws
-/// std::invalid_argument for t1 < t0 or non-finite input.
+/// Drag acceleration of a body with ballistic coefficient bc = c_d A / m (m²/kg).
+[[nodiscard]] Vec3 drag_acceleration(const TruthModel& m, const Inertial& x, double bc);
+
+/// Flies several bodies from t0 to t1 together (one step sequence); ballistic[k] = c_d A / m of
+/// body k (empty: none; used only when the model has drag). Throws std::invalid_argument for
+/// t1 < t0 or non-finite input.
 [[nodiscard]] std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies,
-                                        double t0, double t1);
+                                        double t0, double t1,
+                                        const std::vector<double>& ballistic = {});
 
 /// One body with its 6×6 state transition matrix over [t0, t1].
 struct FlightWithStm {
@@ -83,7 +116,7 @@ struct FlightWithStm {
     Mat6 stm;
 };
 [[nodiscard]] FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0,
-                                         double t1);
+                                         double t1, double ballistic = 0.0);
 
 /// What one plan does in the truth model.
 struct TruthFlight {
@@ -102,6 +135,20 @@ struct TruthFlight {
 /// measures the drift after the catch; with_stm fills miss_from_dv.
 [[nodiscard]] TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e,
                                    double t_m, const Vec3& dv, int revs, bool with_stm = false);
+
+/// One body's inertial state at one time, for trajectory files.
+struct TruthSample {
+    double t;
+    const char* body; ///< "thrower", "payload" or "catcher"
+    Inertial state;
+};
+
+/// The three bodies' inertial motion from the epoch through revs revolutions after the catch,
+/// every `step` seconds and at t_e and t_m (the payload between t_e and t_m only), strictly
+/// time-ordered per body (at an event, the state just after it): thrower, payload, catcher.
+[[nodiscard]] std::vector<TruthSample> truth_trajectory(const TruthModel& m, const ExchangeProblem& p,
+                                                        double t_e, double t_m, const Vec3& dv,
+                                                        int revs, double step);
 
 struct Retarget {
     std::string status = "ok"; ///< ok | no_convergence_hit | no_convergence_drift

@@ -2,6 +2,8 @@
 // re-targeted so that it really hits and really stops the drift (truth.hpp).
 #include "internal.hpp"
 
+#include "massx/oem.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -25,6 +27,12 @@ void setup_truth(CLI::App& app, TruthOptions& o) {
     c->add_flag("--retarget", o.retarget,
                 "Correct dv (Newton, truth STM) until the miss < 1e-4 m, then t_m until the "
                 "drift < 1e-3 m/rev");
+    add_trajectory(*c, o.common,
+                   "Write the truth motion (CW coordinates of the scenario's frame about the "
+                   "reference point, CSV as for exchange) from the epoch to the end of --revs");
+    c->add_option("--oem", o.oem,
+                  "Write the three bodies' inertial motion as a CCSDS OEM 2.0 file (KVN, EME2000, "
+                  "UTC from epoch_utc, km and km/s)");
     c->add_option_function<int>("--revs", [&o](const int& v) { o.revs = v; },
                                 "Revolutions flown after the catch to measure the drift (default: "
                                 "truth.revs, else 10)")
@@ -39,6 +47,14 @@ using json = nlohmann::ordered_json;
 
 json vec(const Vec3& v) { return json::array({v[0], v[1], v[2]}); }
 
+json drag_json(const TruthModel& m) {
+    if (!m.drag) return nullptr;
+    auto b = [](const DragBody& d) { return json{{"cd", d.cd}, {"area", d.area}}; };
+    return {{"atmosphere", "exponential (Vallado table 8-4), co-rotating"},
+            {"thrower", b(m.drag->thrower)}, {"payload", b(m.drag->payload)},
+            {"catcher", b(m.drag->catcher)}, {"rotation_rate", m.drag->rotation_rate}};
+}
+
 } // namespace
 
 TruthModel truth_model(const Scenario& sc, const std::string& gravity) {
@@ -50,6 +66,7 @@ TruthModel truth_model(const Scenario& sc, const std::string& gravity) {
     m.earth_radius = sc.truth.earth_radius;
     m.j2_coefficient = sc.truth.j2;
     m.rtol = sc.truth.rtol;
+    m.drag = sc.truth.drag;
     ReferenceOrbit& ref = m.reference;
     ref.mu = sc.truth.mu.value_or(sc.orbit_mu.value_or(earth_mu));
     const double w = sc.problem.omega;
@@ -65,7 +82,42 @@ TruthModel truth_model(const Scenario& sc, const std::string& gravity) {
     return m;
 }
 
+namespace {
+
+/// The truth motion as a trajectory CSV in the scenario's frame: each body in CW coordinates
+/// about the (Keplerian) reference point, and after the catch the relative motion (thrower
+/// about the catcher, in the catcher's own frame).
+std::string truth_csv(const Scenario& sc, const TruthModel& m, const std::vector<TruthSample>& rows,
+                      double t_e, double t_m) {
+    std::string out = fmt::format(
+        "# massx truth trajectory of scenario {}; frame {} (bodies: CW coordinates about the "
+        "Keplerian reference point, which J2 and drag move them all away from; relative: the "
+        "thrower about the catcher in the catcher's frame); units s, m, m/s; {} gravity{}; events: throw t_e = {} s, catch t_m = {} s\n"
+        "t,body,x,y,z,vx,vy,vz\n",
+        sc.name, frame_name(sc.frame), m.j2 ? "two-body + J2" : "two-body", m.drag ? " + drag" : "",
+        t_e, t_m);
+    std::vector<std::pair<double, Inertial>> thrower_after, catcher_after;
+    auto line = [&](double t, const char* body, const State& s) {
+        const State f = from_paper(s, sc.frame);
+        out += fmt::format("{},{},{},{},{},{},{},{}\n", t, body, f[0], f[1], f[2], f[3], f[4], f[5]);
+    };
+    for (const TruthSample& r : rows) {
+        const State s = inertial_to_cw(m.reference, r.t, r.state);
+        line(r.t, r.body, s);
+        if (r.t >= t_m && std::string_view(r.body) == "thrower") thrower_after.emplace_back(r.t, r.state);
+        if (r.t >= t_m && std::string_view(r.body) == "catcher") catcher_after.emplace_back(r.t, r.state);
+    }
+    for (std::size_t k = 0; k < thrower_after.size() && k < catcher_after.size(); ++k)
+        line(thrower_after[k].first, "relative",
+             relative_state(thrower_after[k].second, catcher_after[k].second));
+    return out;
+}
+
+} // namespace
+
 Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
+    if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
+    if (!o.oem.empty()) check_writable(o.oem);
     const TruthModel m = truth_model(sc, o.gravity);
     const int revs = o.revs.value_or(sc.truth.revs);
     Outcome out;
@@ -89,6 +141,17 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         return out;
     }
     for (Warning& w : cw_validity(sc.problem, ex, m.reference.radius)) out.warnings.push_back(std::move(w));
+    if (!o.common.trajectory.empty() || !o.oem.empty()) {
+        // 200 samples per period, coarser for long spans
+        const double T = period(m.reference.omega());
+        const double span = t.t_m + revs * T - sc.problem.epoch;
+        const auto rows = truth_trajectory(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs,
+                                           std::max(T / 200.0, span / 2e5));
+        if (!o.common.trajectory.empty())
+            write_file_atomically(o.common.trajectory, truth_csv(sc, m, rows, t.t_e, t.t_m));
+        if (!o.oem.empty())
+            write_file_atomically(o.oem, render_oem(sc.name, rows, sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+    }
     const TruthFlight f = fly_plan(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
     const Shape cw_rel = shape(ex.relative);
     const double R = sc.errors.capture_radius;
@@ -101,7 +164,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                  {"dv_norm", ex.thrown.dv.norm()}, {"source", source}};
     j["model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"mu", m.reference.mu},
                   {"earth_radius", m.earth_radius}, {"j2", m.j2 ? m.j2_coefficient : 0.0},
-                  {"drag", nullptr}, {"rtol", m.rtol}, {"revs", revs},
+                  {"drag", drag_json(m)}, {"rtol", m.rtol}, {"revs", revs},
                   {"reference", {{"radius", m.reference.radius},
                                  {"inclination_deg", *sc.orientation.inclination_deg},
                                  {"raan_deg", sc.orientation.raan_deg},
@@ -111,13 +174,14 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                   {"captured", f.miss_norm <= R}, {"capture_radius", R},
                   {"drift_per_rev", f.drift_per_rev}, {"A", f.A}, {"B", f.B}};
     std::string text = fmt::format(
-        "{}: truth ({} frame), {} gravity, reference orbit r = {:.1f} m, i = {} deg\n"
+        "{}: truth ({} frame), {} gravity{}, reference orbit r = {:.1f} m, i = {} deg\n"
         "  plan ({}): t_e = {:.3f} s, t_m = {:.3f} s, |dv| = {:.6f} m/s\n"
         "  {:>10} {:>14} {:>16} {:>12} {:>12}\n"
         "  {:>10} {:>14.6f} {:>16.6f} {:>12.4f} {:>12.4f}\n"
         "  {:>10} {:>14.6f} {:>16.6f} {:>12.4f} {:>12.4f}\n"
         "  truth miss = ({:.6f}, {:.6f}, {:.6f}) m [{} frame]: {} (capture radius {} m)\n",
-        sc.name, frame_name(sc.frame), m.j2 ? "two-body + J2" : "two-body", m.reference.radius,
+        sc.name, frame_name(sc.frame), m.j2 ? "two-body + J2" : "two-body",
+        m.drag ? " + drag" : "", m.reference.radius,
         *sc.orientation.inclination_deg, source, t.t_e, t.t_m, ex.thrown.dv.norm(), "", "miss [m]",
         "drift [m/rev]", "A [m]", "B [m]", "CW", 0.0, cw_rel.drift_per_rev, cw_rel.A, cw_rel.B,
         "truth", f.miss_norm, f.drift_per_rev, f.A, f.B, from_paper(f.miss, sc.frame)[0],

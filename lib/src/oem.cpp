@@ -1,0 +1,101 @@
+#include "massx/oem.hpp"
+
+#include "massx/errors.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace massx {
+
+namespace {
+
+/// Days from 1970-01-01 of a civil date (H. Hinnant's days_from_civil).
+long days_from_civil(long y, unsigned m, unsigned d) {
+    y -= m <= 2;
+    const long era = (y >= 0 ? y : y - 399) / 400;
+    const auto yoe = static_cast<unsigned>(y - era * 400);
+    const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+    const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    return era * 146097 + static_cast<long>(doe) - 719468;
+}
+
+void civil_from_days(long z, long& y, unsigned& m, unsigned& d) {
+    z += 719468;
+    const long era = (z >= 0 ? z : z - 146096) / 146097;
+    const auto doe = static_cast<unsigned>(z - era * 146097);
+    const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+    y = static_cast<long>(yoe) + era * 400;
+    const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    const unsigned mp = (5 * doy + 2) / 153;
+    d = doy - (153 * mp + 2) / 5 + 1;
+    m = mp < 10 ? mp + 3 : mp - 9;
+    y += m <= 2;
+}
+
+const long days_1970_to_2000 = days_from_civil(2000, 1, 1);
+
+} // namespace
+
+double parse_utc(std::string_view text, const std::string& what) {
+    const std::string s(text);
+    int y = 0, mo = 0, d = 0, h = 0, mi = 0, n = 0;
+    double sec = 0.0;
+    const bool shape = std::sscanf(s.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &y, &mo, &d, &h, &mi, &sec, &n) == 6;
+    const std::string rest = shape ? s.substr(static_cast<std::size_t>(n)) : s;
+    auto leap = [](int yy) { return (yy % 4 == 0 && yy % 100 != 0) || yy % 400 == 0; };
+    static constexpr int mdays[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    if (!shape || !(rest.empty() || rest == "Z") || s.size() < 19 || s[4] != '-' || s[7] != '-' ||
+        s[10] != 'T' || y < 1900 || y > 2200 || mo < 1 || mo > 12 || d < 1 ||
+        d > mdays[mo - 1] + (mo == 2 && leap(y) ? 1 : 0) || h > 23 || h < 0 || mi < 0 || mi > 59 ||
+        !(sec >= 0.0 && sec < 60.0))
+        throw InputError(fmt::format("{}: \"{}\" is not an ISO-8601 UTC time YYYY-MM-DDTHH:MM:SS[.fff][Z] "
+                                     "(years 1900-2200)", what, s));
+    const long days = days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d)) - days_1970_to_2000;
+    return static_cast<double>(days) * 86400.0 + h * 3600.0 + mi * 60.0 + sec;
+}
+
+std::string format_utc(double t) {
+    // microseconds, rounded once, so that 59.9999996 s does not print as 60
+    const auto us = static_cast<long long>(std::llround(t * 1e6));
+    long long days = us / 86400000000LL;
+    long long rem = us % 86400000000LL;
+    if (rem < 0) {
+        rem += 86400000000LL;
+        --days;
+    }
+    long y = 0;
+    unsigned m = 0, d = 0;
+    civil_from_days(static_cast<long>(days) + days_1970_to_2000, y, m, d);
+    const long long h = rem / 3600000000LL, mi = rem / 60000000LL % 60, s = rem / 1000000 % 60,
+                    frac = rem % 1000000;
+    return fmt::format("{:04d}-{:02d}-{:02d}T{:02d}:{:02d}:{:02d}.{:06d}", y, m, d, h, mi, s, frac);
+}
+
+std::string render_oem(const std::string& name, const std::vector<TruthSample>& samples, double epoch,
+                       double utc0) {
+    std::string out = fmt::format("CCSDS_OEM_VERS = 2.0\nCREATION_DATE = {}\nORIGINATOR = massx\n",
+                                  format_utc(utc0));
+    std::size_t i = 0;
+    while (i < samples.size()) {
+        std::size_t j = i;
+        while (j < samples.size() && std::strcmp(samples[j].body, samples[i].body) == 0) ++j;
+        out += fmt::format("\nMETA_START\nOBJECT_NAME = {}\nOBJECT_ID = {}-{}\nCENTER_NAME = EARTH\n"
+                           "REF_FRAME = EME2000\nTIME_SYSTEM = UTC\nSTART_TIME = {}\nSTOP_TIME = {}\n"
+                           "META_STOP\n\n",
+                           samples[i].body, name, samples[i].body,
+                           format_utc(utc0 + samples[i].t - epoch), format_utc(utc0 + samples[j - 1].t - epoch));
+        for (std::size_t k = i; k < j; ++k) {
+            const Inertial& x = samples[k].state;
+            out += fmt::format("{} {:.9f} {:.9f} {:.9f} {:.12f} {:.12f} {:.12f}\n",
+                               format_utc(utc0 + samples[k].t - epoch), x[0] / 1e3, x[1] / 1e3,
+                               x[2] / 1e3, x[3] / 1e3, x[4] / 1e3, x[5] / 1e3);
+        }
+        i = j;
+    }
+    return out;
+}
+
+} // namespace massx

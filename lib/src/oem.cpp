@@ -57,7 +57,8 @@ double parse_utc(std::string_view text, const std::string& what) {
     return static_cast<double>(days) * 86400.0 + h * 3600.0 + mi * 60.0 + sec;
 }
 
-std::string format_utc(double t) {
+std::string format_utc(double seconds_since_2000) {
+    const double t = seconds_since_2000;
     // microseconds, rounded once, so that 59.9999996 s does not print as 60
     const auto us = static_cast<long long>(std::llround(t * 1e6));
     long long days = us / 86400000000LL;
@@ -74,7 +75,7 @@ std::string format_utc(double t) {
     return fmt::format("{:04d}-{:02d}-{:02d}T{:02d}:{:02d}:{:02d}.{:06d}", y, m, d, h, mi, s, frac);
 }
 
-std::string render_oem(const std::string& name, const std::vector<TruthSample>& samples, double epoch,
+std::string render_oem(const std::string& scenario_name, const std::vector<TruthSample>& samples, double epoch,
                        double utc0) {
     std::string out = fmt::format("CCSDS_OEM_VERS = 2.0\nCREATION_DATE = {}\nORIGINATOR = massx\n",
                                   format_utc(utc0));
@@ -85,7 +86,7 @@ std::string render_oem(const std::string& name, const std::vector<TruthSample>& 
         out += fmt::format("\nMETA_START\nOBJECT_NAME = {}\nOBJECT_ID = {}-{}\nCENTER_NAME = EARTH\n"
                            "REF_FRAME = EME2000\nTIME_SYSTEM = UTC\nSTART_TIME = {}\nSTOP_TIME = {}\n"
                            "META_STOP\n\n",
-                           samples[i].body, name, samples[i].body,
+                           samples[i].body, scenario_name, samples[i].body,
                            format_utc(utc0 + samples[i].t - epoch), format_utc(utc0 + samples[j - 1].t - epoch));
         for (std::size_t k = i; k < j; ++k) {
             const Inertial& x = samples[k].state;

@@ -77,7 +77,8 @@ Vec3 gravity(const TruthModel& m, const Vec3& r) {
     return a;
 }
 
-double atmosphere_density(double h) {
+double atmosphere_density(double altitude) {
+    const double h = altitude;
     // h0 [km], rho0 [kg/m^3], H [km]: Vallado, table 8-4
     static constexpr double table[][3] = {
         {0, 1.225, 7.249},        {25, 3.899e-2, 6.349},   {30, 1.774e-2, 6.682},
@@ -301,8 +302,9 @@ std::vector<TruthSample> truth_trajectory(const TruthModel& m, const ExchangePro
     const double t_end = t_m + std::max(1, revs) * T;
     if ((t_end - p.epoch) / step > 2e6) throw std::invalid_argument("truth_trajectory: too many samples");
     std::vector<TruthSample> thrower, payload, catcher;
-    auto phase = [&](std::vector<Inertial> bodies, double t0, double t1, std::vector<std::vector<TruthSample>*> into,
-                     std::vector<const char*> names, std::vector<double> bcs) {
+    auto phase = [&](const std::vector<Inertial>& bodies, double t0, double t1,
+                     const std::vector<std::vector<TruthSample>*>& into,
+                     const std::vector<const char*>& names, std::vector<double> bcs) {
         if (t1 <= t0) return;
         Y y = pack(bodies);
         const auto ts = grid(t0, t1, step);

@@ -4,8 +4,12 @@
 #include "massx/drift_stop.hpp"
 #include "massx/error_budget.hpp"
 #include "massx/optimize.hpp"
+#include "massx/truth.hpp"
 
 #include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <stdexcept>
 
 using namespace massx;
 
@@ -64,6 +68,50 @@ void BM_monte_carlo_1_thread(benchmark::State& state) {
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * m.samples));
 }
 
+// Issue 12: the §2.1 first root flown in two-body + J2 gravity (the ISS-like orbit of
+// configs/paper-2.1-iss.json), with its 10-revolution drift; and its re-targeting.
+TruthModel iss_truth() {
+    TruthModel m;
+    m.reference.radius = std::cbrt(earth_mu / (0.0011 * 0.0011));
+    m.reference.inclination = 51.6 * pi / 180.0;
+    m.reference.raan = 0.0;
+    m.reference.arg_latitude = 0.0;
+    m.j2 = true;
+    m.rtol = 1e-12;
+    return m;
+}
+
+const ExchangeResult& root21() {
+    static const ExchangeResult r = [] {
+        const DriftStopResult d = solve_drift_stop(p21, 0.0, 1);
+        if (d.solutions.empty() || !d.solutions.front().ok())
+            throw std::runtime_error("bench: paper 2.1 has no first drift-stop root");
+        return d.solutions.front();
+    }();
+    return r;
+}
+
+void run_fly_plan(benchmark::State& state, int revs) {
+    const TruthModel m = iss_truth();
+    const ExchangeResult& r = root21();
+    for (auto _ : state) {
+        TruthFlight f = fly_plan(m, p21, 0.0, r.t_m, r.thrown.dv, revs);
+        benchmark::DoNotOptimize(f);
+    }
+}
+
+void BM_truth_fly_plan_10_revs(benchmark::State& s) { run_fly_plan(s, 10); }
+void BM_truth_fly_plan_no_drift(benchmark::State& s) { run_fly_plan(s, 0); }
+
+void BM_truth_retarget(benchmark::State& state) {
+    const TruthModel m = iss_truth();
+    const ExchangeResult& r = root21();
+    for (auto _ : state) {
+        Retarget t = retarget(m, p21, 0.0, r.t_m, r.thrown.dv, 10);
+        benchmark::DoNotOptimize(t);
+    }
+}
+
 } // namespace
 
 BENCHMARK(BM_optimize_closest)->Unit(benchmark::kMicrosecond);
@@ -72,4 +120,7 @@ BENCHMARK(BM_optimize_min_time_100s)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_solve_drift_stop_3_roots)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_exchange)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_monte_carlo_1_thread)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_truth_fly_plan_10_revs)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_truth_fly_plan_no_drift)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_truth_retarget)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

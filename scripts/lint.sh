@@ -6,7 +6,7 @@ scripts/setup.sh >/dev/null
 cmake -S . -B build/lint -DCMAKE_BUILD_TYPE=Debug -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
   -DMASSX_BUILD_TESTS=OFF >/dev/null
 runner=$(command -v run-clang-tidy-14 || command -v run-clang-tidy || true)
-files=(lib/src/*.cpp app/main.cpp)
+files=(lib/src/*.cpp lib/src/commands/*.cpp app/main.cpp)
 rc=0
 if [ -n "$runner" ]; then
   out=$("$runner" -quiet -p build/lint -j 2 "${files[@]/#/$PWD/}" 2>&1) || rc=$?

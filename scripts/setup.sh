@@ -7,7 +7,7 @@ packages=(
   cmake g++ make
   libeigen3-dev libnlopt-cxx-dev libcli11-dev nlohmann-json3-dev libfmt-dev libboost-dev
   libgtest-dev libbenchmark-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-scipy
   clang libclang-rt-14-dev clang-tidy
 )
 

@@ -5,6 +5,7 @@
 
 #include <Eigen/QR>
 
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <stdexcept>
@@ -121,8 +122,12 @@ auto stepper(const TruthModel& m) {
 
 /// d/dt of n bodies (6 numbers each).
 struct Bodies {
+    // odeint copies the system at every step: a fixed-size array, not a vector
+    Bodies(const TruthModel* model, const std::vector<double>& bc) : m(model) {
+        for (std::size_t k = 0; k < bc.size() && k < ballistic.size(); ++k) ballistic[k] = bc[k];
+    }
     const TruthModel* m;
-    std::vector<double> ballistic; ///< per body; empty: no drag
+    std::array<double, 3> ballistic{}; ///< per body (at most three bodies fly together); 0: no drag
     void operator()(const Y& y, Y& d, double) const {
         for (std::size_t b = 0; b + 6 <= y.size(); b += 6) {
             Vec3 a = gravity(*m, Vec3(y[b], y[b + 1], y[b + 2]));
@@ -169,6 +174,7 @@ double first_step(const TruthModel& m, double span) {
 std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies, double t0, double t1,
                           const std::vector<double>& ballistic) {
     check_span(t0, t1, "fly");
+    if (ballistic.size() > 3) throw std::invalid_argument("fly: drag for at most three bodies");
     for (const auto& b : bodies)
         if (!b.allFinite()) throw std::invalid_argument("fly: a body's state is not finite");
     if (t1 == t0 || bodies.empty()) return bodies;
@@ -304,11 +310,11 @@ std::vector<TruthSample> truth_trajectory(const TruthModel& m, const ExchangePro
     std::vector<TruthSample> thrower, payload, catcher;
     auto phase = [&](const std::vector<Inertial>& bodies, double t0, double t1,
                      const std::vector<std::vector<TruthSample>*>& into,
-                     const std::vector<const char*>& names, std::vector<double> bcs) {
+                     const std::vector<const char*>& names, const std::vector<double>& bcs) {
         if (t1 <= t0) return;
         Y y = pack(bodies);
         const auto ts = grid(t0, t1, step);
-        (void)odeint::integrate_times(stepper(m), Bodies{&m, std::move(bcs)}, y, ts.begin(), ts.end(), step,
+        (void)odeint::integrate_times(stepper(m), Bodies{&m, bcs}, y, ts.begin(), ts.end(), step,
                                       [&](const Y& s, double t) {
                                           for (std::size_t k = 0; k < into.size(); ++k)
                                               into[k]->push_back({t, names[k], body(s, k)});

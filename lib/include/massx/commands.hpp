@@ -20,7 +20,7 @@
 namespace massx {
 
 /// What a subcommand answers.
-struct Outcome {
+struct Outcome { // NOLINT(bugprone-exception-escape): ordered_json's implicit move is not noexcept-clean
     bool answered = true;          ///< false: a valid question with no answer (exit 1)
     std::string reason;            ///< why not, one line
     nlohmann::ordered_json json;   ///< the JSON report (always built)

@@ -104,7 +104,7 @@ using Inertial = State;
 [[nodiscard]] Vec3 drag_acceleration(const TruthModel& m, const Inertial& x, double bc);
 
 /// Flies several bodies from t0 to t1 together (one step sequence); ballistic[k] = c_d A / m of
-/// body k (empty: none; used only when the model has drag). Throws std::invalid_argument for
+/// body k (empty: none; at most three; used only when the model has drag). Throws std::invalid_argument for
 /// t1 < t0 or non-finite input.
 [[nodiscard]] std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies,
                                         double t0, double t1,

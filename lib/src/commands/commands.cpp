@@ -1,5 +1,7 @@
 #include "internal.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 
 namespace massx {
@@ -84,10 +86,19 @@ void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help) {
 PlannedTimes plan_times(const Scenario& sc, const std::string& plan, std::optional<double> te,
                         std::optional<double> tm) {
     PlannedTimes out;
+    auto with_exchange = [&] {
+        out.exchange = exchange(sc.problem, out.times.t_e, out.times.t_m);
+        if (!out.exchange.ok()) {
+            out.answered = false;
+            out.reason = fmt::format("no throw reaches the catcher at t_m = {} s: {}", out.times.t_m,
+                                     explain(out.exchange.thrown.status));
+        }
+        return out;
+    };
     if (plan.empty()) {
         if (te || tm) out.source = "options";
         out.times = resolve_throw_times(sc, te, tm);
-        return out;
+        return with_exchange();
     }
     out.source = plan;
     if (plan != "drift-stop" && te)
@@ -102,6 +113,14 @@ PlannedTimes plan_times(const Scenario& sc, const std::string& plan, std::option
         return out;
     }
     out.times = {p.t_e, p.t_m};
+    return with_exchange();
+}
+
+Outcome unanswered(const Scenario& sc, std::string reason) {
+    Outcome out;
+    out.answered = false;
+    out.reason = std::move(reason);
+    out.warnings = sc.warnings;
     return out;
 }
 

@@ -38,24 +38,12 @@ Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc_in) {
     Scenario sc = sc_in;
     if (o.samples) sc.errors.samples = *o.samples;
     if (o.seed) sc.errors.seed = *o.seed;
-    Outcome out;
-    out.warnings = sc.warnings;
     const commands::PlannedTimes pt = commands::plan_times(sc, o.plan, o.te, o.tm);
-    if (!pt.answered) {
-        out.answered = false;
-        out.reason = pt.reason;
-        return out;
-    }
+    if (!pt.answered) return commands::unanswered(sc, pt.reason);
     const ThrowTimes t = pt.times;
     const std::string& source = pt.source;
-    const ExchangeResult ex = exchange(sc.problem, t.t_e, t.t_m);
-    if (!ex.ok()) {
-        out.answered = false;
-        out.reason = fmt::format("no throw reaches the catcher at t_m = {} s: {}", t.t_m,
-                                 explain(ex.thrown.status));
-        out.warnings = sc.warnings;
-        return out;
-    }
+    const ExchangeResult& ex = pt.exchange;
+    Outcome out;
     ErrorBudget b = error_budget(sc.problem, t.t_e, t.t_m, sc.errors.capture_radius);
     out.warnings = exchange_warnings(sc, ex);
     if (sc.has_errors || o.samples) {

@@ -28,14 +28,19 @@ void write_trajectory(const CommonOptions& c, const Scenario& sc, const Exchange
 /// The throw and catch times of a plan (--plan drift-stop|closest|min-dv|min-time, as
 /// error-budget plans them) or of the options and the scenario; `source` names where they came
 /// from. Not answered (with the reason) when the plan has no solution.
+/// With the CW exchange of those times; not answered either when no throw reaches the catcher.
 struct PlannedTimes {
     bool answered = true;
     std::string reason;
     ThrowTimes times{};
     std::string source = "scenario";
+    ExchangeResult exchange;
 };
 [[nodiscard]] PlannedTimes plan_times(const Scenario& sc, const std::string& plan,
                                       std::optional<double> te, std::optional<double> tm);
+
+/// The outcome of a question without an answer: the reason and the scenario's own warnings.
+[[nodiscard]] Outcome unanswered(const Scenario& sc, std::string reason);
 
 /// Fills out.json (Format::json) or out.text from a render_* call taking (Format, json*).
 template <class Render> void render_into(Outcome& out, Format f, Render&& render) {

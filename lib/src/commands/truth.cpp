@@ -120,26 +120,16 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     if (!o.oem.empty()) check_writable(o.oem);
     const TruthModel m = truth_model(sc, o.gravity);
     const int revs = o.revs.value_or(sc.truth.revs);
-    Outcome out;
-    out.warnings = sc.warnings;
     const commands::PlannedTimes pt = commands::plan_times(sc, o.plan, o.te, o.tm);
-    if (!pt.answered) {
-        out.answered = false;
-        out.reason = pt.reason;
-        return out;
-    }
+    if (!pt.answered) return commands::unanswered(sc, pt.reason);
     const ThrowTimes t = pt.times;
     const std::string& source = pt.source;
     if (t.t_e < sc.problem.epoch)
         throw InputError(fmt::format("--te: the truth model flies forward from the epoch {} s; "
                                      "t_e = {} s is before it", sc.problem.epoch, t.t_e));
-    const ExchangeResult ex = exchange(sc.problem, t.t_e, t.t_m);
-    if (!ex.ok()) {
-        out.answered = false;
-        out.reason = fmt::format("no throw reaches the catcher at t_m = {} s: {}", t.t_m,
-                                 explain(ex.thrown.status));
-        return out;
-    }
+    const ExchangeResult& ex = pt.exchange;
+    Outcome out;
+    out.warnings = sc.warnings;
     for (Warning& w : cw_validity(sc.problem, ex, m.reference.radius)) out.warnings.push_back(std::move(w));
     if (!o.common.trajectory.empty() || !o.oem.empty()) {
         // 200 samples per period, coarser for long spans

@@ -46,6 +46,7 @@ plot compare "$out/fig11-3-relative-orbits.png" "$out/paper-3.1-closest.csv=3.1 
 plot compare "$out/fig12-2.1-truth-vs-cw.png" "$out/paper-2.1-root1.csv=CW (closed)" \
   "$out/paper-2.1-iss-truth.csv=truth, two-body + J2 at 51.6 deg (drifts)" \
   --title "2.1, first root: the relative orbit in CW and in truth (10 revolutions)"
+"$py" scripts/truth_inclination.py --massx "$massx" --root . --out "$out/fig13-truth-miss-vs-inclination.png" >/dev/null
 echo
 echo "What these plans become in a real orbit (massx truth: two-body and two-body + J2, re-targeted;"
 echo "docs/truth.md):"

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Renders every kind of figure of scripts/plot.py from a fresh massx trajectory and checks the
-PNGs: the signature, the size the script promises (1200 x 900) and a non-trivial file size."""
+PNGs: the signature, the size the script promises (1200 x 900) and a non-trivial file size; and
+the truth figure of scripts/truth_inclination.py (1320 x 504)."""
 import os
 import struct
 import subprocess
@@ -35,4 +36,14 @@ with tempfile.TemporaryDirectory() as d:
         assert (w, h) == (1200, 900), f"{kind}: {w} x {h}, expected 1200 x 900"
         assert len(data) > 20000, f"{kind}: only {len(data)} bytes"
         print(f"{kind}: {w} x {h}, {len(data)} bytes")
-print("3 passed, 0 failed")
+    # the truth figure: the paper's plans over the inclination, through `massx sweep`
+    png = os.path.join(d, "inclination.png")
+    subprocess.run([py, os.path.join(root, "scripts", "truth_inclination.py"), "--massx", massx, "--root", root,
+                    "--out", png, "--step", "45"], check=True)
+    data = open(png, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", "inclination: not a PNG"
+    w, h = struct.unpack(">II", data[16:24])
+    assert (w, h) == (1320, 504), f"inclination: {w} x {h}, expected 1320 x 504"
+    assert len(data) > 20000, f"inclination: only {len(data)} bytes"
+    print(f"inclination: {w} x {h}, {len(data)} bytes")
+print("4 passed, 0 failed")

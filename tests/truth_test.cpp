@@ -60,6 +60,14 @@ Inertial kepler_state(double a, double e, double inc, double raan, double argp, 
     return s;
 }
 
+/// Two-body + J2 acceleration, written out (Vallado eq. 8-30).
+Vec3 j2_acceleration(const Vec3& r) {
+    const double rn = r.norm(), z2 = r[2] * r[2] / (rn * rn);
+    const double k = 1.5 * J2 * MU * RE * RE / std::pow(rn, 5);
+    return Vec3(-MU * r / std::pow(rn, 3) -
+                k * Vec3(r[0] * (1 - 5 * z2), r[1] * (1 - 5 * z2), r[2] * (3 - 5 * z2)));
+}
+
 } // namespace
 
 TEST(truth, cw_to_inertial_round_trip) {
@@ -221,12 +229,7 @@ TEST(truth, retargeted_plan_hits_and_stops_the_drift_in_an_integration_of_its_ow
         x << R * e[0] + rho, R * w * e[1] + s[5] * e[0] + s[3] * e[1] + s[4] * e[2] + w * N.cross(rho);
         return x;
     };
-    auto acc = [](const Vec3& r) {
-        const double rn = r.norm(), z2 = r[2] * r[2] / (rn * rn);
-        const double k = 1.5 * J2 * MU * RE * RE / std::pow(rn, 5);
-        return Vec3(-MU * r / std::pow(rn, 3) -
-                    k * Vec3(r[0] * (1 - 5 * z2), r[1] * (1 - 5 * z2), r[2] * (3 - 5 * z2)));
-    };
+    const auto acc = j2_acceleration;
     auto rhs = [&](const Y& y, Y& d, double) {
         for (int b = 0; b < 3; ++b) {
             const Vec3 a = acc(Vec3(y[6 * b], y[6 * b + 1], y[6 * b + 2]));
@@ -244,6 +247,44 @@ TEST(truth, retargeted_plan_hits_and_stops_the_drift_in_an_integration_of_its_ow
                                rhs, y, 0.0, r.t_m, 10.0);
     const Vec3 miss(y[12] - y[6], y[13] - y[7], y[14] - y[8]);
     EXPECT_LT(miss.norm(), 1e-3) << miss.transpose();
+}
+
+TEST(truth, drift_samples_match_an_integration_stopped_at_each_sample) {
+    // fly_plan samples the along-track separation between its free steps (quintic Hermite);
+    // here the thrower and catcher after the catch are flown by an integrator of our own that
+    // stops at every sample time, and the separation is computed from its own formula
+    const TruthModel m = model(true);
+    ExchangeProblem p = test::paper21();
+    p.omega = m.reference.omega();
+    const ExchangeResult ex = exchange(p, 0.0, 8070.0);
+    ASSERT_TRUE(ex.ok());
+    const TruthFlight f = fly_plan(m, p, 0.0, 8070.0, ex.thrown.dv, 3);
+    ASSERT_EQ(f.sample_t.size(), 121U);
+    using Y = std::array<double, 12>;
+    Y y{};
+    for (int i = 0; i < 6; ++i) y[i] = f.thrower_after[i], y[6 + i] = f.catcher_after[i];
+    auto rhs = [](const Y& s, Y& d, double) {
+        for (int b = 0; b < 2; ++b) {
+            const Vec3 a = j2_acceleration(Vec3(s[6 * b], s[6 * b + 1], s[6 * b + 2]));
+            for (int i = 0; i < 3; ++i) d[6 * b + i] = s[6 * b + 3 + i], d[6 * b + 3 + i] = a[i];
+        }
+    };
+    std::vector<double> along;
+    namespace odeint = boost::numeric::odeint;
+    const double R = m.reference.radius;
+    odeint::integrate_times(odeint::make_controlled(1e-13 * R, 1e-13, odeint::runge_kutta_fehlberg78<Y>()), rhs, y,
+                            f.sample_t.begin(), f.sample_t.end(), 10.0, [&](const Y& s, double) {
+                                const Vec3 rt(s[0], s[1], s[2]), rc(s[6], s[7], s[8]), vc(s[9], s[10], s[11]);
+                                // the angle from the catcher to the thrower in the catcher's orbit
+                                // plane, by its sine and cosine
+                                const Vec3 ur = rc.normalized(), un = rc.cross(vc).normalized();
+                                const Vec3 ut = un.cross(ur);
+                                along.push_back(rc.norm() * std::atan2(rt.dot(ut), rt.dot(ur)));
+                            });
+    ASSERT_EQ(along.size(), f.sample_along.size());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < along.size(); ++k) worst = std::max(worst, std::abs(along[k] - f.sample_along[k]));
+    EXPECT_LT(worst, 1e-5) << worst;
 }
 
 TEST(truth, drag_decays_a_circular_orbit_at_the_textbook_rate) {

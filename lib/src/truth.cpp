@@ -110,14 +110,19 @@ Vec3 drag_acceleration(const TruthModel& m, const Inertial& x, double bc) {
 namespace {
 
 using Y = std::vector<double>;
+/// n bodies' states, 6 numbers each: a fixed size lets odeint's algebra unroll (2x faster than
+/// a std::vector for these small systems)
+template <std::size_t N> using Fixed = std::array<double, 6 * N>;
 
-// GCC 12 warns, falsely, that odeint's RKF78 temporaries "may be used uninitialized".
+// GCC 12 warns, falsely, that odeint's RKF78 temporaries are or "may be used uninitialized"
+// (scratch states, copied with the stepper before their first write).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 
-auto stepper(const TruthModel& m) {
+template <class S = Y> auto stepper(const TruthModel& m) {
     const double abs_tol = m.rtol * m.reference.radius;
-    return odeint::make_controlled(abs_tol, m.rtol, odeint::runge_kutta_fehlberg78<Y>());
+    return odeint::make_controlled(abs_tol, m.rtol, odeint::runge_kutta_fehlberg78<S>());
 }
 
 /// d/dt of n bodies (6 numbers each).
@@ -128,7 +133,7 @@ struct Bodies {
     }
     const TruthModel* m;
     std::array<double, 3> ballistic{}; ///< per body (at most three bodies fly together); 0: no drag
-    void operator()(const Y& y, Y& d, double) const {
+    template <class S> void operator()(const S& y, S& d, double) const {
         for (std::size_t b = 0; b + 6 <= y.size(); b += 6) {
             Vec3 a = gravity(*m, Vec3(y[b], y[b + 1], y[b + 2]));
             if (m->drag && b / 6 < ballistic.size() && ballistic[b / 6] != 0.0) {
@@ -159,7 +164,14 @@ Y pack(const std::vector<Inertial>& bodies) {
     return y;
 }
 
-Inertial body(const Y& y, std::size_t k) {
+template <std::size_t N> Fixed<N> pack_fixed(const std::vector<Inertial>& bodies) {
+    Fixed<N> y{};
+    for (std::size_t k = 0; k < N; ++k)
+        for (std::size_t i = 0; i < 6; ++i) y[6 * k + i] = bodies[k][static_cast<Eigen::Index>(i)];
+    return y;
+}
+
+template <class S> Inertial body(const S& y, std::size_t k) {
     Inertial x;
     for (int i = 0; i < 6; ++i) x[i] = y[6 * k + static_cast<std::size_t>(i)];
     return x;
@@ -178,19 +190,28 @@ std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies, dou
     for (const auto& b : bodies)
         if (!b.allFinite()) throw std::invalid_argument("fly: a body's state is not finite");
     if (t1 == t0 || bodies.empty()) return bodies;
-    Y y = pack(bodies);
-    (void)odeint::integrate_adaptive(stepper(m), Bodies{&m, ballistic}, y, t0, t1, first_step(m, t1 - t0));
-    for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k] = body(y, k);
+    auto run = [&](auto y) {
+        (void)odeint::integrate_adaptive(stepper<decltype(y)>(m), Bodies{&m, ballistic}, y, t0, t1,
+                                         first_step(m, t1 - t0));
+        for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k] = body(y, k);
+    };
+    switch (bodies.size()) {
+    case 1: run(pack_fixed<1>(bodies)); break;
+    case 2: run(pack_fixed<2>(bodies)); break;
+    case 3: run(pack_fixed<3>(bodies)); break;
+    default: run(pack(bodies));
+    }
     return bodies;
 }
 
 FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0, double t1,
                            double ballistic) {
     check_span(t0, t1, "fly_with_stm");
-    Y y(42, 0.0);
+    using S = std::array<double, 42>;
+    S y{};
     for (int i = 0; i < 6; ++i) y[static_cast<std::size_t>(i)] = x0[i];
     for (int i = 0; i < 6; ++i) y[6 + static_cast<std::size_t>(7 * i)] = 1.0; // Φ(t0) = I
-    auto rhs = [&m, ballistic](const Y& s, Y& d, double) {
+    auto rhs = [&m, ballistic](const S& s, S& d, double) {
         const Vec3 r(s[0], s[1], s[2]);
         Inertial xs;
         for (int i = 0; i < 6; ++i) xs[i] = s[static_cast<std::size_t>(i)];
@@ -238,7 +259,7 @@ FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0, d
                 d[6 + static_cast<std::size_t>(6 * i + j)] = v;
             }
     };
-    if (t1 > t0) (void)odeint::integrate_adaptive(stepper(m), rhs, y, t0, t1, first_step(m, t1 - t0));
+    if (t1 > t0) (void)odeint::integrate_adaptive(stepper<S>(m), rhs, y, t0, t1, first_step(m, t1 - t0));
     FlightWithStm out;
     for (int i = 0; i < 6; ++i) out.state[i] = y[static_cast<std::size_t>(i)];
     for (int i = 0; i < 6; ++i)
@@ -349,6 +370,89 @@ std::vector<TruthSample> truth_trajectory(const TruthModel& m, const ExchangePro
     return out;
 }
 
+namespace {
+
+/// Both bodies flown together with free adaptive steps (at most T/40 long), and the along-track
+/// separation at each of `times` (increasing, from the bodies' epoch) from a quintic Hermite
+/// interpolation of the relative position and of the catcher's position between steps: the
+/// position, velocity and acceleration at both ends of each step are known. The interpolation
+/// error is at most |f⁽⁶⁾| h⁶ / 46080 (h the step): for the relative position, of size ρ and
+/// frequency ω, ρ (ωh)⁶ / 46080 ≤ 3e-10 ρ at ωh ≤ 2π/40, far below the integration's own
+/// error; the catcher's position enters only through the direction of the axes. Sampling by
+/// stopping the integration at each time instead (odeint's integrate_times) costs 50% more steps.
+std::vector<double> drift_samples(const TruthModel& m, const std::vector<Inertial>& bodies,
+                                  const std::vector<double>& bcs, const std::vector<double>& times) {
+    const double T = period(m.reference.omega());
+    auto st = odeint::make_controlled(m.rtol * m.reference.radius, m.rtol, T / 40.0,
+                                      odeint::runge_kutta_fehlberg78<Fixed<2>>());
+    const Bodies sys{&m, bcs};
+    Fixed<2> y = pack_fixed<2>(bodies), dydt{}, y1{}, dydt1{};
+    double t = times.front(), dt = T / 200.0;
+    sys(y, dydt, t);
+    std::vector<double> out;
+    out.reserve(times.size());
+    std::size_t next = 0;
+    int failures = 0;
+    while (next < times.size()) {
+        // samples at the current node (the first, and any that fall on a step's end exactly)
+        while (next < times.size() && times[next] <= t) {
+            out.push_back(along_track(body(y, 0), body(y, 1)));
+            ++next;
+        }
+        if (next == times.size()) break;
+        double t1 = t, h = std::min(dt, times.back() - t);
+        y1 = y;
+        if (st.try_step(sys, y1, dydt, t1, h) != odeint::success) {
+            if (++failures > 500) throw std::runtime_error("drift_samples: the step size control failed");
+            dt = h;
+            continue;
+        }
+        failures = 0;
+        dt = h; // the step size the controller suggests for the next step
+        sys(y1, dydt1, t1);
+        // quintic Hermite on [t, t1] in s = (τ − t)/(t1 − t): value, first and second derivative
+        const double L = t1 - t;
+        while (next < times.size() && times[next] < t1) {
+            const double s = (times[next] - t) / L, s2 = s * s, s3 = s2 * s, u = 1.0 - s;
+            const double u2 = u * u, u3 = u2 * u;
+            // the two-point quintic Hermite basis on [0, 1] (value, first and second derivative
+            // at each end; derivatives in time, hence the powers of L) and its derivative
+            const std::array<double, 6> H{u3 * (1.0 + 3.0 * s + 6.0 * s2),
+                                          u3 * s * (1.0 + 3.0 * s) * L,
+                                          u3 * s2 * 0.5 * L * L,
+                                          s3 * (10.0 - 15.0 * s + 6.0 * s2),
+                                          s3 * u * (3.0 * s - 4.0) * L,
+                                          s3 * u2 * 0.5 * L * L};
+            const std::array<double, 6> D{-30.0 * s2 * u2 / L,
+                                          1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s2 * s2,
+                                          (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s2 * s2) * 0.5 * L,
+                                          30.0 * s2 * u2 / L,
+                                          -12.0 * s2 + 28.0 * s3 - 15.0 * s2 * s2,
+                                          (3.0 * s2 - 8.0 * s3 + 5.0 * s2 * s2) * 0.5 * L};
+            auto hermite = [&](const std::array<double, 6>& c, std::size_t i) {
+                return c[0] * y[i] + c[1] * dydt[i] + c[2] * dydt[i + 3] + c[3] * y1[i] + c[4] * dydt1[i] +
+                       c[5] * dydt1[i + 3];
+            };
+            Inertial thr = Inertial::Zero(), cat;
+            for (std::size_t i = 0; i < 3; ++i) {
+                const auto k = static_cast<Eigen::Index>(i);
+                cat[k] = hermite(H, 6 + i);
+                cat[k + 3] = hermite(D, 6 + i); // orients the catcher's orbit normal
+                // the thrower as the catcher plus the interpolated separation
+                thr[k] = cat[k] + (hermite(H, i) - hermite(H, 6 + i));
+            }
+            out.push_back(along_track(thr, cat));
+            ++next;
+        }
+        y.swap(y1);
+        dydt.swap(dydt1);
+        t = t1;
+    }
+    return out;
+}
+
+} // namespace
+
 TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
                      const Vec3& dv, int revs, bool with_stm) {
     if (!(t_e >= p.epoch))
@@ -397,14 +501,8 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
     const int n = 40 * revs;
     std::vector<double> times(static_cast<std::size_t>(n) + 1);
     for (int k = 0; k <= n; ++k) times[static_cast<std::size_t>(k)] = t_m + T * k / 40.0;
-    Y y = pack({f.thrower_after, catcher});
-    f.sample_t.reserve(times.size());
-    f.sample_along.reserve(times.size());
-    (void)odeint::integrate_times(stepper(m), Bodies{&m, {bc_thrower, bc_catcher_loaded}}, y, times.begin(), times.end(), T / 200.0,
-                                  [&](const Y& s, double t) {
-                                      f.sample_t.push_back(t);
-                                      f.sample_along.push_back(along_track(body(s, 0), body(s, 1)));
-                                  });
+    f.sample_t = times;
+    f.sample_along = drift_samples(m, {f.thrower_after, catcher}, {bc_thrower, bc_catcher_loaded}, times);
     // least squares: a + b τ + the first two harmonics of the period
     const auto ns = static_cast<Eigen::Index>(f.sample_t.size());
     Eigen::MatrixXd X(ns, 6);

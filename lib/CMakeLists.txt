@@ -6,6 +6,7 @@ add_library(massx_core
   src/exchange.cpp
   src/drift_stop.cpp
   src/validity.cpp
+  src/safety.cpp
   src/truth.cpp
   src/oem.cpp
   src/nlp.cpp

@@ -94,8 +94,10 @@ TEST(truth, two_body_against_keplers_equation) {
     const double T = 2 * pi * std::sqrt(a * a * a / MU);
     const Inertial x0 = kepler_state(a, e, inc, raan, argp, 0.2, 0.0);
     const Inertial want = kepler_state(a, e, inc, raan, argp, 0.2, 10 * T);
-    // at the tightest tolerance the error after 10 revolutions is 1.9e-6 m: the rounding floor
-    // of positions of 7e6 m (ulp 1e-9 m) over the ~4000 steps, and of the closed form's n·t
+    // the error after 10 revolutions falls with the tolerance (rtol 1e-12: 4.4e-3 m, 1e-13:
+    // 3.6e-4, 1e-14: 3.2e-5, 3e-15: 7.2e-6, 1e-15: 1.9e-6) and stops at 1.5e-6 m (3e-16): the
+    // rounding floor of double-precision positions of 7e6 m (ulp 1e-9 m) and velocities over the
+    // steps, which the along-track error integrates. The 1e-6 m that issue 12 asks is below it.
     TruthModel fine = model(false, 1e-15);
     const double err_fine = (fly(fine, {x0}, 0.0, 10 * T)[0].head<3>() - want.head<3>()).norm();
     EXPECT_LT(err_fine, 5e-6) << err_fine;

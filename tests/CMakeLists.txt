@@ -38,6 +38,8 @@ add_test(NAME determinism.all_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 
 # Issue 10 through the command line: roots, windows, shortfalls, warnings, unit hints.
+add_test(NAME cli.safety COMMAND ${MASSX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli_safety_test.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 add_test(NAME cli.trust COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_trust_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 

@@ -51,6 +51,13 @@ json throw_json(const Scenario& sc, const ExchangeResult& r) {
     if (r.ok()) {
         t["dv"] = vec(dv);
         t["dv_norm"] = dv.norm();
+        // each satellite's own velocity change: the thrower's recoil, the catcher's impulse
+        const Vec3 thr = from_paper(Vec3(r.thrower_after.tail<3>() - r.thrower_before.tail<3>()), sc.frame);
+        const Vec3 cat = from_paper(Vec3(r.catcher_after.tail<3>() - r.catcher_before.tail<3>()), sc.frame);
+        t["thrower_dv"] = vec(thr);
+        t["thrower_dv_norm"] = thr.norm();
+        t["catcher_dv"] = vec(cat);
+        t["catcher_dv_norm"] = cat.norm();
     }
     return t;
 }
@@ -91,14 +98,21 @@ std::string orbit_line(std::string_view who, const Constants& c) {
                        fixed(sh.drift_per_rev, 4));
 }
 
-std::string exchange_text(const Scenario& sc, const ExchangeResult& r) {
+std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double safety_revs) {
     std::string out;
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
     out += fmt::format("  throw t_e = {:.3f} s, catch t_m = {:.3f} s, flight {:.3f} s "
                        "(u = {:.6f} rad, s = u/2 = {:.6f})\n",
                        r.t_e, r.t_m, r.t_m - r.t_e, r.thrown.u, 0.5 * r.thrown.u);
-    out += fmt::format("  dv = {} m/s [{} frame], |dv| = {:.6f} m/s\n", v3(dv),
-                       frame_name(sc.frame), dv.norm());
+    out += fmt::format("  dv = {} m/s [{} frame], |dv| = {:.6f} m/s (the payload's velocity "
+                       "relative to the thrower)\n",
+                       v3(dv), frame_name(sc.frame), dv.norm());
+    const Vec3 thr = from_paper(Vec3(r.thrower_after.tail<3>() - r.thrower_before.tail<3>()), sc.frame);
+    const Vec3 cat = from_paper(Vec3(r.catcher_after.tail<3>() - r.catcher_before.tail<3>()), sc.frame);
+    out += fmt::format("  each satellite's velocity change: thrower (recoil) {} m/s, |{:.6f}|; "
+                       "catcher (catch) {} m/s, |{:.6f}|\n",
+                       v3(thr), thr.norm(), v3(cat), cat.norm());
+    out += safety_text(scenario_safety(sc, r, safety_revs));
     out += "  after the exchange (constants of eq. (4), paper frame):\n";
     out += orbit_line("thrower", r.thrower);
     out += orbit_line("catcher", r.catcher);
@@ -126,6 +140,52 @@ json warnings_json(const std::vector<Warning>& ws) {
 }
 
 } // namespace
+
+Safety scenario_safety(const Scenario& sc, const ExchangeResult& r, double revs) {
+    return safety(sc.problem, r, revs, sc.orientation.arg_latitude_deg * pi / 180.0);
+}
+
+json safety_json(const Safety& s) {
+    // no nulls (a NaN prints as null): an approach that does not happen is {"found": false}
+    auto approach = [](const std::optional<Approach>& a) {
+        return a ? json{{"found", true}, {"distance", a->distance}, {"t", a->t}} : json{{"found", false}};
+    };
+    const PassiveSafety& p = s.passive;
+    json passive{{"min_radial_cross_track", approach(p.min_radial_cross_track)},
+                 {"de", json::array({p.de[0], p.de[1]})},
+                 {"di", json::array({p.di[0], p.di[1]})}};
+    if (p.ei_angle_deg) passive["ei_angle_deg"] = *p.ei_angle_deg; // absent: δe or δi is zero
+    passive["radial_offset"] = p.radial_offset;
+    return json{{"horizon_revs", s.revs},
+                {"horizon", s.horizon},
+                {"min_distance", approach(s.min_distance)},
+                {"passive", std::move(passive)},
+                {"payload_thrower", approach(s.payload_thrower)},
+                {"payload_catcher", approach(s.payload_catcher)}};
+}
+
+std::string safety_text(const Safety& s) {
+    const PassiveSafety& p = s.passive;
+    std::string out = fmt::format("  safety (CW, from the throw to {:g} revolutions ({:.0f} s) after the catch):\n",
+                                  s.revs, s.horizon);
+    out += fmt::format("    closest thrower-catcher   {:.3f} m at t = {:.3f} s\n", s.min_distance.distance,
+                       s.min_distance.t);
+    out += fmt::format("    radial/cross-track min    {:.3f} m at t = {:.3f} s (passive safety; a.de = ({:.3f}, "
+                       "{:.3f}) m, a.di = ({:.3f}, {:.3f}) m, {})\n",
+                       p.min_radial_cross_track.distance, p.min_radial_cross_track.t, p.de[0], p.de[1],
+                       p.di[0], p.di[1],
+                       p.ei_angle_deg ? fmt::format("{:.1f} deg apart", *p.ei_angle_deg)
+                                      : std::string("one of them is zero"));
+    out += s.payload_thrower
+               ? fmt::format("    payload-thrower           closest return {:.3f} m at t = {:.3f} s\n",
+                             s.payload_thrower->distance, s.payload_thrower->t)
+               : std::string("    payload-thrower           none: the payload moves away from the thrower all the flight\n");
+    out += s.payload_catcher
+               ? fmt::format("    payload-catcher           closest pass {:.3f} m at t = {:.3f} s, before the catch\n",
+                             s.payload_catcher->distance, s.payload_catcher->t)
+               : std::string("    payload-catcher           none: the payload closes in on the catcher all the way\n");
+    return out;
+}
 
 std::vector<Warning> exchange_warnings(const Scenario& sc, const ExchangeResult& r,
                                        const std::string& label) {
@@ -218,13 +278,15 @@ std::string render_propagate(const Scenario& sc, std::string_view body, const Co
 }
 
 std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
-                            const std::vector<Warning>& warnings, Format f, json* json_out) {
+                            const std::vector<Warning>& warnings, Format f, json* json_out,
+                            double safety_revs) {
     if (f == Format::json) {
         json j = header(sc);
         j["warnings"] = warnings_json(warnings);
         j["throw"] = throw_json(sc, r);
         if (r.ok()) {
             j["after"] = after_json(r);
+            j["safety"] = safety_json(scenario_safety(sc, r, safety_revs));
             j["events"] = events_json(sc, r);
         } else {
             j["reason"] = std::string(explain(r.thrown.status));
@@ -235,12 +297,13 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
     if (!r.ok())
         return out + fmt::format("  no throw reaches the catcher: {} (t_e = {} s, t_m = {} s)\n",
                                  explain(r.thrown.status), r.t_e, r.t_m);
-    return out + exchange_text(sc, r);
+    return out + exchange_text(sc, r, safety_revs);
 }
 
 std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
                               const DriftStopRequest& q, bool both_closed,
-                              const std::vector<Warning>& warnings, Format f, json* json_out) {
+                              const std::vector<Warning>& warnings, Format f, json* json_out,
+                              double safety_revs) {
     const std::size_t found = r.solutions.size();
     const bool short_of = r.status == DriftStopStatus::ok && found < r.requested;
     const std::string lo_src = q.lo_source.empty() ? "default" : q.lo_source;
@@ -271,6 +334,7 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
         for (const auto& s : r.solutions) {
             json e = throw_json(sc, s);
             e["after"] = after_json(s);
+            e["safety"] = safety_json(scenario_safety(sc, s, safety_revs));
             arr.push_back(std::move(e));
         }
         j["solutions"] = std::move(arr);
@@ -291,7 +355,7 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
     int i = 0;
     for (const auto& s : r.solutions) {
         out += fmt::format("root {}:\n", ++i);
-        out += exchange_text(sc, s);
+        out += exchange_text(sc, s, safety_revs);
     }
     if (short_of)
         out += fmt::format("note: found {} of the {} roots requested in this window; widen it with "
@@ -474,12 +538,13 @@ json window_json(const SearchWindow& w, std::string_view source) {
     return j;
 }
 
-json optimum_json(const Scenario& sc, const Optimum& o) {
+json optimum_json(const Scenario& sc, const Optimum& o, double safety_revs) {
     json t = throw_json(sc, o.exchange);
     t["value"] = o.value;
     t["constraint_violation"] = o.constraint_violation;
     t["active_bounds"] = o.active_bounds;
     t["after"] = after_json(o.exchange);
+    t["safety"] = safety_json(scenario_safety(sc, o.exchange, safety_revs));
     return t;
 }
 
@@ -496,7 +561,7 @@ std::string_view value_unit(Objective o) {
 
 std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                             std::string_view window_source, const std::vector<Warning>& warnings,
-                            Format f, json* json_out) {
+                            Format f, json* json_out, double safety_revs) {
     const SearchWindow& w = r.window;
     if (f == Format::json) {
         json j = header(sc);
@@ -506,9 +571,9 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
         j["window"] = window_json(w, window_source);
         if (!r.reason.empty()) j["reason"] = r.reason;
         if (!r.optima.empty()) {
-            j["best"] = optimum_json(sc, r.optima.front());
             json arr = json::array();
-            for (const auto& o : r.optima) arr.push_back(optimum_json(sc, o));
+            for (const auto& o : r.optima) arr.push_back(optimum_json(sc, o, safety_revs));
+            j["best"] = arr.front();
             j["local_optima"] = std::move(arr);
         } else {
             j["best"] = nullptr;
@@ -534,17 +599,18 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
     out += fmt::format("best: value = {:.6g} {}{}\n", b.value, value_unit(r.objective),
                        b.active_bounds.empty() ? std::string()
                                                : " (on the bound " + fmt::format("{}", fmt::join(b.active_bounds, ", ")) + ")");
-    out += exchange_text(sc, b.exchange);
+    out += exchange_text(sc, b.exchange, safety_revs);
     out += fmt::format("  |C1bar| = {:.3g} m\n", b.constraint_violation);
     if (r.optima.size() > 1) {
-        out += fmt::format("other local optima ({}):\n  {:>12} {:>12} {:>12} {:>10} {:>14}\n",
+        out += fmt::format("other local optima ({}):\n  {:>12} {:>12} {:>12} {:>10} {:>14} {:>14}\n",
                            r.optima.size() - 1, "t_e [s]", "t_m [s]", "flight [s]", "|dv| [m/s]",
-                           fmt::format("value [{}]", value_unit(r.objective)));
+                           fmt::format("value [{}]", value_unit(r.objective)), "closest [m]");
         for (std::size_t i = 1; i < r.optima.size() && i < 11; ++i) {
             const auto& o = r.optima[i];
-            out += fmt::format("  {:12.3f} {:12.3f} {:12.3f} {:10.6f} {:14.6g}\n", o.exchange.t_e,
+            out += fmt::format("  {:12.3f} {:12.3f} {:12.3f} {:10.6f} {:14.6g} {:14.3f}\n", o.exchange.t_e,
                                o.exchange.t_m, o.exchange.t_m - o.exchange.t_e,
-                               o.exchange.thrown.dv.norm(), o.value);
+                               o.exchange.thrown.dv.norm(), o.value,
+                               scenario_safety(sc, o.exchange, safety_revs).min_distance.distance);
         }
     }
     out += fmt::format("  {} branch(es) of C1bar = 0, {} feasible samples, {} evaluations, {} local solves\n",

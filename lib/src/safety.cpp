@@ -100,6 +100,7 @@ Safety safety(const ExchangeProblem& p, const ExchangeResult& r, double revs, do
             fmt::format("safety: the horizon must be in (0, {}] revolutions, got {}", max_safety_revs, revs));
     const double w = p.omega, T = period(w);
     Safety s;
+    s.revs = revs;
     s.horizon = revs * T;
     // thrower − catcher: during the flight (the catcher as before the catch), then after it
     const State flight0 = r.thrower_after - catcher_state(p, r.t_e);

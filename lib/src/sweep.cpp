@@ -306,19 +306,35 @@ namespace {
 /// The results columns of each subcommand: a name and the JSON pointer into the command's own
 /// JSON report (README "sweep"): the row's results are exactly those values of that report.
 const std::vector<std::pair<std::string, std::string>>& result_columns(const std::string& sub) {
-    static const std::vector<std::pair<std::string, std::string>> optimize{
-        {"t_e", "/best/t_e"}, {"t_m", "/best/t_m"}, {"flight_time", "/best/flight_time"},
-        {"dv_norm", "/best/dv_norm"}, {"value", "/best/value"},
-        {"active_bounds", "/best/active_bounds"}};
-    static const std::vector<std::pair<std::string, std::string>> drift_stop{
-        {"t_e", "/solutions/0/t_e"}, {"t_m", "/solutions/0/t_m"},
-        {"flight_time", "/solutions/0/flight_time"}, {"dv_norm", "/solutions/0/dv_norm"},
-        {"relative_A", "/solutions/0/after/relative/A"},
-        {"relative_B", "/solutions/0/after/relative/B"}};
-    static const std::vector<std::pair<std::string, std::string>> exchange{
-        {"dv_norm", "/throw/dv_norm"}, {"relative_C1", "/after/relative/C/0"},
-        {"relative_A", "/after/relative/A"}, {"relative_B", "/after/relative/B"},
-        {"drift_per_rev", "/after/relative/drift_per_rev"}};
+    // the throw, each satellite's own velocity change and the safety minima of an exchange
+    // whose report is at `at`
+    auto exchange_columns = [](const std::string& at, const std::string& safety_at) {
+        return std::vector<std::pair<std::string, std::string>>{
+            {"dv", at + "/dv"},
+            {"thrower_dv_norm", at + "/thrower_dv_norm"},
+            {"catcher_dv_norm", at + "/catcher_dv_norm"},
+            {"min_distance", safety_at + "/safety/min_distance/distance"},
+            {"min_radial_cross_track", safety_at + "/safety/passive/min_radial_cross_track/distance"}};
+    };
+    auto with = [](std::vector<std::pair<std::string, std::string>> a,
+                   const std::vector<std::pair<std::string, std::string>>& b) {
+        a.insert(a.end(), b.begin(), b.end());
+        return a;
+    };
+    static const std::vector<std::pair<std::string, std::string>> optimize = with(
+        {{"t_e", "/best/t_e"}, {"t_m", "/best/t_m"}, {"flight_time", "/best/flight_time"},
+         {"dv_norm", "/best/dv_norm"}, {"value", "/best/value"}, {"active_bounds", "/best/active_bounds"}},
+        exchange_columns("/best", "/best"));
+    static const std::vector<std::pair<std::string, std::string>> drift_stop = with(
+        {{"t_e", "/solutions/0/t_e"}, {"t_m", "/solutions/0/t_m"},
+         {"flight_time", "/solutions/0/flight_time"}, {"dv_norm", "/solutions/0/dv_norm"},
+         {"relative_A", "/solutions/0/after/relative/A"}, {"relative_B", "/solutions/0/after/relative/B"}},
+        exchange_columns("/solutions/0", "/solutions/0"));
+    static const std::vector<std::pair<std::string, std::string>> exchange = with(
+        {{"dv_norm", "/throw/dv_norm"}, {"relative_C1", "/after/relative/C/0"},
+         {"relative_A", "/after/relative/A"}, {"relative_B", "/after/relative/B"},
+         {"drift_per_rev", "/after/relative/drift_per_rev"}},
+        exchange_columns("/throw", ""));
     static const std::vector<std::pair<std::string, std::string>> error_budget{
         {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"},
         {"timing_max_error_linear", "/timing/max_error_linear"},
@@ -333,7 +349,9 @@ const std::vector<std::pair<std::string, std::string>>& result_columns(const std
         {"retarget_status", "/retarget/status"}, {"retarget_t_m", "/retarget/t_m"},
         {"retarget_dv_change_norm", "/retarget/dv_change_norm"},
         {"retarget_miss_norm", "/retarget/miss_norm"},
-        {"retarget_drift_per_rev", "/retarget/drift_per_rev"}};
+        {"retarget_drift_per_rev", "/retarget/drift_per_rev"},
+        {"min_distance", "/safety/min_distance/distance"},
+        {"min_radial_cross_track", "/safety/passive/min_radial_cross_track/distance"}};
     if (sub == "truth") return truth;
     if (sub == "optimize") return optimize;
     if (sub == "solve-drift-stop") return drift_stop;

@@ -34,6 +34,7 @@ struct CommonOptions {
     bool json = false;
     bool csv = false;          ///< propagate only
     std::string trajectory;    ///< --trajectory FILE.csv, where offered
+    double safety_revs = default_safety_revs; ///< --safety-revs, where offered (safety.hpp)
     [[nodiscard]] Format format() const {
         return json ? Format::json : csv ? Format::csv : Format::text;
     }

@@ -4,6 +4,7 @@
 /// scenario's frame; constants C1..C6 are always those of eq. (4) in the paper's frame.
 
 #include "massx/optimize.hpp"
+#include "massx/safety.hpp"
 #include "massx/scenario.hpp"
 
 #include <nlohmann/json.hpp>
@@ -46,22 +47,35 @@ struct DriftStopRequest {
 [[nodiscard]] DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
                                                   std::optional<double> window);
 
-// Every JSON report has a "warnings" array (empty when there is none), after the header.
+/// safety() of an exchange of the scenario: u0 from orbit.arg_latitude_deg (0 when absent).
+[[nodiscard]] Safety scenario_safety(const Scenario& sc, const ExchangeResult& r, double revs);
+
+/// The "safety" JSON object of an exchange and its text lines (times in s, distances in m, the
+/// e/i vectors as in safety.hpp).
+[[nodiscard]] nlohmann::ordered_json safety_json(const Safety& s);
+[[nodiscard]] std::string safety_text(const Safety& s);
+
+// Every JSON report has a "warnings" array (empty when there is none), after the header. Every
+// exchange reported (exchange, each drift-stop root, each optimum) has each satellite's velocity
+// change and a "safety" block over `safety_revs` revolutions after the catch.
 
 [[nodiscard]] std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
                                           const std::vector<Warning>& warnings, Format f,
-                                          nlohmann::ordered_json* out = nullptr);
+                                          nlohmann::ordered_json* out = nullptr,
+                                          double safety_revs = default_safety_revs);
 
 [[nodiscard]] std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
                                             const DriftStopRequest& q, bool both_closed,
                                             const std::vector<Warning>& warnings, Format f,
-                                          nlohmann::ordered_json* out = nullptr);
+                                            nlohmann::ordered_json* out = nullptr,
+                                            double safety_revs = default_safety_revs);
 
 /// `window_source` says where the window came from ("scenario" or "default").
 [[nodiscard]] std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                                           std::string_view window_source,
                                           const std::vector<Warning>& warnings, Format f,
-                                          nlohmann::ordered_json* out = nullptr);
+                                          nlohmann::ordered_json* out = nullptr,
+                                          double safety_revs = default_safety_revs);
 
 /// `plan` names where (t_e, t_m) came from ("scenario", "options", "drift-stop", "min-dv", ...).
 [[nodiscard]] std::string render_error_budget(const Scenario& sc, const ErrorBudget& b,

@@ -48,6 +48,7 @@ struct PassiveSafety {
 };
 
 struct Safety {
+    double revs = 0.0;    ///< the horizon in revolutions
     double horizon = 0.0; ///< s after the catch
     /// Thrower–catcher, from the throw to `horizon` after the catch.
     Approach min_distance;

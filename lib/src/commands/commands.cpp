@@ -74,6 +74,16 @@ CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<doub
         ->check(finite_number());
 }
 
+void add_safety(CLI::App& app, CommonOptions& c) {
+    app.add_option("--safety-revs", c.safety_revs,
+                   fmt::format("Safety block: closest approach searched up to K revolutions after "
+                               "the catch (default {}, at most {})",
+                               default_safety_revs, max_safety_revs))
+        ->type_name("K")
+        ->check(positive_number())
+        ->check(CLI::Range(0.0, max_safety_revs));
+}
+
 void add_common(CLI::App& app, CommonOptions& c, const std::string& scenario_help) {
     app.add_option("scenario", c.scenario, scenario_help)->required();
     app.add_flag("--json", c.json, "Print JSON");

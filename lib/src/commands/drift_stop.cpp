@@ -9,6 +9,7 @@ void setup_drift_stop(CLI::App& app, DriftStopCommandOptions& o) {
     auto* c = app.add_subcommand(
         "solve-drift-stop", "Catch times that stop the relative drift (2.1) or close both orbits (2.2)");
     add_common(*c, o.common, "Scenario file (JSON)");
+    add_safety(*c, o.common);
     c->add_option("--roots", o.roots, "How many roots, in increasing t_m (default 3)")
         ->check(CLI::Range(1, 1000));
     add_time(*c, "--window", o.window,
@@ -35,7 +36,7 @@ Outcome run_drift_stop(const DriftStopCommandOptions& o, const Scenario& sc) {
             out.warnings.push_back(std::move(w));
     if (!r.solutions.empty()) commands::write_trajectory(o.common, sc, r.solutions.front());
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
-        return render_drift_stop(sc, r, q, o.both_closed, out.warnings, f, j);
+        return render_drift_stop(sc, r, q, o.both_closed, out.warnings, f, j, o.common.safety_revs);
     });
     if (r.status != DriftStopStatus::ok) {
         out.answered = false;

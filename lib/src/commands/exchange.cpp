@@ -10,6 +10,7 @@ namespace commands {
 void setup_exchange(CLI::App& app, ExchangeOptions& o) {
     auto* c = app.add_subcommand("exchange", "One throw and catch: dv and the orbits after (1.2-1.3)");
     add_common(*c, o.common, "Scenario file (JSON)");
+    add_safety(*c, o.common);
     add_time(*c, "--te", o.te, "Throw time, absolute [s] (default: throw.t_e)");
     add_time(*c, "--tm", o.tm, "Catch time, absolute [s] (default: throw.t_m)");
     add_trajectory(*c, o.common,
@@ -26,7 +27,7 @@ Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc) {
     Outcome out;
     out.warnings = exchange_warnings(sc, r);
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
-        return render_exchange(sc, r, out.warnings, f, j);
+        return render_exchange(sc, r, out.warnings, f, j, o.common.safety_revs);
     });
     if (!r.ok()) {
         out.answered = false;

@@ -19,6 +19,9 @@ CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<doub
 /// The scenario positional and --json.
 void add_common(CLI::App& app, CommonOptions& c, const std::string& scenario_help);
 
+/// --safety-revs K: the horizon of the safety block, revolutions after the catch.
+void add_safety(CLI::App& app, CommonOptions& c);
+
 /// --trajectory FILE.csv.
 void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help);
 

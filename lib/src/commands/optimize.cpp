@@ -18,6 +18,7 @@ void setup_optimize(CLI::App& app, OptimizeOptions& o) {
         ->required();
     c->add_flag("--json", o.common.json, "Print JSON");
     add_trajectory(*c, o.common, "Write the best throw's trajectory (CSV, as for exchange)");
+    add_safety(*c, o.common);
 }
 
 } // namespace commands
@@ -36,7 +37,8 @@ Outcome run_optimize(const OptimizeOptions& o, const Scenario& sc) {
         out.warnings = sc.warnings;
     }
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
-        return render_optimize(sc, r, from_file ? "scenario" : "default", out.warnings, f, j);
+        return render_optimize(sc, r, from_file ? "scenario" : "default", out.warnings, f, j,
+                               o.common.safety_revs);
     });
     if (r.status != OptimizeStatus::ok) {
         out.answered = false;

@@ -16,6 +16,7 @@ void setup_truth(CLI::App& app, TruthOptions& o) {
     auto* c = app.add_subcommand(
         "truth", "Fly the CW plan in two-body + J2 gravity: miss, drift, and a re-targeted plan");
     add_common(*c, o.common, "Scenario file (JSON); orbit.inclination_deg is required");
+    add_safety(*c, o.common);
     add_time(*c, "--te", o.te, "Throw time, absolute [s] (default: throw.t_e)");
     auto* tm = add_time(*c, "--tm", o.tm, "Catch time, absolute [s] (default: throw.t_m)");
     c->add_option("--plan", o.plan,
@@ -160,6 +161,8 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                                  {"raan_deg", sc.orientation.raan_deg},
                                  {"arg_latitude_deg", sc.orientation.arg_latitude_deg}}}};
     j["cw"] = {{"miss_norm", 0.0}, {"drift_per_rev", cw_rel.drift_per_rev}, {"A", cw_rel.A}, {"B", cw_rel.B}};
+    const Safety safe = scenario_safety(sc, ex, o.common.safety_revs); // of the CW plan
+    j["safety"] = safety_json(safe);
     j["truth"] = {{"miss", vec(from_paper(f.miss, sc.frame))}, {"miss_norm", f.miss_norm},
                   {"captured", f.miss_norm <= R}, {"capture_radius", R},
                   {"drift_per_rev", f.drift_per_rev}, {"A", f.A}, {"B", f.B}};
@@ -177,6 +180,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         "truth", f.miss_norm, f.drift_per_rev, f.A, f.B, from_paper(f.miss, sc.frame)[0],
         from_paper(f.miss, sc.frame)[1], from_paper(f.miss, sc.frame)[2], frame_name(sc.frame),
         f.miss_norm <= R ? "captured" : "MISSED", R);
+    text += safety_text(safe);
     if (o.retarget) {
         const Retarget r = retarget(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
         const Vec3 change = r.dv - ex.thrown.dv;

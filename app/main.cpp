@@ -7,10 +7,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <string_view>
 #include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -100,7 +103,20 @@ int main(int argc, char** argv) try {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        (void)app.exit(e);
+        // every error starts "massx: error:", CLI11's too; a misspelled subcommand gets the
+        // nearest one
+        std::string msg = e.what();
+        if (argc > 1 && argv[1][0] != '-') {
+            const std::string word = argv[1];
+            std::vector<std::string> names = massx::command_names();
+            names.emplace_back("sweep");
+            if (std::find(names.begin(), names.end(), word) == names.end()) {
+                std::vector<std::string_view> views(names.begin(), names.end());
+                msg = "unknown subcommand \"" + word + "\"";
+                if (auto near = massx::nearest_name(word, views)) msg += "; did you mean " + *near + "?";
+            }
+        }
+        std::cerr << "massx: error: " << msg << "\nRun with --help for more information.\n";
         return Exit::bad_input;
     }
 
@@ -112,7 +128,9 @@ int main(int argc, char** argv) try {
         else if (!out.json.is_null()) print(out.json.dump(2) + "\n");
         std::cerr << massx::warning_lines(out.warnings);
         if (!out.answered) {
-            std::cerr << "massx " << opts.name << ": " << out.reason << "\n";
+            // once: the text report already says why; a JSON report has it as "reason"
+            if (out.text.find(out.reason) == std::string::npos)
+                std::cerr << "massx " << opts.name << ": " << out.reason << "\n";
             return Exit::no_answer;
         }
         return Exit::ok;

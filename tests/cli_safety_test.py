@@ -188,6 +188,16 @@ def main():
     check(rc == 0 and "safety (CW, from the throw to 10 revolutions" in text and
           "closest thrower-catcher" in text and "thrower (recoil)" in text,
           "the text report shows the safety block and each satellite's velocity change")
+    # the drift in words, against the along-track change over one period of the test's own motion
+    ex = run_json("exchange", p3)
+    rc, text, err = run("exchange", p3)
+    thr_line = next(l for l in text.splitlines() if l.strip().startswith("thrower   C ="))
+    dx = cw(st(ex["events"]["thrower_after"]), T)[0] - cw(st(ex["events"]["thrower_after"]), 0.0)[0]
+    words = f"thrower falls behind the reference point by {abs(dx):.4f} m per revolution" if dx < 0 else \
+        f"thrower moves ahead of the reference point by {abs(dx):.4f} m per revolution"
+    check(words in thr_line, f"drift in words: {words!r} in {thr_line.strip()!r}")
+    check("states at the events (paper frame" in text and "payload, arriving" in text,
+          "the exchange text shows the states at each event")
     # bad horizons: exit 2 naming the option
     for bad in ("0", "-1", "nan", "1e5", "abc"):
         rc, out, err = run("exchange", p21, "--safety-revs", bad)

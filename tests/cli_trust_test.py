@@ -151,8 +151,9 @@ rc, out, _ = run("solve-drift-stop", vmax)
 check("1 root dropped: |dv| above max_throw_speed" in out, "text says a root was dropped for speed")
 slow = scenario("p21-slow", lambda d: d.update(search={"flight_time": [0, 17135.95992867], "max_throw_speed": 0.5}))
 rc, out, err = run("solve-drift-stop", slow)
-check(rc == 1 and "max_throw_speed = 0.5 m/s (2 faster roots dropped)" in err,
-      f"speed limit 0.5: exit {rc}, {err.strip()}")
+check(rc == 1 and "max_throw_speed = 0.5 m/s (2 faster roots dropped)" in out and
+      "max_throw_speed = 0.5" not in err,
+      f"speed limit 0.5: exit {rc}, the reason once, in the report: {out.strip()} | {err.strip()}")
 # the error budget's drift-stop plan and the sweep take the same window
 rc, out, err = run("error-budget", lo300, "--plan", "drift-stop")
 check(rc == 1 and "[300, 5700]" in err, f"error-budget --plan drift-stop honours flight_time.lo: {rc} {err.strip()}")
@@ -254,6 +255,18 @@ check(rows[0].strip() == "t,body,x,y,z,vx,vy,vz" and any(",relative," in l for l
 bad_utc = scenario("iss-bad-utc", lambda d: d.update(epoch_utc="2026-02-30T00:00:00Z"), "paper-2.1-iss.json")
 rc, out, err = run("truth", bad_utc)
 check(rc == 2 and "/epoch_utc" in err and "2026-02-30" in err, f"bad epoch_utc: {rc} {err.strip()}")
+
+# CLI messages: every error starts "massx: error:", a misspelled subcommand gets the nearest one,
+# a frame in the wrong case gets the right one
+rc, out, err = run("propogate", os.path.join(CONFIGS, "paper-3.json"))
+check(rc == 2 and err.startswith("massx: error: ") and "did you mean propagate?" in err,
+      f"misspelled subcommand: {rc} {err.strip()}")
+rc, out, err = run("exchange", os.path.join(CONFIGS, "paper-3.json"), "--te", "x")
+check(rc == 2 and err.startswith("massx: error: --te"), f"CLI11's error: {rc} {err.strip()}")
+upper = scenario("p21-upper-frame", lambda d: d.update(frame="RSW"))
+rc, out, err = run("exchange", upper)
+check(rc == 2 and err.startswith("massx: error: ") and 'did you mean "rsw"?' in err,
+      f"frame in capitals: {rc} {err.strip()}")
 
 print(f"{len(failures)} failed" if failures else "all checks passed")
 sys.exit(1 if failures else 0)

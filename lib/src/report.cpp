@@ -90,12 +90,23 @@ std::string v3(const Vec3& v, int prec = 6) {
     return fmt::format("({}, {}, {})", fixed(v[0], prec), fixed(v[1], prec), fixed(v[2], prec));
 }
 
+/// The drift in words: drift_per_rev = 6π C1 is minus the change of the along-track
+/// coordinate per revolution, so a positive drift falls behind (the whole phrase is frame-free).
+std::string drift_words(std::string_view who, std::string_view of, double drift) {
+    const std::string d = fixed(std::abs(drift), 4);
+    if (d.find_first_not_of("0.") == std::string::npos) return fmt::format("{} keeps its place", who);
+    return fmt::format("{} {} {} by {} m per revolution", who, drift > 0 ? "falls behind" : "moves ahead of",
+                       of, d);
+}
+
 std::string orbit_line(std::string_view who, const Constants& c) {
     const Shape sh = shape(c);
-    return fmt::format("  {:<9} C = [{}, {}, {}, {}, {}, {}] m   A = {} m  B = {} m  drift/rev = {} m\n",
+    const std::string words = who == "relative" ? drift_words("the thrower", "the catcher", sh.drift_per_rev)
+                                                : drift_words(who, "the reference point", sh.drift_per_rev);
+    return fmt::format("  {:<9} C = [{}, {}, {}, {}, {}, {}] m   A = {} m  B = {} m  drift/rev = {} m ({})\n",
                        who, fixed(c[0], 4), fixed(c[1], 4), fixed(c[2], 4), fixed(c[3], 4),
                        fixed(c[4], 4), fixed(c[5], 4), fixed(sh.A, 4), fixed(sh.B, 4),
-                       fixed(sh.drift_per_rev, 4));
+                       fixed(sh.drift_per_rev, 4), words);
 }
 
 std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double safety_revs) {
@@ -297,7 +308,20 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
     if (!r.ok())
         return out + fmt::format("  no throw reaches the catcher: {} (t_e = {} s, t_m = {} s)\n",
                                  explain(r.thrown.status), r.t_e, r.t_m);
-    return out + exchange_text(sc, r, safety_revs);
+    out += exchange_text(sc, r, safety_revs);
+    out += fmt::format("  states at the events ({} frame; position m, velocity m/s):\n", frame_name(sc.frame));
+    auto event = [&](std::string_view what, double t, const State& st) {
+        const State f = from_paper(st, sc.frame);
+        out += fmt::format("    {:<18} t = {:>12.3f} s  r = {}  v = {}\n", what, t, v3(f.head<3>(), 3),
+                           v3(f.tail<3>(), 6));
+    };
+    event("thrower, before", r.t_e, r.thrower_before);
+    event("thrower, after", r.t_e, r.thrower_after);
+    event("payload, released", r.t_e, r.payload_release);
+    event("payload, arriving", r.t_m, r.payload_arrival);
+    event("catcher, before", r.t_m, r.catcher_before);
+    event("catcher, after", r.t_m, r.catcher_after);
+    return out;
 }
 
 std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
@@ -569,6 +593,10 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
         j["objective"] = std::string(to_string(r.objective));
         j["status"] = std::string(to_string(r.status));
         j["window"] = window_json(w, window_source);
+        if (r.objective == Objective::closest) {
+            const Shape target = shape(thrower_constants(sc.problem) - catcher_constants(sc.problem));
+            j["target"] = {{"A", target.A}, {"B", target.B}};
+        }
         if (!r.reason.empty()) j["reason"] = r.reason;
         if (!r.optima.empty()) {
             json arr = json::array();
@@ -599,6 +627,15 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
     out += fmt::format("best: value = {:.6g} {}{}\n", b.value, value_unit(r.objective),
                        b.active_bounds.empty() ? std::string()
                                                : " (on the bound " + fmt::format("{}", fmt::join(b.active_bounds, ", ")) + ")");
+    if (r.objective == Objective::min_dv)
+        out += fmt::format("  |dv| = {:.6f} m/s (the objective is |dv|^2)\n", b.exchange.thrown.dv.norm());
+    if (r.objective == Objective::closest) {
+        const Shape target = shape(thrower_constants(sc.problem) - catcher_constants(sc.problem));
+        const Shape got = shape(b.exchange.relative);
+        out += fmt::format("  target A = {:.4f} m, B = {:.4f} m (the relative orbit before the exchange); "
+                           "reached Abar = {:.4f} m, Bbar = {:.4f} m\n",
+                           target.A, target.B, got.A, got.B);
+    }
     out += exchange_text(sc, b.exchange, safety_revs);
     out += fmt::format("  |C1bar| = {:.3g} m\n", b.constraint_violation);
     if (r.optima.size() > 1) {

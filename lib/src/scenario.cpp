@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -282,7 +283,11 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         const auto fr = parse_frame(f);
         if (!fr) {
             std::string msg = fmt::format("unknown frame \"{}\"", f);
-            if (auto near = nearest_name(f, frame_names()))
+            std::string lower = f;
+            for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+            if (parse_frame(lower))
+                msg += fmt::format("; did you mean \"{}\"? (frame names are lower case)", lower);
+            else if (auto near = nearest_name(f, frame_names()))
                 msg += fmt::format("; did you mean \"{}\"?", *near);
             msg += " (one of: paper, rsw, qsw, lvlh)";
             fail(sc.source, "/frame", msg);

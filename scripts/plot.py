@@ -4,10 +4,14 @@
   plot.py exchange TRAJ.csv OUT.png [--title T]  bodies during the exchange (Figs. 3, 5, 7-10)
   plot.py relative TRAJ.csv OUT.png [--title T]  relative trajectory afterwards (Figs. 4, 6)
   plot.py compare OUT.png TRAJ.csv[=LABEL] ...    relative orbits with projections (Fig. 11)
-  plot.py sweep ROWS.jsonl OUT.png --x POINTER --y POINTER --z RESULT [--title T]
-                                                  a result of a 2-D sweep as a colour map
+  plot.py sweep ROWS.jsonl OUT.png --x POINTER [--y POINTER] --z RESULT [--title T]
+                                                  a result of a sweep: a colour map over two
+                                                  axes, a line over one
 
-Axes are labelled with the file's frame and units; throw and catch are marked.
+Trajectories are drawn as 2-D projections with equal scales, along-track against radial and
+along-track against cross-track, named by direction with the file's frame and units, with the
+throw and catch marked; a 3-D view with equal scaling is the extra panel. Sweep axes are named
+by their quantity and unit.
 Needs matplotlib (Debian: python3-matplotlib).
 """
 import argparse
@@ -67,11 +71,27 @@ def series(rows, body, t_max=None, t_min=None):
     return [p["p"][0] for p in pts], [p["p"][1] for p in pts], [p["p"][2] for p in pts]
 
 
-def labels(ax, frame, three_d=True):
-    ax.set_xlabel(f"x [m] ({frame} frame)")
-    ax.set_ylabel(f"y [m] ({frame} frame)")
-    if three_d:
-        ax.set_zlabel(f"z [m] ({frame} frame)")
+# Each frame's columns x, y, z as directions: (column, sign) of along-track, cross-track (along
+# the orbit normal) and radial (away from Earth); README "Frames".
+DIRECTIONS = {"paper": {"along": (0, 1), "cross": (1, 1), "radial": (2, 1)},
+              "rsw": {"along": (1, 1), "cross": (2, 1), "radial": (0, 1)},
+              "qsw": {"along": (1, 1), "cross": (2, 1), "radial": (0, 1)},
+              "lvlh": {"along": (0, 1), "cross": (1, -1), "radial": (2, -1)}}
+NAMES = {"along": "along-track", "cross": "cross-track (orbit normal)", "radial": "radial (away from Earth)"}
+
+
+def axis_label(frame, d):
+    col, sign = DIRECTIONS[frame][d]
+    return f"{NAMES[d]} [m]  ({'-' if sign < 0 else ''}{'xyz'[col]}, {frame} frame)"
+
+
+def directions(frame, xyz):
+    """(along, cross, radial) lists from a series' x, y, z lists."""
+    out = []
+    for d in ("along", "cross", "radial"):
+        col, sign = DIRECTIONS[frame][d]
+        out.append([sign * v for v in xyz[col]])
+    return out
 
 
 def at(rows, body, t):
@@ -79,87 +99,183 @@ def at(rows, body, t):
     return best["p"]
 
 
+def views(title):
+    """The figure: along-track against radial and against cross-track (2-D, equal scales),
+    and a 3-D view with equal scaling as an extra."""
+    fig = plt.figure(figsize=SIZE)
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.25, 1])
+    ar = fig.add_subplot(gs[0, 0])
+    ac = fig.add_subplot(gs[1, 0])
+    a3 = fig.add_subplot(gs[:, 1], projection="3d")
+    fig.suptitle(title, fontsize=11)
+    return fig, ar, ac, a3
+
+
+def draw(axes, frame, xyz, **kw):
+    ar, ac, a3 = axes
+    al, cr, ra = directions(frame, xyz)
+    ar.plot(al, ra, **kw)
+    kw2 = dict(kw)
+    kw2.pop("label", None)
+    ac.plot(al, cr, **kw2)
+    a3.plot(al, cr, ra, **kw2)
+
+
+def mark(axes, frame, p, **kw):
+    ar, ac, a3 = axes
+    al, cr, ra = directions(frame, [[p[0]], [p[1]], [p[2]]])
+    ar.scatter(al, ra, **kw)
+    kw2 = dict(kw)
+    kw2.pop("label", None)
+    ac.scatter(al, cr, **kw2)
+    a3.scatter(al, cr, ra, **kw2)
+
+
+def finish(fig, axes, frame, out):
+    ar, ac, a3 = axes
+    ar.set_xlabel(axis_label(frame, "along"), fontsize=8)
+    ar.set_ylabel(axis_label(frame, "radial"), fontsize=8)
+    ac.set_xlabel(axis_label(frame, "along"), fontsize=8)
+    ac.set_ylabel(axis_label(frame, "cross"), fontsize=8)
+    for ax in (ar, ac):
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+        ax.tick_params(labelsize=8)
+    a3.set_xlabel("along-track [m]", fontsize=8)
+    a3.set_ylabel("cross-track [m]", fontsize=8)
+    a3.set_zlabel("radial [m]", fontsize=8)
+    a3.tick_params(labelsize=7)
+    # equal scaling in 3-D: the box's sides in proportion to the data's ranges
+    spans = [max(1e-9, hi - lo) for lo, hi in (a3.get_xlim3d(), a3.get_ylim3d(), a3.get_zlim3d())]
+    a3.set_box_aspect(spans)
+    a3.set_title("3-D view (equal scales)", fontsize=8)
+    ar.legend(loc="best", fontsize=7)
+    fig.tight_layout()
+    save(fig, out)
+
+
 def plot_exchange(path, out, title):
     meta, rows = read(path)
-    fig = plt.figure(figsize=SIZE)
-    ax = fig.add_subplot(projection="3d")
+    frame = meta["frame"]
+    fig, *axes = views(title or f"{meta.get('scenario', '')}: the exchange, and one period after the catch")
     te, tm = meta["t_e"], meta["t_m"]
-    ax.plot(*series(rows, "thrower", t_max=te), color=COLOURS["thrower"], ls="--", label="thrower before the throw")
-    ax.plot(*series(rows, "thrower", t_min=te), color=COLOURS["thrower"], label="thrower after the throw")
-    ax.plot(*series(rows, "payload"), color=COLOURS["payload"], lw=2, label="payload")
-    ax.plot(*series(rows, "catcher", t_max=tm), color=COLOURS["catcher"], ls="--", label="catcher before the catch")
-    ax.plot(*series(rows, "catcher", t_min=tm), color=COLOURS["catcher"], label="catcher after the catch")
-    ax.scatter(*[[c] for c in at(rows, "payload", te)], color="black", marker="^", s=60, label=f"throw, t_e = {te:.1f} s")
-    ax.scatter(*[[c] for c in at(rows, "payload", tm)], color="black", marker="o", s=60, label=f"catch, t_m = {tm:.1f} s")
-    labels(ax, meta["frame"])
-    ax.set_title(title or f"{meta.get('scenario', '')}: the exchange, and one period after the catch")
-    ax.legend(loc="upper left", fontsize=8)
-    save(fig, out)
+    draw(axes, frame, series(rows, "thrower", t_max=te), color=COLOURS["thrower"], ls="--", label="thrower before the throw")
+    draw(axes, frame, series(rows, "thrower", t_min=te), color=COLOURS["thrower"], label="thrower after the throw")
+    draw(axes, frame, series(rows, "payload"), color=COLOURS["payload"], lw=2, label="payload")
+    draw(axes, frame, series(rows, "catcher", t_max=tm), color=COLOURS["catcher"], ls="--", label="catcher before the catch")
+    draw(axes, frame, series(rows, "catcher", t_min=tm), color=COLOURS["catcher"], label="catcher after the catch")
+    mark(axes, frame, at(rows, "payload", te), color="black", marker="^", s=50, label=f"throw, t_e = {te:.1f} s", zorder=5)
+    mark(axes, frame, at(rows, "payload", tm), color="black", marker="o", s=50, label=f"catch, t_m = {tm:.1f} s", zorder=5)
+    finish(fig, axes, frame, out)
 
 
 def plot_relative(path, out, title):
     meta, rows = read(path)
-    fig = plt.figure(figsize=SIZE)
-    ax = fig.add_subplot(projection="3d")
-    x, y, z = series(rows, "relative")
-    ax.plot(x, y, z, color=COLOURS["relative"], lw=2, label="thrower relative to catcher, after the exchange")
-    ax.scatter([x[0]], [y[0]], [z[0]], color="black", marker="o", s=60, label=f"catch, t_m = {meta['t_m']:.1f} s")
-    ax.scatter([0], [0], [0], color=COLOURS["catcher"], marker="s", s=40, label="catcher")
-    labels(ax, meta["frame"])
-    ax.set_title(title or f"{meta.get('scenario', '')}: relative trajectory after the exchange (one period)")
-    ax.legend(loc="upper left", fontsize=8)
-    save(fig, out)
+    frame = meta["frame"]
+    fig, *axes = views(title or f"{meta.get('scenario', '')}: relative trajectory after the exchange (one period)")
+    xyz = series(rows, "relative")
+    draw(axes, frame, xyz, color=COLOURS["relative"], lw=2, label="thrower relative to the catcher, after the catch")
+    mark(axes, frame, (xyz[0][0], xyz[1][0], xyz[2][0]), color="black", marker="o", s=50,
+         label=f"catch, t_m = {meta['t_m']:.1f} s", zorder=5)
+    mark(axes, frame, (0, 0, 0), color=COLOURS["catcher"], marker="s", s=40, label="catcher", zorder=5)
+    finish(fig, axes, frame, out)
 
 
 def plot_compare(out, specs, title):
-    fig = plt.figure(figsize=SIZE)
-    ax = fig.add_subplot(projection="3d")
+    fig, *axes = views(title or "relative trajectories after the exchange")
     frame = "paper"
     cmap = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]
     for i, spec in enumerate(specs):
         path, _, label = spec.partition("=")
         meta, rows = read(path)
         frame = meta["frame"]
-        x, y, z = series(rows, "relative")
-        c = cmap[i % len(cmap)]
-        ax.plot(x, y, z, color=c, lw=2.5, label=label or meta.get("scenario", path))
-        # projections on the coordinate planes through the axes' lower limits, drawn thin
-        ax.plot(x, y, [min(z) - 0.2 * (max(z) - min(z) + 1)] * len(z), color=c, lw=0.7)
-    lims = ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d()
-    for i, spec in enumerate(specs):
-        path = spec.partition("=")[0]
-        _, rows = read(path)
-        x, y, z = series(rows, "relative")
-        c = cmap[i % len(cmap)]
-        ax.plot([lims[0][0]] * len(x), y, z, color=c, lw=0.7)
-        ax.plot(x, [lims[1][1]] * len(y), z, color=c, lw=0.7)
-    labels(ax, frame)
-    ax.set_title(title or "relative trajectories after the exchange (thick), projections (thin)")
-    ax.legend(loc="upper left", fontsize=8)
-    save(fig, out)
+        draw(axes, frame, series(rows, "relative"), color=cmap[i % len(cmap)], lw=2,
+             label=label or meta.get("scenario", path))
+    mark(axes, frame, (0, 0, 0), color="black", marker="s", s=30, label="catcher", zorder=5)
+    finish(fig, axes, frame, out)
+
+
+# Sweep axes and results by name and unit: JSON pointers of a scenario and result keys.
+POINTER_UNITS = [(r"^/payload/mass$", "payload mass", "kg"), (r"^/(thrower|catcher)/mass$", "{0} mass", "kg"),
+                 (r"^/(thrower|catcher)/position/(\d)$", "{0}'s initial position, component {1}", "m"),
+                 (r"^/(thrower|catcher)/velocity/(\d)$", "{0}'s initial velocity, component {1}", "m/s"),
+                 (r"^/orbit/mean_motion$", "mean motion", "1/s"), (r"^/orbit/radius$", "orbit radius", "m"),
+                 (r"^/orbit/inclination_deg$", "inclination", "deg"), (r"^/orbit/raan_deg$", "RAAN", "deg"),
+                 (r"^/orbit/arg_latitude_deg$", "argument of latitude at the epoch", "deg"),
+                 (r"^/epoch$", "epoch", "s"), (r"^/throw/(t_e|t_m)$", "{0}", "s"),
+                 (r"^/errors/capture_radius$", "capture radius", "m")]
+RESULT_UNITS = {"t_e": ("throw time t_e", "s"), "t_m": ("catch time t_m", "s"), "flight_time": ("flight time", "s"),
+                "dv_norm": ("|dv|, the throw speed", "m/s"), "thrower_dv_norm": ("thrower's velocity change", "m/s"),
+                "catcher_dv_norm": ("catcher's velocity change", "m/s"),
+                "min_distance": ("closest thrower-catcher approach", "m"),
+                "min_radial_cross_track": ("radial/cross-track minimum (passive safety)", "m"),
+                "relative_A": ("relative orbit A", "m"), "relative_B": ("relative orbit B", "m"),
+                "drift_per_rev": ("drift", "m/rev"), "relative_C1": ("relative C1", "m"),
+                "truth_miss_norm": ("miss in truth", "m"), "truth_drift_per_rev": ("drift in truth", "m/rev"),
+                "retarget_miss_norm": ("re-targeted miss", "m"), "retarget_dv_change_norm": ("re-targeting's dv change", "m/s"),
+                "capture_probability": ("capture probability", "1"),
+                "timing_max_error_linear": ("timing error bound", "s")}
+
+
+def quantity(name, value_unit=None):
+    """"name [unit]" of a sweep pointer or result key (the key itself when unknown)."""
+    for rx, label, unit in POINTER_UNITS:
+        m = re.match(rx, name)
+        if m:
+            # a vector's component by its axis name in the scenario's frame
+            groups = [("xyz"[int(g)] + " (scenario frame)") if g.isdigit() and int(g) < 3 else g for g in m.groups()]
+            return f"{label.format(*groups)} [{unit}]"
+    if name in RESULT_UNITS:
+        label, unit = RESULT_UNITS[name]
+        return f"{label} [{unit}]"
+    if name == "value" and value_unit:
+        return f"objective [{value_unit}]"
+    return name
+
+
+def log_axis(vals):
+    return len(vals) > 2 and vals[0] > 0 and vals[-1] / vals[0] > 20
 
 
 def plot_sweep(path, out, x, y, z, title):
     import json
+    from matplotlib.ticker import LogLocator, ScalarFormatter
     rows = [json.loads(l) for l in open(path) if l.strip()]
     xs = sorted({r["values"][x] for r in rows})
-    ys = sorted({r["values"][y] for r in rows})
-    grid = [[float("nan")] * len(xs) for _ in ys]
-    for r in rows:
-        if r.get("status") == "ok" and z in r.get("results", {}):
-            grid[ys.index(r["values"][y])][xs.index(r["values"][x])] = r["results"][z]
     fig, ax = plt.subplots(figsize=SIZE)
-    m = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis")
-    fig.colorbar(m, ax=ax, label=z)
-    bad = [(r["values"][x], r["values"][y]) for r in rows if r.get("status") != "ok"]
-    if bad:
-        ax.scatter([b[0] for b in bad], [b[1] for b in bad], marker="x", color="red", label="no solution or error")
-        ax.legend(loc="upper right", fontsize=8)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
-    if len(xs) > 2 and xs[0] > 0 and xs[-1] / xs[0] > 20:
+    ok = [r for r in rows if r.get("status") == "ok" and z in r.get("results", {})]
+    bad = [r for r in rows if r.get("status") != "ok"]
+    if y is None or len({r["values"].get(y) for r in rows}) <= 1:
+        # one axis: a line
+        pts = sorted((r["values"][x], r["results"][z]) for r in ok)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=".", color="tab:blue")
+        for r in bad:
+            ax.axvline(r["values"][x], color="red", lw=0.6, alpha=0.5)
+        ax.set_ylabel(quantity(z))
+        if bad:
+            ax.plot([], [], color="red", lw=0.6, label="no solution or error")
+            ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+    else:
+        ys = sorted({r["values"][y] for r in rows})
+        grid = [[float("nan")] * len(xs) for _ in ys]
+        for r in ok:
+            grid[ys.index(r["values"][y])][xs.index(r["values"][x])] = r["results"][z]
+        m = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis")
+        fig.colorbar(m, ax=ax, label=quantity(z))
+        if bad:
+            ax.scatter([r["values"][x] for r in bad], [r["values"][y] for r in bad], marker="x", color="red",
+                       label="no solution or error")
+            ax.legend(loc="upper right", fontsize=8)
+        ax.set_ylabel(quantity(y))
+        if log_axis(ys):
+            ax.set_yscale("log")
+    ax.set_xlabel(quantity(x))
+    if log_axis(xs):
         ax.set_xscale("log")
-    ax.set_title(title or f"{z} over {x} and {y}")
+        ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.set_title(title or f"{quantity(z)} over {quantity(x)}" + (f" and {quantity(y)}" if y else ""))
     save(fig, out)
 
 
@@ -169,12 +285,12 @@ def main():
     ap.add_argument("args", nargs="+")
     ap.add_argument("--title", default=None)
     ap.add_argument("--x", help="sweep: JSON pointer on the horizontal axis")
-    ap.add_argument("--y", help="sweep: JSON pointer on the vertical axis")
+    ap.add_argument("--y", help="sweep: JSON pointer on the vertical axis (none: a line over --x)")
     ap.add_argument("--z", help="sweep: result key shown in colour")
     a = ap.parse_args()
     if a.kind == "sweep":
-        if len(a.args) != 2 or not (a.x and a.y and a.z):
-            ap.error("sweep ROWS.jsonl OUT.png --x POINTER --y POINTER --z RESULT")
+        if len(a.args) != 2 or not (a.x and a.z):
+            ap.error("sweep ROWS.jsonl OUT.png --x POINTER [--y POINTER] --z RESULT")
         plot_sweep(a.args[0], a.args[1], a.x, a.y, a.z, a.title)
     elif a.kind == "compare":
         if len(a.args) < 2:

@@ -46,4 +46,18 @@ with tempfile.TemporaryDirectory() as d:
     assert (w, h) == (1320, 504), f"inclination: {w} x {h}, expected 1320 x 504"
     assert len(data) > 20000, f"inclination: only {len(data)} bytes"
     print(f"inclination: {w} x {h}, {len(data)} bytes")
-print("4 passed, 0 failed")
+    # sweeps: a colour map over two axes, a line over one, axes named by quantity and unit
+    import json
+    rows2 = os.path.join(d, "rows2.jsonl")
+    with open(rows2, "w") as f:
+        for i, (m, v) in enumerate([(mm, vv) for mm in (0.2, 1.0, 5.0) for vv in (-0.3, -0.2)]):
+            f.write(json.dumps({"index": i, "values": {"/payload/mass": m, "/thrower/velocity/0": v},
+                                "status": "ok" if i != 3 else "no_solution", "results": {"dv_norm": m - v}}) + "\n")
+    for kind, extra in (("sweep2d", ["--y", "/thrower/velocity/0"]), ("sweep1d", [])):
+        png = os.path.join(d, kind + ".png")
+        subprocess.run([py, plot, "sweep", rows2, png, "--x", "/payload/mass", "--z", "dv_norm", *extra], check=True)
+        data = open(png, "rb").read()
+        w, h = struct.unpack(">II", data[16:24])
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and (w, h) == (1200, 900), f"{kind}: {w} x {h}"
+        print(f"{kind}: {w} x {h}, {len(data)} bytes")
+print("6 passed, 0 failed")

@@ -198,6 +198,30 @@ def main():
     check(words in thr_line, f"drift in words: {words!r} in {thr_line.strip()!r}")
     check("states at the events (paper frame" in text and "payload, arriving" in text,
           "the exchange text shows the states at each event")
+    # --csv: one row per solution, the same numbers as the JSON report
+    def csv_rows(*args):
+        rc, out, err = run(*args, "--csv")
+        lines = [l for l in out.splitlines() if not l.startswith("#")]
+        head = lines[0].split(",")
+        return rc, [dict(zip(head, map(float, l.split(",")))) for l in lines[1:]]
+    rc, rows = csv_rows("solve-drift-stop", p21, "--roots", 2)
+    js = run_json("solve-drift-stop", p21, "--roots", 2)["solutions"]
+    check(rc == 0 and len(rows) == 2 and all(
+        r["t_m"] == s_["t_m"] and r["dv_norm"] == s_["dv_norm"] and r["thrower_dv_norm"] == s_["thrower_dv_norm"]
+        and r["min_distance"] == s_["safety"]["min_distance"]["distance"] for r, s_ in zip(rows, js)),
+        "solve-drift-stop --csv: a row per root, the JSON report's numbers")
+    rc, rows = csv_rows("optimize", "min-dv", p3)
+    js = run_json("optimize", "min-dv", p3)["local_optima"]
+    check(rc == 0 and len(rows) == len(js) and all(
+        r["value"] == o["value"] and r["t_e"] == o["t_e"] and r["dv_z"] == o["dv"][2] and
+        r["min_radial_cross_track"] == o["safety"]["passive"]["min_radial_cross_track"]["distance"]
+        for r, o in zip(rows, js)), "optimize --csv: a row per optimum, best first, the JSON report's numbers")
+    rc, rows = csv_rows("exchange", p3)
+    e = run_json("exchange", p3)
+    check(rc == 0 and len(rows) == 1 and rows[0]["catcher_dv_norm"] == e["throw"]["catcher_dv_norm"] and
+          rows[0]["relative_A"] == e["after"]["relative"]["A"], "exchange --csv: one row, the JSON report's numbers")
+    rc, out, err = run("exchange", p3, "--csv", "--json")
+    check(rc == 2 and err.startswith("massx: error:"), "--csv with --json: exit 2")
     # bad horizons: exit 2 naming the option
     for bad in ("0", "-1", "nan", "1e5", "abc"):
         rc, out, err = run("exchange", p21, "--safety-revs", bad)

@@ -131,6 +131,31 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double sa
     return out;
 }
 
+/// CSV of exchanges, one row per solution (17 significant digits; vectors in the scenario's
+/// frame). `extra` names columns before the common ones (e.g. "root", "value").
+std::string exchange_csv_header(const Scenario& sc, const std::string& what, const std::string& extra) {
+    return fmt::format("# massx {} of scenario {}; frame {}; units s, m, m/s; min_distance over safety_horizon "
+                       "s after the catch\n"
+                       "{}t_e,t_m,flight_time,dv_x,dv_y,dv_z,dv_norm,thrower_dv_norm,catcher_dv_norm,"
+                       "relative_A,relative_B,drift_per_rev,min_distance,min_distance_t,"
+                       "min_radial_cross_track,safety_horizon\n",
+                       what, sc.name, frame_name(sc.frame), extra);
+}
+
+std::string exchange_csv_row(const Scenario& sc, const ExchangeResult& r, double safety_revs,
+                             const std::string& extra) {
+    const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
+    const double thr = (r.thrower_after.tail<3>() - r.thrower_before.tail<3>()).norm();
+    const double cat = (r.catcher_after.tail<3>() - r.catcher_before.tail<3>()).norm();
+    const Shape rel = shape(r.relative);
+    const Safety sf = scenario_safety(sc, r, safety_revs);
+    return fmt::format("{}{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
+                       "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                       extra, r.t_e, r.t_m, r.t_m - r.t_e, dv[0], dv[1], dv[2], dv.norm(), thr, cat, rel.A,
+                       rel.B, rel.drift_per_rev, sf.min_distance.distance, sf.min_distance.t,
+                       sf.passive.min_radial_cross_track.distance, sf.horizon);
+}
+
 std::string dump(const json& j) { return j.dump(2) + "\n"; }
 
 /// A JSON report: into *out when the caller wants the object, else as text.
@@ -304,6 +329,8 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
         }
         return finish(std::move(j), json_out);
     }
+    if (f == Format::csv)
+        return exchange_csv_header(sc, "exchange", "") + (r.ok() ? exchange_csv_row(sc, r, safety_revs, "") : "");
     std::string out = fmt::format("{}: exchange ({} frame)\n", sc.name, frame_name(sc.frame));
     if (!r.ok())
         return out + fmt::format("  no throw reaches the catcher: {} (t_e = {} s, t_m = {} s)\n",
@@ -363,6 +390,12 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
         }
         j["solutions"] = std::move(arr);
         return finish(std::move(j), json_out);
+    }
+    if (f == Format::csv) {
+        std::string out = exchange_csv_header(sc, both_closed ? "solve-drift-stop --both-closed" : "solve-drift-stop", "root,");
+        int k = 0;
+        for (const auto& x : r.solutions) out += exchange_csv_row(sc, x, safety_revs, fmt::format("{},", ++k));
+        return out;
     }
     std::string out = fmt::format(
         "{}: {} ({} frame)\n  window: flight time t_m - t_e in [{:.3f}, {:.3f}] s (lower bound: {}; "
@@ -615,6 +648,14 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
         j["solver"] = "NLopt LD_SLSQP (analytic gradients) from every local minimum of a dense "
                       "sampling of C1bar = 0, projected onto C1bar = 0";
         return finish(std::move(j), json_out);
+    }
+    if (f == Format::csv) {
+        std::string out = exchange_csv_header(sc, fmt::format("optimize {} (best first)", to_string(r.objective)),
+                                              "rank,value,");
+        int k = 0;
+        for (const auto& o : r.optima)
+            out += exchange_csv_row(sc, o.exchange, safety_revs, fmt::format("{},{:.17g},", ++k, o.value));
+        return out;
     }
     std::string out = fmt::format("{}: optimize {} subject to C1bar = 0 ({} frame)\n", sc.name,
                                   to_string(r.objective), frame_name(sc.frame));

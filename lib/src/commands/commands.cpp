@@ -84,6 +84,11 @@ void add_safety(CLI::App& app, CommonOptions& c) {
         ->check(CLI::Range(0.0, max_safety_revs));
 }
 
+void add_csv(CLI::App& app, CommonOptions& c) {
+    auto* csv = app.add_flag("--csv", c.csv, "Print CSV: one row per solution (scenario's frame)");
+    if (auto* js = app.get_option_no_throw("--json")) csv->excludes(js);
+}
+
 void add_common(CLI::App& app, CommonOptions& c, const std::string& scenario_help) {
     app.add_option("scenario", c.scenario, scenario_help)->required();
     app.add_flag("--json", c.json, "Print JSON");

@@ -10,6 +10,7 @@ void setup_drift_stop(CLI::App& app, DriftStopCommandOptions& o) {
         "solve-drift-stop", "Catch times that stop the relative drift (2.1) or close both orbits (2.2)");
     add_common(*c, o.common, "Scenario file (JSON)");
     add_safety(*c, o.common);
+    add_csv(*c, o.common);
     c->add_option("--roots", o.roots, "How many roots, in increasing t_m (default 3)")
         ->check(CLI::Range(1, 1000));
     add_time(*c, "--window", o.window,

@@ -11,6 +11,7 @@ void setup_exchange(CLI::App& app, ExchangeOptions& o) {
     auto* c = app.add_subcommand("exchange", "One throw and catch: dv and the orbits after (1.2-1.3)");
     add_common(*c, o.common, "Scenario file (JSON)");
     add_safety(*c, o.common);
+    add_csv(*c, o.common);
     add_time(*c, "--te", o.te, "Throw time, absolute [s] (default: throw.t_e)");
     add_time(*c, "--tm", o.tm, "Catch time, absolute [s] (default: throw.t_m)");
     add_trajectory(*c, o.common,

@@ -22,6 +22,9 @@ void add_common(CLI::App& app, CommonOptions& c, const std::string& scenario_hel
 /// --safety-revs K: the horizon of the safety block, revolutions after the catch.
 void add_safety(CLI::App& app, CommonOptions& c);
 
+/// --csv: one row per solution (not with --json).
+void add_csv(CLI::App& app, CommonOptions& c);
+
 /// --trajectory FILE.csv.
 void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help);
 

@@ -19,6 +19,7 @@ void setup_optimize(CLI::App& app, OptimizeOptions& o) {
     c->add_flag("--json", o.common.json, "Print JSON");
     add_trajectory(*c, o.common, "Write the best throw's trajectory (CSV, as for exchange)");
     add_safety(*c, o.common);
+    add_csv(*c, o.common);
 }
 
 } // namespace commands

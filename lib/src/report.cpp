@@ -112,9 +112,11 @@ std::string orbit_line(std::string_view who, const Constants& c) {
 std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double safety_revs) {
     std::string out;
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
-    out += fmt::format("  throw t_e = {:.3f} s, catch t_m = {:.3f} s, flight {:.3f} s "
-                       "(u = {:.6f} rad, s = u/2 = {:.6f})\n",
-                       r.t_e, r.t_m, r.t_m - r.t_e, r.thrown.u, 0.5 * r.thrown.u);
+    const double T = period(sc.problem.omega);
+    out += fmt::format("  throw t_e = {:.3f} s, catch t_m = {:.3f} s, flight {:.3f} s = {:.4f} rev "
+                       "(u = {:.6f} rad = {:.3f} deg, s = u/2 = {:.6f})\n",
+                       r.t_e, r.t_m, r.t_m - r.t_e, (r.t_m - r.t_e) / T, r.thrown.u, r.thrown.u * 180.0 / pi,
+                       0.5 * r.thrown.u);
     out += fmt::format("  dv = {} m/s [{} frame], |dv| = {:.6f} m/s (the payload's velocity "
                        "relative to the thrower)\n",
                        v3(dv), frame_name(sc.frame), dv.norm());

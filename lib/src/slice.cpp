@@ -1,0 +1,159 @@
+#include "massx/slice.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace massx {
+
+namespace {
+
+/// Roots of f on [xs.front(), xs.back()] where f is monotone between neighbouring points of xs
+/// (increasing): a root at a point of xs where f is 0, or one per sign-changing piece.
+template <class F>
+std::vector<double> roots_of_monotone_pieces(F&& f, const std::vector<double>& xs,
+                                             bool include_lo, std::size_t* evaluations) {
+    std::size_t n = 0;
+    auto eval = [&](double x) {
+        ++n;
+        return f(x);
+    };
+    std::vector<double> fs;
+    fs.reserve(xs.size());
+    for (const double x : xs) fs.push_back(eval(x));
+    std::vector<double> roots;
+    auto emit = [&](double x) {
+        if (!include_lo && x <= xs.front()) return;
+        if (roots.empty() || x > roots.back()) roots.push_back(x);
+    };
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        if (fs[i] == 0.0) emit(xs[i]);
+        if (i + 1 == xs.size()) break;
+        const double fa = fs[i], fb = fs[i + 1];
+        if (fa == 0.0 || fb == 0.0 || (fa < 0.0) == (fb < 0.0)) continue;
+        // f is monotone on [xs[i], xs[i+1]]: exactly one root inside
+        if (const auto r = refine_bracket(eval, xs[i], xs[i + 1], fa, fb)) emit(*r);
+    }
+    if (evaluations) *evaluations += n;
+    return roots;
+}
+
+/// lo, the points of `inner` strictly inside (lo, hi), hi: sorted, without repeats.
+std::vector<double> breakpoints(double lo, double hi, std::vector<double> inner) {
+    std::sort(inner.begin(), inner.end());
+    std::vector<double> xs{lo};
+    for (const double x : inner)
+        if (x > xs.back() && x < hi) xs.push_back(x);
+    if (hi > lo) xs.push_back(hi);
+    return xs;
+}
+
+/// Appends the points base + k·period (k integer) of [lo, hi].
+void lattice(double base, double period, double lo, double hi, std::vector<double>& out) {
+    const double k0 = std::ceil((lo - base) / period), k1 = std::floor((hi - base) / period);
+    for (double k = k0; k <= k1; k += 1.0) out.push_back(base + period * k);
+}
+
+} // namespace
+
+double SinLinear::operator()(double theta) const {
+    return a + b * std::sin(theta) + c * std::cos(theta) + d * theta;
+}
+
+double SinLinear::slope(double theta) const {
+    return b * std::cos(theta) - c * std::sin(theta) + d;
+}
+
+std::vector<double> sin_linear_extrema(const SinLinear& f, double lo, double hi) {
+    std::vector<double> out;
+    // f' = R cos(θ + φ) + d with R cos φ = b, R sin φ = c
+    const double r = std::hypot(f.b, f.c);
+    if (!(std::abs(f.d) < r) || !(hi > lo)) return out; // monotone (or not finite)
+    const double phi = std::atan2(f.c, f.b), alpha = std::acos(-f.d / r); // α in (0, π)
+    lattice(-phi - alpha, 2.0 * pi, lo, hi, out);
+    lattice(-phi + alpha, 2.0 * pi, lo, hi, out);
+    std::sort(out.begin(), out.end());
+    out.erase(std::remove_if(out.begin(), out.end(), [&](double x) { return !(x > lo && x < hi); }),
+              out.end());
+    return out;
+}
+
+std::vector<double> sin_linear_roots(const SinLinear& f, double lo, double hi, bool include_lo,
+                                     std::size_t* evaluations) {
+    return roots_of_monotone_pieces(f, breakpoints(lo, hi, sin_linear_extrema(f, lo, hi)),
+                                    include_lo, evaluations);
+}
+
+double FlightForm::operator()(double u) const {
+    // one sin and cos of u/2: 1 − cos u = 2 sin²(u/2) keeps its precision near u = 0
+    const double sh = std::sin(0.5 * u), ch = std::cos(0.5 * u);
+    return 2.0 * sh * (alpha * sh + (beta + gamma * u) * ch);
+}
+
+double FlightForm::slope(double u) const {
+    return (alpha + gamma) * std::sin(u) + (beta + gamma * u) * std::cos(u);
+}
+
+std::vector<double> flight_form_extrema(const FlightForm& f, double lo, double hi,
+                                        std::size_t* evaluations) {
+    if (!(hi > lo)) return {};
+    // level 2: h = f'/cos u is monotone between the poles of tan u and the zeros of
+    // h' = A/cos² u + γ (cos² u = −A/γ), A = α + γ; there f' has at most one zero
+    std::vector<double> inner;
+    lattice(0.5 * pi, pi, lo, hi, inner);
+    const double a = f.alpha + f.gamma;
+    if (f.gamma != 0.0) {
+        const double c2 = -a / f.gamma;
+        if (c2 > 0.0 && c2 <= 1.0) {
+            const double x = std::acos(std::sqrt(c2)); // cos² u = c2 at u = kπ ± x
+            lattice(x, pi, lo, hi, inner);
+            lattice(-x, pi, lo, hi, inner);
+        }
+    }
+    std::vector<double> out =
+        roots_of_monotone_pieces([&](double u) { return f.slope(u); },
+                                 breakpoints(lo, hi, std::move(inner)), true, evaluations);
+    // only those strictly inside the window
+    out.erase(std::remove_if(out.begin(), out.end(), [&](double u) { return !(u > lo && u < hi); }),
+              out.end());
+    return out;
+}
+
+std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi, bool include_lo,
+                                      std::size_t* evaluations) {
+    return roots_of_monotone_pieces(f, breakpoints(lo, hi, flight_form_extrema(f, lo, hi, evaluations)),
+                                    include_lo, evaluations);
+}
+
+namespace {
+/// A state component over (1, sin θ, cos θ, θ), θ = ω (t − epoch), from constants C taken at
+/// the epoch (eq. 5 and 7; C at indices 0..5 = C1..C6).
+Eigen::Vector4d x_of(const Constants& k) { return {k[3], 2.0 * k[2], 2.0 * k[1], -3.0 * k[0]}; }
+Eigen::Vector4d z_of(const Constants& k) { return {2.0 * k[0], k[1], -k[2], 0.0}; }
+Eigen::Vector4d vx_of(const Constants& k) { return {-3.0 * k[0], -2.0 * k[1], 2.0 * k[2], 0.0}; }
+} // namespace
+
+DriftStopSlices::DriftStopSlices(const ExchangeProblem& p) : omega_(p.omega), epoch_(p.epoch) {
+    // constants with the time origin at the epoch: the slice variable θ stays small and C4
+    // carries no 3 C1 ω epoch
+    const Constants d = constants_from_state(p.catcher.state, 0.0, p.omega) -
+                        constants_from_state(p.thrower.state, 0.0, p.omega);
+    drx_ = x_of(d);
+    drz_ = z_of(d);
+    q_ = vx_of(d);
+    q_[0] -= drift_stop_dvx(p) / p.omega;
+}
+
+SinLinear DriftStopSlices::at(const FlightTrig& f) const {
+    // g = −s δx + (6u s − 14(1 − cos u)) δz + Δ q, term by term (slice.hpp (*))
+    const Eigen::Vector4d g = -f.s * drx_ + (6.0 * f.u * f.s - 14.0 * f.omc) * drz_ + f.delta * q_;
+    return {g[0], g[1], g[2], g[3]};
+}
+
+FlightForm DriftStopSlices::at_throw(double t_e) const {
+    const double th = theta(t_e);
+    const Eigen::Vector4d basis(1.0, std::sin(th), std::cos(th), th);
+    const double dx = drx_.dot(basis), dz = drz_.dot(basis), q = q_.dot(basis);
+    return {-14.0 * dz - 8.0 * q, -dx, 6.0 * dz + 3.0 * q};
+}
+
+} // namespace massx

@@ -261,3 +261,54 @@ TEST(optimize, coincident_in_plane_is_degenerate_not_a_search) {
         EXPECT_NEAR(e.relative[0], 0.0, 1e-12);
     }
 }
+
+TEST(optimize, every_listed_optimum_is_a_local_minimum_along_its_branch) {
+    // Independent check: step along C̄1 = 0 from each optimum (t_e ± δ, the flight time found by
+    // bisection on C̄1 of the full exchange) and compare the objective there (objective_of).
+    const ExchangeProblem p = paper3();
+    SearchWindow w100 = default_window(p);
+    w100.flight_lo = 100.0;
+    const std::pair<Objective, SearchWindow> cases[] = {{Objective::closest, default_window(p)},
+                                                        {Objective::min_dv, default_window(p)},
+                                                        {Objective::min_time, w100}};
+    int checked = 0;
+    for (const auto& [o, w] : cases) {
+        const OptimizeResult r = optimize(p, o, w);
+        ASSERT_EQ(r.status, OptimizeStatus::ok);
+        for (const Optimum& opt : r.optima) {
+            const double te0 = opt.exchange.t_e, tau0 = opt.exchange.t_m - te0;
+            auto c1 = [&](double te, double tau) { return exchange(p, te, te + tau).relative[0]; };
+            for (const double dt : {-5.0, -0.5, 0.5, 5.0}) {
+                const double te = te0 + dt;
+                if (te < w.te_lo || te > w.te_hi) continue;
+                // the nearest sign change of C̄1 in τ, outward from τ0 in steps of 0.25 s
+                double lo = 0, hi = 0;
+                bool found = false;
+                for (double d = 0.25; d <= 40.0 && !found; d += 0.25)
+                    for (const double sgn : {-1.0, 1.0}) {
+                        const double a = tau0 + sgn * (d - 0.25), b = tau0 + sgn * d;
+                        if ((c1(te, a) < 0) != (c1(te, b) < 0)) {
+                            lo = std::min(a, b);
+                            hi = std::max(a, b);
+                            found = true;
+                            break;
+                        }
+                    }
+                if (!found) continue;
+                const bool neg_lo = c1(te, lo) < 0;
+                for (int k = 0; k < 60; ++k) {
+                    const double m = 0.5 * (lo + hi);
+                    ((c1(te, m) < 0) == neg_lo ? lo : hi) = m;
+                }
+                const double tau = 0.5 * (lo + hi);
+                if (tau < w.flight_lo || tau > w.flight_hi) continue;
+                const double v = objective_of(p, o, exchange(p, te, te + tau));
+                EXPECT_GE(v, opt.value - 1e-9 * (1 + std::abs(opt.value)))
+                    << to_string(o) << ": the optimum at t_e = " << te0 << " s, value " << opt.value
+                    << " is not a local minimum: t_e = " << te << " s gives " << v;
+                ++checked;
+            }
+        }
+    }
+    EXPECT_GT(checked, 12);
+}

@@ -1,9 +1,9 @@
 #include "massx/optimize.hpp"
 
 #include "massx/nlp.hpp"
+#include "massx/slice.hpp"
 
 #include <fmt/format.h>
-
 
 #include <algorithm>
 #include <cmath>
@@ -107,17 +107,15 @@ ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e, doub
 
 namespace {
 
-/// A slice holds a few roots per period of its length; this caps a pathological one.
-constexpr std::size_t max_slice_roots = 1000;
-
 /// Samples on adjacent slices are linked into one branch when their coordinate along the slice
 /// (ωτ on slices of constant t_e, ω t_e on slices of constant τ) differs by less than this, rad.
-/// Adjacent slices are at most T/48 apart (ne, nt in optimize()), 2π/48 ≈ 0.13 rad, so 0.35
-/// follows a branch of slope up to ≈ 2.7 in its family; steeper pieces have slope below 0.37 in
-/// the other family, which follows them: every piece of C̄1 = 0 is followed by one family at
-/// least. Below 0.13 the two ranges no longer overlap: pieces of slope near 1 break at every
-/// slice in both families and each sample there becomes a branch end, hence a start (0.1
-/// doubles the local solves on paper-3). Much larger and
+/// Adjacent slices are at most T/48 apart (ne, nt in optimize()), h = 2π/48 ≈ 0.13 rad, so 0.35
+/// follows a branch of slope up to 0.35/h ≈ 2.7 in its family; steeper pieces have slope below
+/// h/0.35 ≈ 0.37 in the other family, which follows them: every piece of C̄1 = 0 is followed by
+/// one family at least (the condition is link_radians² ≥ h_te·h_τ). Below 0.13 the two ranges
+/// no longer overlap: pieces of slope near 1 break at every slice in both families and each
+/// sample there becomes a branch end, hence a start (0.1 doubles the local solves on
+/// paper-3). Much larger and
 /// samples of different branches are linked, a local minimum hides behind a lower sample of
 /// another branch and is never refined (1.5 fails optimize_test's brute-force comparison).
 constexpr double link_radians = 0.35;
@@ -233,7 +231,7 @@ class Search {
   public:
     Search(const ExchangeProblem& p, Objective o, const SearchWindow& w)
         : p_(p), o_(o), w_(w), omega_(p.omega), period_(period(p.omega)),
-          dvx_(drift_stop_dvx(p)), nlp_(p, o, w) {}
+          slices_(p), nlp_(p, o, w) {}
 
     [[nodiscard]] double c1_tolerance() const { return 1e-9 * nlp_.len_scale(); }
 
@@ -242,9 +240,20 @@ class Search {
         return evaluate(p_, o_, t_e, tau);
     }
 
-    double residual(const State& xt, const State& xc, double u) {
-        ++evaluations;
-        return drift_stop_residual(xt, xc, dvx_, u, omega_);
+    /// The drift-stop residual g (drift_stop.hpp) on the slice of throw time t_e, as a function
+    /// of u, and on the slice of flight time τ, as a function of t_e (slice.hpp); each call
+    /// counts as an evaluation.
+    auto flight_residual(double t_e) {
+        return [this, g = slices_.at_throw(t_e)](double u) {
+            ++evaluations;
+            return g(u);
+        };
+    }
+    auto throw_residual(double tau) {
+        return [this, g = slices_.at(FlightTrig(omega_ * tau))](double t_e) {
+            ++evaluations;
+            return g(slices_.theta(t_e));
+        };
     }
 
     [[nodiscard]] bool speed_ok(double speed2, double rel = 1e-9) const {
@@ -259,39 +268,24 @@ class Search {
                 ev.ok && speed_ok(ev.speed2)};
     }
 
-    /// Roots u of g at fixed t_e within the flight window; `flights` is the shared u grid.
-    std::vector<double> flights_at(double t_e, const std::vector<FlightTrig>& flights) {
-        const State xt = thrower_state(p_, t_e), xc = catcher_state(p_, t_e);
-        std::vector<double> xs, fs;
-        xs.reserve(flights.size());
-        fs.reserve(flights.size());
-        for (const FlightTrig& f : flights) {
-            xs.push_back(f.u);
-            fs.push_back(drift_stop_residual(xt, xc, dvx_, f, omega_));
-        }
-        evaluations += flights.size();
+    /// Roots u of g at fixed t_e within the flight window, exactly (slice.hpp: g is
+    /// α (1 − cos u) + β sin u + γ u sin u there, bracketed at two levels).
+    std::vector<double> flights_at(double t_e) {
+        const double u_lo = omega_ * w_.flight_lo, u_hi = omega_ * w_.flight_hi;
         // [lo, hi], but a flight of u = 0 is no flight (g(0) = 0 always)
-        const bool include_lo = xs.front() > 0.0;
-        return roots_of_samples([&](double u) { return residual(xt, xc, u); }, xs, fs, include_lo,
-                                max_slice_roots, &evaluations);
+        return flight_form_roots(slices_.at_throw(t_e), u_lo, u_hi, u_lo > 0.0, &evaluations);
     }
 
-    /// Roots t_e of g at fixed τ within the throw-time window; the states at the shared t_e
-    /// grid are given.
-    std::vector<double> throws_at(double tau, const std::vector<double>& te_grid,
-                                  const std::vector<std::pair<State, State>>& states) {
-        const double u = omega_ * tau;
-        const FlightTrig trig(u);
-        std::vector<double> fs;
-        fs.reserve(te_grid.size());
-        for (const auto& [xt, xc] : states)
-            fs.push_back(drift_stop_residual(xt, xc, dvx_, trig, omega_));
-        evaluations += te_grid.size();
-        auto f = [&](double t_e) {
-            return residual(thrower_state(p_, t_e), catcher_state(p_, t_e), u);
-        };
-        // [lo, hi]: a root at a window edge is a start point of both families
-        return roots_of_samples(f, te_grid, fs, true, max_slice_roots, &evaluations);
+    /// Roots t_e of g at fixed τ within the throw-time window, exactly (slice.hpp): g is
+    /// a + b sin θ + c cos θ + d θ on the slice, every root is bracketed between its extrema.
+    std::vector<double> throws_at(double tau) {
+        const SinLinear g = slices_.at(FlightTrig(omega_ * tau));
+        // [lo, hi]: a root at a window edge counts
+        std::vector<double> out;
+        for (const double th : sin_linear_roots(g, slices_.theta(w_.te_lo),
+                                                slices_.theta(w_.te_hi), true, &evaluations))
+            out.push_back(std::clamp(slices_.time(th), w_.te_lo, w_.te_hi));
+        return out;
     }
 
     /// Refines a start point with SLSQP, then projects it onto C̄1 = 0.
@@ -307,7 +301,7 @@ class Search {
         if (!q) return std::nullopt;
         // NLopt 2.7.1's SLSQP can stop at a point that is not a local minimum: check along C̄1 = 0
         // and walk downhill if it is not.
-        const Point v = descend(*q);
+        const Point v = descend_to_minimum(*q);
         if (v.value < q->value) ++corrected;
         return v;
     }
@@ -329,26 +323,57 @@ class Search {
         return Point{t_e, tau, ev.value, true};
     }
 
+    /// descend() repeated from where it stops until it stops where it started: a walk that ends
+    /// at the window, at a jump of branch or at golden section's end is checked again from
+    /// there, with the branch's tangent taken anew (at most 32 walks).
+    Point descend_to_minimum(const Point& q) {
+        Point p = q;
+        for (int k = 0; k < 32; ++k) {
+            const Point r = descend(p);
+            if (!(r.value < p.value)) break;
+            p = r;
+        }
+        return p;
+    }
+
     /// One-dimensional descent along the branch through q: the branch is parametrised by t_e or
     /// by τ, whichever it is steeper in; the other coordinate follows by root finding.
     Point descend(const Point& q) {
         const ThrowEvaluation ev = eval(q.t_e, q.tau);
         const bool by_te = std::abs(ev.d_c1bar[1]) >= std::abs(ev.d_c1bar[0]);
+        // the other coordinate is first predicted along the branch's tangent at q, so that
+        // solve_near's short reach (1.3e-4 rad) follows the branch over long steps too
+        const double slope = by_te ? -ev.d_c1bar[0] / ev.d_c1bar[1] : -ev.d_c1bar[1] / ev.d_c1bar[0];
+        // Where the prediction is too far off for solve_near, the slice's exact roots stand in:
+        // the one nearest the prediction, within link_radians (else the branch has ended).
+        auto nearest = [](const std::vector<double>& roots, double x0, double& x) {
+            double d = link_radians;
+            bool found = false;
+            for (const double r : roots)
+                if (std::abs(r - x0) < d) {
+                    d = std::abs(r - x0);
+                    x = r;
+                    found = true;
+                }
+            return found;
+        };
         auto at = [&](double s) -> std::optional<Point> {
             double t_e = q.t_e, tau = q.tau, x;
             if (by_te) {
                 t_e += s;
-                const State xt = thrower_state(p_, t_e), xc = catcher_state(p_, t_e);
-                if (!solve_near([&](double u) { return residual(xt, xc, u); }, omega_ * tau, x))
+                const double x0 = omega_ * (tau + slope * s);
+                if (!solve_near(flight_residual(t_e), x0, x) && !nearest(flights_at(t_e), x0, x))
                     return std::nullopt;
                 tau = x / omega_;
             } else {
                 tau += s;
-                auto gt = [&](double y) {
-                    const double te = t_e + y / omega_;
-                    return residual(thrower_state(p_, te), catcher_state(p_, te), omega_ * tau);
-                };
-                if (!solve_near(gt, 0.0, x)) return std::nullopt;
+                auto gt = [&, g = throw_residual(tau)](double y) { return g(t_e + y / omega_); };
+                const double y0 = omega_ * slope * s;
+                if (!solve_near(gt, y0, x)) {
+                    std::vector<double> ys;
+                    for (const double r : throws_at(tau)) ys.push_back(omega_ * (r - t_e));
+                    if (!nearest(ys, y0, x)) return std::nullopt;
+                }
                 t_e += x / omega_;
             }
             return accept(t_e, tau);
@@ -375,7 +400,7 @@ class Search {
                 if (std::isinf(fc)) {
                     // the branch leaves the window or the speed limit: find where, by bisection
                     double lo = b, hi = c;
-                    for (int i = 0; i < 60 && hi - lo > 1e-10 * period_; ++i) {
+                    for (int i = 0; i < 60 && std::abs(hi - lo) > 1e-10 * period_; ++i) {
                         const double m = 0.5 * (lo + hi);
                         (std::isinf(value(m)) ? hi : lo) = m;
                     }
@@ -402,13 +427,9 @@ class Search {
         const double tol = 1e-9 * period_;
         const bool on_tau_bound =
             std::abs(tau - w_.flight_lo) <= tol || std::abs(tau - w_.flight_hi) <= tol;
-        const State xt = thrower_state(p_, t_e), xc = catcher_state(p_, t_e);
-        auto gu = [&](double u) { return residual(xt, xc, u); };
-        auto gt = [&](double te) {
-            return residual(thrower_state(p_, te), catcher_state(p_, te), omega_ * tau);
-        };
+        auto gt = throw_residual(tau);
         double x;
-        if (!on_tau_bound && solve_near(gu, omega_ * tau, x)) {
+        if (!on_tau_bound && solve_near(flight_residual(t_e), omega_ * tau, x)) {
             tau = x / omega_;
         } else if (solve_near([&](double y) { return gt(t_e + y / omega_); }, 0.0, x)) {
             t_e += x / omega_;
@@ -455,7 +476,8 @@ class Search {
     const ExchangeProblem& p_;
     Objective o_;
     SearchWindow w_;
-    double omega_, period_, dvx_;
+    double omega_, period_;
+    DriftStopSlices slices_;
     DriftStopNlp nlp_;
 };
 
@@ -567,33 +589,16 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
         }
     }
 
-    // Slices of constant t_e (window edges included) and of constant τ.
+    // Slices of constant t_e (window edges included) and of constant τ, each solved exactly
+    // (slice.hpp): no grid along a slice.
     Family by_te, by_tau;
     const double le = w.te_hi - w.te_lo, lt = w.flight_hi - w.flight_lo;
     const auto ne = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * le / T)));
     const auto nt = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * lt / T)));
-    // shared grids: flights (with their trigonometry) and throw times (with the states)
-    std::vector<FlightTrig> flights;
-    {
-        const double u_lo = p.omega * w.flight_lo, u_hi = p.omega * w.flight_hi;
-        const auto n = static_cast<std::size_t>(std::ceil((u_hi - u_lo) / (2.0 * pi / 128.0)));
-        for (std::size_t k = 0; k <= n; ++k)
-            flights.emplace_back(k == n ? u_hi : u_lo + (u_hi - u_lo) * static_cast<double>(k) / n);
-    }
-    std::vector<double> te_grid;
-    std::vector<std::pair<State, State>> te_states;
-    {
-        const auto n = static_cast<std::size_t>(std::ceil(le / (T / 128.0)));
-        for (std::size_t k = 0; k <= n; ++k) {
-            const double t = k == n ? w.te_hi : w.te_lo + le * static_cast<double>(k) / n;
-            te_grid.push_back(t);
-            te_states.emplace_back(thrower_state(p, t), catcher_state(p, t));
-        }
-    }
     for (std::size_t i = 0; i <= ne; ++i) {
         const double t_e = i == ne ? w.te_hi : w.te_lo + le * static_cast<double>(i) / ne;
         std::vector<std::size_t> slice;
-        for (const double u : search.flights_at(t_e, flights)) {
+        for (const double u : search.flights_at(t_e)) {
             slice.push_back(by_te.points.size());
             by_te.points.push_back(search.make_point(t_e, u / p.omega));
         }
@@ -603,7 +608,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
         const double tau = j == nt ? w.flight_hi : w.flight_lo + lt * static_cast<double>(j) / nt;
         if (!(tau > 0.0)) continue;
         std::vector<std::size_t> slice;
-        for (const double t_e : search.throws_at(tau, te_grid, te_states)) {
+        for (const double t_e : search.throws_at(tau)) {
             slice.push_back(by_tau.points.size());
             by_tau.points.push_back(search.make_point(t_e, tau));
         }
@@ -626,15 +631,14 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     // Starts are refined best sample first. A window of one period has up to ~12 starts (the
     // 360 random windows of optimize_test); paper-3 has 5 in one period, 14 in 2, 31 in 4, and
     // from 5 periods on the cap binds: only the 32 best samples are refined and the list of
-    // local optima is incomplete. A start costs 10-50 SLSQP points and a descent, little next
-    // to the sampling (4e5 evaluations at 5 periods). With 2, optimize_test's brute-force and
-    // time-shift tests fail.
+    // local optima is incomplete. A start costs 10-100 SLSQP points and a descent. With 2,
+    // optimize_test's brute-force and time-shift tests fail.
     constexpr std::size_t max_starts = 32;
     for (std::size_t i = 0; i < starts.size() && i < max_starts; ++i) {
         // A sample is exactly on C̄1 = 0: should its refinement fail, the walk along the branch
         // from the sample itself stands in.
         auto r = search.refine(starts[i]);
-        found.push_back(r && r->value <= starts[i].value ? *r : search.descend(starts[i]));
+        found.push_back(r && r->value <= starts[i].value ? *r : search.descend_to_minimum(starts[i]));
     }
 
     if (found.empty()) {

@@ -5,11 +5,16 @@
 ///   min-time Φ3 = t_m − t_e, s
 /// over a window of throw times t_e and flight times τ = t_m − t_e, optionally with |δv| ≤ v.
 ///
-/// Global search: the feasible set g(t_e, τ) = 0 (drift_stop.hpp) is sampled densely along
-/// slices of constant t_e and of constant τ, window edges included; the samples are linked into
-/// branches, every discrete local minimum along a branch is refined with an equality-constrained
-/// local solver (nlp.hpp, NLopt LD_SLSQP with analytic gradients), projected back onto C̄1 = 0
-/// to machine precision and verified. The result lists every local optimum found.
+/// Global search: the feasible set g(t_e, τ) = 0 (drift_stop.hpp) is found exactly on slices of
+/// constant τ and of constant t_e, 48 of each per period of the window, window edges included
+/// (slice.hpp: on each slice g has a closed form whose monotone pieces are known, so every root
+/// on a slice is bracketed and none is missed). The roots are linked into branches, every
+/// discrete local minimum along a branch is refined with an equality-constrained local solver
+/// (nlp.hpp, NLopt LD_SLSQP with analytic gradients), projected back onto C̄1 = 0 to machine
+/// precision and verified, then checked along its branch (a walk downhill along C̄1 = 0,
+/// repeated until the point has no better neighbour). The result lists every local optimum
+/// found. What is exact and what is still sampled: docs/performance.md, "Why no branch is
+/// missed".
 
 #include "massx/drift_stop.hpp"
 #include "massx/nlp.hpp"
@@ -85,9 +90,9 @@ struct OptimizeResult {
     SearchWindow window;
     std::vector<Optimum> optima; ///< distinct local optima, best first
     std::size_t branches = 0;    ///< branches of C̄1 = 0 seen along slices of constant t_e
-    std::size_t samples = 0;     ///< feasible sample points
-    std::size_t evaluations = 0; ///< residual and exchange evaluations (one per
-                                 ///< distinct point SLSQP asks for)
+    std::size_t samples = 0;     ///< feasible roots found on the slices
+    std::size_t evaluations = 0; ///< residual and exchange evaluations (a slice's closed form
+                                 ///< counts once per point; one per distinct point SLSQP asks for)
     std::size_t local_solves = 0;
     std::size_t corrected = 0;   ///< SLSQP results that the check along the branch improved
 };

@@ -31,10 +31,14 @@ const ExchangeProblem p21 = paper(62, -0.1254);
 void run_optimize(benchmark::State& state, Objective o, double flight_lo) {
     SearchWindow w = default_window(p3);
     w.flight_lo = flight_lo;
+    std::size_t evaluations = 0;
     for (auto _ : state) {
         OptimizeResult r = optimize(p3, o, w);
+        evaluations = r.evaluations;
         benchmark::DoNotOptimize(r);
     }
+    // residual and exchange evaluations of one search (issue 16 reports them before and after)
+    state.counters["evaluations"] = static_cast<double>(evaluations);
 }
 
 void BM_optimize_closest(benchmark::State& s) { run_optimize(s, Objective::closest, 0.0); }

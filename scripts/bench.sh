@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Benchmarks: library medians (Google Benchmark), massx end to end, and the baseline in the same
-# run (the numpy/scipy reference solving the same three section-3 problems). Prints medians and
-# the ratio. Usage: scripts/bench.sh [REPETITIONS] [truth] (default 9 repetitions; with
+# Benchmarks: library medians (Google Benchmark), massx end to end, and the baselines in the same
+# run (the numpy/scipy reference solving the same three section-3 problems, and the competent
+# numpy/scipy optimizer of issue 16, bench/optimize_baseline.py). Prints medians and the ratios. Usage: scripts/bench.sh [REPETITIONS] [truth] (default 9 repetitions; with
 # "truth", only the truth section: issue 12, one plan flown with its 10-revolution drift
 # against the numpy/scipy solve_ivp baseline, and the re-targeting).
 # BENCH_BUILD=DIR uses the binaries already built in DIR (DIR/bin/massx, DIR/bin/bench_massx)
@@ -124,6 +124,29 @@ done
 echo "== baseline in the same run: numpy scan + scipy SLSQP of the three problems (tests/reference/paper_reference.py)"
 base=$("$py" tests/reference/paper_reference.py | grep "BASELINE TIMING" | sed -E 's/.*median = ([0-9.]+) s.*/\1/')
 echo "baseline median: $base s"
+echo "== baseline in the same run: a competent numpy/scipy solver of the three problems (bench/optimize_baseline.py:"
+echo "   closed-form STM, vectorised 2000 x 2000 scan of the drift-stop residual, Illinois refinement, scipy SLSQP polish)"
+# it checks its optima against massx's and exits non-zero when they differ
+out=$(env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$py" bench/optimize_baseline.py --massx "$bdir/bin/massx" --runs 5) \
+  || { echo "$out"; echo "bench: the optimize baseline disagrees with massx or failed" >&2; exit 1; }
+echo "$out"
+base16=$(echo "$out" | grep "BASELINE TIMING" | sed -E 's/.*median = ([0-9.]+) s.*/\1/')
+"$py" - "$base16" "$bdir/bench.json" <<'PY'
+import json, sys
+base = float(sys.argv[1])
+d = json.load(open(sys.argv[2]))
+med = {b["run_name"]: b for b in d["benchmarks"] if b.get("aggregate_name") == "median"}
+scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+names = ("BM_optimize_closest", "BM_optimize_min_dv", "BM_optimize_min_time_100s")
+t = {n: med[n]["real_time"] * scale[med[n]["time_unit"]] for n in names}
+three = sum(t.values())
+def verdict(ok): return "met" if ok else "NOT met"
+for n in names:
+    print(f"{n:28s} {t[n] * 1e3:7.3f} ms  (target <= 0.1 ms: {verdict(t[n] <= 1e-4)}), "
+          f"{med[n].get('evaluations', float('nan')):.0f} evaluations per search")
+print(f"massx library, the three problems together: {three * 1e3:.3f} ms (target <= 0.3 ms: {verdict(three <= 3e-4)})")
+print(f"optimize baseline / massx = {base / three:.0f}x   (target >= 3000x: {verdict(base / three >= 3000)})")
+PY
 "$py" - "$base" "$bdir/bench.json" <<'PY'
 import json, sys
 base = float(sys.argv[1])

@@ -25,6 +25,12 @@ def fmt0(x, spec):
     return t[1:] if t.startswith("-") and not t.strip("-0.e+") else t
 
 
+def below(x, tol):
+    """A converged residual: "< tol" when |x| is below it (its digits there are rounding noise of
+    the iterations, which a change elsewhere may move), else the value."""
+    return f"< {tol:.0e}" if abs(x) < tol else f"{x:.1e}"
+
+
 def run(massx, *args):
     p = subprocess.run([massx, *map(str, args)], capture_output=True, text=True, timeout=600)
     if p.returncode not in (0, 1):
@@ -59,7 +65,7 @@ def table(massx, root):
                         f"{two['truth']['miss_norm']:.3f} | {two['truth']['drift_per_rev']:.3f} | "
                         f"{j2['truth']['miss_norm']:.3f} | {j2['truth']['drift_per_rev']:.3f} | "
                         f"{rt['status']} | {rt['t_m_change']:+.3f} | {rt['dv_change_norm']:.2e} | "
-                        f"{rt['miss_norm']:.0e} | {rt['drift_per_rev']:.0e} |")
+                        f"{below(rt['miss_norm'], 1e-5)} | {below(rt['drift_per_rev'], 1e-3)} |")
     head = ("| plan | i [deg] | flight [s] | \\|dv\\| [m/s] | CW drift [m/rev] | two-body miss [m] | "
             "two-body drift [m/rev] | J2 miss [m] | J2 drift [m/rev] | retarget | Δt_m [s] | "
             "\\|Δdv\\| [m/s] | final miss [m] | final drift [m/rev] |\n|" + "---|" * 14)

@@ -68,6 +68,8 @@ TEST(safety, closest_approach_against_brute_force_sampling) {
         EXPECT_LE(got->distance, brute + 1e-9) << "case " << c;
         EXPECT_GE(got->distance, brute - slack) << "case " << c;
         EXPECT_NEAR(position(s, got->t - t0, w).norm(), got->distance, 1e-9 * (1 + brute)) << "case " << c;
+        // and by cw.hpp's transition matrix (tested against numerical integration in cw_test)
+        EXPECT_NEAR(propagate(s, got->t - t0, w).head<3>().norm(), got->distance, 1e-9 * (1 + brute)) << "case " << c;
         EXPECT_GE(got->t, t0);
         EXPECT_LE(got->t, t1);
     }

@@ -17,34 +17,57 @@ namespace {
 /// part: 40 per period leaves 20 samples in the shortest half-wave.
 constexpr double samples_per_period = 40.0;
 
-/// The local minima of |ρ(t)| for ρ = what(t) (a state: position, velocity) on [t0, t1], by the
-/// roots of ρ·ρ̇ where the second derivative |ρ̇|² + ρ·ρ̈ is positive; `accel` gives ρ̈.
-template <class At, class Acc>
-std::optional<Approach> minimum(const At& at, const Acc& accel, double t0, double t1, double omega,
-                                bool interior_only) {
+/// A CW motion as r(τ) = p0 + p1 τ + pc cos ωτ + ps sin ωτ, from its state at τ = 0 (eq. 1
+/// integrated: z̄ = 4 z0 + 2 ẋ0/ω; z = z̄ + (z0 − z̄) cos + (ż0/ω) sin; y = y0 cos + (ẏ0/ω) sin;
+/// x = x0 − 2ż0/ω + (ẋ0 + 2ω z0 − 2ω z̄) τ + (2ż0/ω) cos − 2 (z0 − z̄) sin). One sincos per
+/// evaluation instead of a transition matrix; `mask` keeps the components that count
+/// (1: all three; (0, 1, 1): the radial–cross-track plane).
+struct Harmonic {
+    Vec3 p0, p1, pc, ps;
+    double w;
+    Harmonic(const State& s, double omega, const Vec3& mask) : w(omega) {
+        const double zb = 4.0 * s[2] + 2.0 * s[3] / w;
+        p0 = Vec3(s[0] - 2.0 * s[5] / w, 0.0, zb).cwiseProduct(mask);
+        p1 = Vec3(s[3] + 2.0 * w * s[2] - 2.0 * w * zb, 0.0, 0.0).cwiseProduct(mask);
+        pc = Vec3(2.0 * s[5] / w, s[1], s[2] - zb).cwiseProduct(mask);
+        ps = Vec3(-2.0 * (s[2] - zb), s[4] / w, s[5] / w).cwiseProduct(mask);
+    }
+    void at(double tau, Vec3& r, Vec3& v, Vec3& acc) const {
+        const double c = std::cos(w * tau), sn = std::sin(w * tau);
+        r = p0 + p1 * tau + pc * c + ps * sn;
+        v = p1 + w * (ps * c - pc * sn);
+        acc = -w * w * (pc * c + ps * sn);
+    }
+};
+
+/// The local minima of |r(t)| for the motion h (τ = t − t0) on [t0, t1], by the roots of r·ṙ
+/// where the second derivative |ṙ|² + r·r̈ is positive.
+std::optional<Approach> minimum(const Harmonic& h, double t0, double t1, bool interior_only) {
     if (!std::isfinite(t0) || !std::isfinite(t1) || t1 < t0)
         throw std::invalid_argument(
             fmt::format("closest_approach: needs a finite window t0 <= t1, got [{}, {}]", t0, t1));
     std::optional<Approach> best;
-    auto consider = [&](double t, double d) {
+    Vec3 r, v, a;
+    auto consider = [&](double t) {
+        h.at(t - t0, r, v, a);
+        const double d = r.norm();
         if (!best || d < best->distance) best = Approach{t, d};
     };
     if (!interior_only) {
-        consider(t0, at(t0).template head<3>().norm());
-        consider(t1, at(t1).template head<3>().norm());
+        consider(t0);
+        consider(t1);
     }
     if (t1 == t0) return best;
     auto g = [&](double t) {
-        const State s = at(t);
-        return s.template head<3>().dot(s.template tail<3>());
+        h.at(t - t0, r, v, a);
+        return r.dot(v);
     };
-    const double step = std::min(period(omega) / samples_per_period, (t1 - t0) / 16.0);
-    const RootWindow w{t0, t1, !interior_only};
-    for (double t : find_roots(g, w, step, std::numeric_limits<std::size_t>::max())) {
+    const double step = std::min(period(h.w) / samples_per_period, (t1 - t0) / 16.0);
+    const RootWindow win{t0, t1, !interior_only};
+    for (double t : find_roots(g, win, step, std::numeric_limits<std::size_t>::max())) {
         if (interior_only && t1 - t <= root_tolerance(t1)) continue; // the window's end
-        const State s = at(t);
-        const double curvature = s.tail<3>().squaredNorm() + s.head<3>().dot(accel(s));
-        if (curvature > 0.0) consider(t, s.head<3>().norm());
+        h.at(t - t0, r, v, a);
+        if (v.squaredNorm() + r.dot(a) > 0.0) consider(t);
     }
     return best;
 }
@@ -53,10 +76,7 @@ std::optional<Approach> minimum(const At& at, const Acc& accel, double t0, doubl
 
 std::optional<Approach> closest_approach(const State& rel0, double t0, double t1, double omega,
                                          bool interior_only) {
-    const Mat6 F = system_matrix(omega);
-    auto at = [&](double t) { return State(propagate(rel0, t - t0, omega)); };
-    auto accel = [&](const State& s) { return Vec3((F * s).tail<3>()); };
-    return minimum(at, accel, t0, t1, omega, interior_only);
+    return minimum(Harmonic(rel0, omega, Vec3::Ones()), t0, t1, interior_only);
 }
 
 PassiveSafety passive_safety(const State& rel, double t, double omega, double u) {
@@ -64,23 +84,9 @@ PassiveSafety passive_safety(const State& rel, double t, double omega, double u)
         throw std::invalid_argument("passive_safety: needs a finite state, time and argument of latitude");
     const double w = omega, T = period(w);
     PassiveSafety out;
-    // over one period from t: the roots of y ẏ + z ż where its derivative ẏ² + ż² + y ÿ + z z̈
-    // is positive, ÿ and z̈ from eq. (1)
-    const Mat6 F = system_matrix(w);
+    // over one period from t (the motion in that plane is periodic), the ends included
+    out.min_radial_cross_track = *minimum(Harmonic(rel, w, Vec3(0.0, 1.0, 1.0)), t, t + T, false);
     auto full = [&](double tt) { return State(propagate(rel, tt - t, w)); };
-    auto g = [&](double tt) {
-        const State x = full(tt);
-        return x[1] * x[4] + x[2] * x[5];
-    };
-    Approach best{t, std::hypot(rel[1], rel[2])};
-    for (double tt : find_roots(g, RootWindow{t, t + T, true}, T / samples_per_period,
-                                std::numeric_limits<std::size_t>::max())) {
-        const State x = full(tt), dx = F * x;
-        if (x[4] * x[4] + x[5] * x[5] + x[1] * dx[4] + x[2] * dx[5] <= 0.0) continue;
-        const double d = std::hypot(x[1], x[2]);
-        if (d < best.distance) best = Approach{tt, d};
-    }
-    out.min_radial_cross_track = best;
     // e/i vectors from the state where u = 0: z(u) = z̄ + (z* − z̄) cos u + (ż*/ω) sin u,
     // z̄ = 4 z* + 2 ẋ*/ω, and y(u) = y* cos u + (ẏ*/ω) sin u (eq. 1)
     const State z = full(t - std::remainder(u, 2.0 * pi) / w); // y, z, ẋ, ẏ, ż are T-periodic

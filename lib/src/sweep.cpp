@@ -187,15 +187,10 @@ std::string grid_identity(const SweepGrid& g) {
 
 CommandOptions parse_command(const std::vector<std::string>& words, const std::string& source) {
     CommandOptions o;
-    CLI::App app{"massx sweep command", "massx"};
-    app.require_subcommand(1);
-    // the command line's own declarations; Monte Carlo threads default to 1 (the sweep runs
-    // points in parallel, and the numbers do not depend on the thread count)
-    setup_commands(app, o, 1);
-    std::vector<std::string> args(words.rbegin(), words.rend());
-    args.insert(args.begin(), "(each point's scenario)"); // the scenario positional, last
     try {
-        app.parse(args);
+        // the command line's own declarations; Monte Carlo threads default to 1 (the sweep runs
+        // points in parallel, and the numbers do not depend on the thread count)
+        o = parse_command_words(words, 1, "(each point's scenario)");
     } catch (const CLI::ParseError& e) {
         fail(source, "/command", std::string("not a massx command: ") + e.what());
     }

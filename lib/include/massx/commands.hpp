@@ -96,6 +96,14 @@ struct CommandOptions {
 /// `threads_default` is --threads' default (the command line: the cores; the sweep: 1).
 void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default);
 
+/// Parses one subcommand's words as the command line does, without the scenario (e.g.
+/// {"error-budget", "--plan", "min-dv"}: the scenario positional gets `placeholder`, last), with
+/// setup_commands' declarations, defaults and validators. Throws CLI::ParseError as CLI11 words
+/// it. Shared by the sweep (a grid's "command") and the Python module (keyword arguments).
+[[nodiscard]] CommandOptions parse_command_words(const std::vector<std::string>& words,
+                                                 unsigned threads_default,
+                                                 const std::string& placeholder = "(the scenario)");
+
 /// The subcommands that take a scenario, in order.
 [[nodiscard]] const std::vector<std::string>& command_names();
 

@@ -56,6 +56,19 @@ void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default) 
         app.get_subcommand(n)->final_callback([&o, n] { o.name = n; });
 }
 
+CommandOptions parse_command_words(const std::vector<std::string>& words,
+                                   unsigned threads_default, const std::string& placeholder) {
+    CommandOptions o;
+    CLI::App app{"massx", "massx"};
+    app.require_subcommand(1);
+    setup_commands(app, o, threads_default);
+    // CLI11 parses a vector given in reverse order
+    std::vector<std::string> args(words.rbegin(), words.rend());
+    args.insert(args.begin(), placeholder);
+    app.parse(args);
+    return o;
+}
+
 Outcome run_command(const CommandOptions& o, const Scenario& sc) {
     if (o.name == "propagate") return run_propagate(o.propagate, sc);
     if (o.name == "exchange") return run_exchange(o.exchange, sc);

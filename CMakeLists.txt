@@ -15,10 +15,23 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
+# The Python module (python/): on when pybind11 is found. It is built for Debian's python3
+# (/usr/bin/python3, where numpy and the other Debian packages are), not a python3 that comes
+# first on PATH (e.g. pyenv's): override with -DPython_EXECUTABLE=...
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG QUIET)
+option(MASSX_BUILD_PYTHON "Build the Python module massx (python/; needs pybind11)" ${pybind11_FOUND})
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(lib)
 add_subdirectory(app)
+if(MASSX_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(MASSX_BUILD_TESTS)
   enable_testing()

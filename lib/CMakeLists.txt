@@ -27,6 +27,10 @@ target_compile_features(massx_core PUBLIC cxx_std_20)
 target_link_libraries(massx_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11 Boost::headers
   PRIVATE NLopt::nlopt fmt::fmt)
+if(MASSX_BUILD_PYTHON)
+  # linked into the Python extension, a shared object
+  set_target_properties(massx_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 target_compile_definitions(massx_core PRIVATE MASSX_VERSION="${PROJECT_VERSION}")
 include(GNUInstallDirs)
 install(TARGETS massx_core ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

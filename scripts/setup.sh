@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev libcli11-dev nlohmann-json3-dev libfmt-dev libboost-dev
   libgtest-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy python3-scipy
+  python3-dev pybind11-dev pybind11-json-dev python3-pytest
   clang libclang-rt-14-dev clang-tidy
 )
 

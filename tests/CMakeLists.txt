@@ -48,3 +48,24 @@ add_test(NAME cli.same_as_sweep COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SO
 # Issue 12: docs/truth.md's table is what massx truth gives now.
 add_test(NAME truth.table COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/truth_table.py
          --massx $<TARGET_FILE:massx> --root ${PROJECT_SOURCE_DIR} --check)
+
+# Issue 15: import massx against the CLI (python/tests/test_massx.py), with Debian's python3 and
+# pytest (python3-pytest). In a sanitizer build (the debug preset, which CI runs) the extension
+# carries ASan + UBSan but python3 does not: the runtimes are preloaded (the ASan runtime must
+# come first in the process) and leak detection is off for this test only, since CPython keeps
+# its interpreter state alive at exit; the other sanitizer checks stay on and halt the test.
+if(MASSX_BUILD_PYTHON)
+  set(MASSX_PYTEST_ENV "MASSX_CLI=$<TARGET_FILE:massx>" "MASSX_ROOT=${PROJECT_SOURCE_DIR}"
+      "PYTHONPATH=$<TARGET_FILE_DIR:massx_python>")
+  if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE MASSX_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                    OUTPUT_VARIABLE MASSX_LIBUBSAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND MASSX_PYTEST_ENV "LD_PRELOAD=${MASSX_LIBASAN}:${MASSX_LIBUBSAN}"
+         "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1")
+  endif()
+  add_test(NAME python.pytest COMMAND ${MASSX_DEBIAN_PYTHON} -m pytest -q -p no:cacheprovider
+           ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${MASSX_PYTEST_ENV}" TIMEOUT 1800)
+endif()

@@ -1,0 +1,633 @@
+// massx for Python (pybind11): the subcommands, and vectorised CW building blocks for studies.
+//
+// A subcommand function turns its keyword arguments into the command line's words
+// (te=1806 -> "--te 1806.0"), parses them with the command line's own declarations
+// (massx::parse_command_words: the same defaults, validators and messages) and runs the same
+// massx::run_command as `massx SUBCOMMAND SCENARIO --json`. Its answer is the CLI's JSON report,
+// as Python dicts and lists (propagate's states and --trajectory as NumPy arrays).
+// Exceptions mirror the exit codes: massx.InputError (2), massx.NoAnswer (1), RuntimeError (3).
+// The GIL is released while the library computes.
+
+#include "massx/commands.hpp"
+#include "massx/cw.hpp"
+#include "massx/exchange.hpp"
+#include "massx/frames.hpp"
+#include "massx/scenario.hpp"
+#include "massx/sweep.hpp"
+
+#include <pybind11/numpy.h>
+#include <pybind11/eval.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11_json/pybind11_json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <unistd.h>
+
+namespace py = pybind11;
+using ojson = nlohmann::ordered_json;
+
+namespace {
+
+/// A validated scenario and the document it was read from (for to_dict).
+struct PyScenario {
+    massx::Scenario sc;
+    nlohmann::json doc;
+};
+
+unsigned cores() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+/// An ordered JSON value as Python objects, in the report's key order.
+py::object to_python(const ojson& j) {
+    switch (j.type()) {
+    case ojson::value_t::null: return py::none();
+    case ojson::value_t::boolean: return py::bool_(j.get<bool>());
+    case ojson::value_t::number_integer: return py::int_(j.get<std::int64_t>());
+    case ojson::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case ojson::value_t::number_float: return py::float_(j.get<double>());
+    case ojson::value_t::string: return py::str(j.get_ref<const std::string&>());
+    case ojson::value_t::array: {
+        py::list l;
+        for (const auto& v : j) l.append(to_python(v));
+        return l;
+    }
+    case ojson::value_t::object: {
+        py::dict d;
+        for (const auto& [k, v] : j.items()) d[py::str(k)] = to_python(v);
+        return d;
+    }
+    default: throw std::logic_error("massx: a JSON value of no known type");
+    }
+}
+
+/// Rows of (t, position, velocity) as {"t": (N,), "position": (N, 3), "velocity": (N, 3)}.
+struct Track {
+    std::vector<double> t, rv; // rv: 6 per row
+    [[nodiscard]] py::dict arrays() const {
+        const auto n = static_cast<py::ssize_t>(t.size());
+        py::array_t<double> tt(n), pos({n, py::ssize_t{3}}), vel({n, py::ssize_t{3}});
+        auto T = tt.mutable_unchecked<1>();
+        auto P = pos.mutable_unchecked<2>();
+        auto V = vel.mutable_unchecked<2>();
+        for (py::ssize_t i = 0; i < n; ++i) {
+            T(i) = t[static_cast<std::size_t>(i)];
+            for (py::ssize_t k = 0; k < 3; ++k) {
+                P(i, k) = rv[static_cast<std::size_t>(6 * i + k)];
+                V(i, k) = rv[static_cast<std::size_t>(6 * i + 3 + k)];
+            }
+        }
+        py::dict d;
+        d["t"] = tt;
+        d["position"] = pos;
+        d["velocity"] = vel;
+        return d;
+    }
+};
+
+/// propagate's "states" list of {"t", "position", "velocity"} as one Track.
+py::dict states_arrays(const ojson& states) {
+    Track tr;
+    for (const auto& s : states) {
+        tr.t.push_back(s["t"].get<double>());
+        for (const char* k : {"position", "velocity"})
+            for (const auto& x : s[k]) tr.rv.push_back(x.get<double>());
+    }
+    return tr.arrays();
+}
+
+/// A --trajectory CSV file (t,body,x,y,z,vx,vy,vz; "#" comments, a header line) as one Track
+/// per body, in the order the bodies first appear.
+py::dict read_trajectory(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("massx: cannot read back the trajectory file " + path);
+    std::vector<std::string> order;
+    std::map<std::string, Track> bodies;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#' || line.rfind("t,", 0) == 0) continue;
+        std::stringstream ss(line);
+        std::string field, body;
+        std::getline(ss, field, ',');
+        const double t = std::stod(field);
+        std::getline(ss, body, ',');
+        auto [it, fresh] = bodies.try_emplace(body);
+        if (fresh) order.push_back(body);
+        it->second.t.push_back(t);
+        // strtod reads the 17 significant digits back to the same doubles
+        while (std::getline(ss, field, ',')) it->second.rv.push_back(std::strtod(field.c_str(), nullptr));
+    }
+    py::dict d;
+    for (const auto& b : order) d[py::str(b)] = bodies.at(b).arrays();
+    return d;
+}
+
+/// A temporary file name, removed when this goes out of scope.
+struct TempFile {
+    std::string path;
+    explicit TempFile(const char* suffix) {
+        std::string tmpl = (std::filesystem::temp_directory_path() / "massx-py-XXXXXX").string() + suffix;
+        const int fd = ::mkstemps(tmpl.data(), static_cast<int>(std::char_traits<char>::length(suffix)));
+        if (fd < 0) throw std::runtime_error("massx: cannot create a temporary file in " + tmpl);
+        ::close(fd);
+        path = tmpl;
+    }
+    TempFile(const TempFile&) = delete;
+    TempFile& operator=(const TempFile&) = delete;
+    ~TempFile() { std::remove(path.c_str()); }
+};
+
+/// A keyword argument as the command line's word: strings as they are, integers in full,
+/// other numbers as Python's repr of the float (which reads back to the same double).
+std::string word(const py::handle& v) {
+    if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+    if (PyBool_Check(v.ptr())) return v.cast<bool>() ? "true" : "false";
+    if (py::hasattr(v, "__index__")) return py::str(py::int_(py::reinterpret_borrow<py::object>(v)));
+    if (py::hasattr(v, "__float__")) return py::repr(py::float_(py::reinterpret_borrow<py::object>(v)));
+    return py::str(v);
+}
+
+struct Words {
+    std::vector<std::string> w;
+    explicit Words(std::initializer_list<std::string> first) : w(first) {}
+    Words& option(const char* name, const py::object& v) {
+        if (!v.is_none()) {
+            w.emplace_back(name);
+            w.push_back(word(v));
+        }
+        return *this;
+    }
+    Words& flag(const char* name, bool on) {
+        if (on) w.emplace_back(name);
+        return *this;
+    }
+};
+
+[[noreturn]] void raise_no_answer(const std::string& reason, py::object report) {
+    const py::object cls = py::module_::import("massx").attr("NoAnswer");
+    const py::object e = cls(reason, std::move(report));
+    PyErr_SetObject(cls.ptr(), e.ptr());
+    throw py::error_already_set();
+}
+
+/// Runs one subcommand given by its words on a scenario, as `massx WORDS SCENARIO --json`.
+/// `trajectory`: None, a file name (written as --trajectory writes it) or True (read back into
+/// the report's "trajectory" key as NumPy arrays).
+py::object run(const PyScenario& s, const Words& words, const py::object& trajectory = py::none()) {
+    massx::CommandOptions o;
+    try {
+        o = massx::parse_command_words(words.w, cores());
+    } catch (const CLI::ParseError& e) {
+        throw massx::InputError(e.what()); // the line the CLI prints
+    }
+    // the options of the subcommand given (common() names it)
+    auto& common = const_cast<massx::CommonOptions&>(std::as_const(o).common());
+    common.json = true;
+    std::optional<TempFile> tmp;
+    if (py::isinstance<py::bool_>(trajectory)) {
+        if (trajectory.cast<bool>()) {
+            tmp.emplace(".csv");
+            common.trajectory = tmp->path;
+        }
+    } else if (!trajectory.is_none()) {
+        common.trajectory = py::str(trajectory);
+    }
+    massx::Outcome out;
+    {
+        const py::gil_scoped_release free;
+        out = massx::run_command(o, s.sc);
+    }
+    py::object report = out.json.is_null() ? py::object(py::none()) : to_python(out.json);
+    if (o.name == "propagate" && out.json.contains("states"))
+        report["states"] = states_arrays(out.json["states"]);
+    if (!out.answered) raise_no_answer(out.reason, report);
+    if (tmp) report["trajectory"] = read_trajectory(tmp->path);
+    return report;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenarios
+
+/// Finite numbers only: JSON text cannot carry NaN or infinity, a dict can.
+void check_finite(const nlohmann::json& j, const std::string& at, const std::string& source) {
+    if (j.is_number_float() && !std::isfinite(j.get<double>()))
+        throw massx::InputError(source + ": " + (at.empty() ? "/" : at) +
+                                ": must be a finite number, got " + py::repr(py::float_(j.get<double>())).cast<std::string>());
+    if (j.is_object())
+        for (const auto& [k, v] : j.items()) check_finite(v, at + "/" + k, source);
+    if (j.is_array())
+        for (std::size_t i = 0; i < j.size(); ++i) check_finite(j[i], at + "/" + std::to_string(i), source);
+}
+
+PyScenario scenario_load(const py::object& path) {
+    const std::string p = py::str(py::module_::import("os").attr("fspath")(path));
+    PyScenario s;
+    s.sc = massx::load_scenario(p);
+    std::ifstream in(p);
+    s.doc = nlohmann::json::parse(in);
+    return s;
+}
+
+PyScenario scenario_from_dict(const py::object& d, const std::string& source) {
+    PyScenario s;
+    try {
+        s.doc = pyjson::to_json(d);
+    } catch (const std::runtime_error& e) {
+        throw massx::InputError(source + ": not JSON data: " + e.what());
+    }
+    check_finite(s.doc, "", source);
+    s.sc = massx::parse_scenario(s.doc.dump(), source);
+    return s;
+}
+
+const PyScenario& scenario_of(const py::object& o) {
+    if (py::isinstance<PyScenario>(o)) return o.cast<const PyScenario&>();
+    throw py::type_error("massx: expected a massx.Scenario (Scenario.load(path) or Scenario.from_dict(d)), got " +
+                         py::repr(py::type::of(o)).cast<std::string>());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Vectorised building blocks
+
+using darray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::vector<py::ssize_t> shape_of(const py::array& a) { return {a.shape(), a.shape() + a.ndim()}; }
+
+template <class... Tail> std::vector<py::ssize_t> with(std::vector<py::ssize_t> s, Tail... tail) {
+    (s.push_back(tail), ...);
+    return s;
+}
+
+darray cw_stm(const darray& tau, double omega) {
+    massx::check_mean_motion(omega, "massx.cw_stm");
+    darray out(with(shape_of(tau), 6, 6));
+    const double* t = tau.data();
+    double* o = out.mutable_data();
+    const py::gil_scoped_release free;
+    for (py::ssize_t i = 0; i < tau.size(); ++i) {
+        const massx::Mat6 p = massx::stm(t[i], omega);
+        Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(o + 36 * i) = p;
+    }
+    return out;
+}
+
+massx::State state_of(const darray& a, const char* what) {
+    if (a.size() != 6) throw massx::InputError(std::string(what) + ": a state of 6 numbers (x, y, z, vx, vy, vz)");
+    return Eigen::Map<const massx::State>(a.data());
+}
+
+darray cw_propagate(const darray& state, const darray& tau, double omega) {
+    massx::check_mean_motion(omega, "massx.cw_propagate");
+    const massx::State x0 = state_of(state, "massx.cw_propagate: state");
+    darray out(with(shape_of(tau), 6));
+    const double* t = tau.data();
+    double* o = out.mutable_data();
+    const py::gil_scoped_release free;
+    for (py::ssize_t i = 0; i < tau.size(); ++i)
+        Eigen::Map<massx::State>(o + 6 * i) = massx::propagate(x0, t[i], omega);
+    return out;
+}
+
+void check_times(const darray& t, const char* what) {
+    const double* p = t.data();
+    for (py::ssize_t i = 0; i < t.size(); ++i)
+        if (!std::isfinite(p[i]) || std::abs(p[i]) > massx::max_time)
+            throw massx::InputError(std::string(what) + ": must be finite times within 1e12 s, got " +
+                                    py::repr(py::float_(p[i])).cast<std::string>() + " at index " +
+                                    std::to_string(i));
+}
+
+darray body_states(const py::object& scenario, const darray& t, const std::string& body) {
+    const massx::Scenario& sc = scenario_of(scenario).sc;
+    if (body != "thrower" && body != "catcher")
+        throw massx::InputError("massx.states: body: thrower or catcher, got \"" + body + "\"");
+    check_times(t, "massx.states: t");
+    const massx::Body& b = body == "catcher" ? sc.problem.catcher : sc.problem.thrower;
+    darray out(with(shape_of(t), 6));
+    const double* tt = t.data();
+    double* o = out.mutable_data();
+    const py::gil_scoped_release free;
+    for (py::ssize_t i = 0; i < t.size(); ++i) // as propagate samples them (cw.cpp)
+        Eigen::Map<massx::State>(o + 6 * i) =
+            massx::from_paper(massx::propagate(b.state, tt[i] - sc.problem.epoch, sc.problem.omega), sc.frame);
+    return out;
+}
+
+py::object drift_stop_dvx(const py::object& scenario, const py::object& payload_mass) {
+    massx::ExchangeProblem p = scenario_of(scenario).sc.problem;
+    if (payload_mass.is_none()) return py::float_(massx::drift_stop_dvx(p));
+    const darray m = payload_mass.cast<darray>();
+    darray out(shape_of(m));
+    const double* mm = m.data();
+    double* o = out.mutable_data();
+    for (py::ssize_t i = 0; i < m.size(); ++i) {
+        p.payload_mass = mm[i];
+        massx::validate_fields(p); // the masses' limits, naming payload.mass
+        o[i] = massx::drift_stop_dvx(p);
+    }
+    return out;
+}
+
+py::object throw_dv(const py::object& scenario, const py::object& t_e, const py::object& t_m,
+                    bool with_status) {
+    const massx::Scenario& sc = scenario_of(scenario).sc;
+    const py::object b = py::module_::import("numpy").attr("broadcast_arrays")(t_e.cast<darray>(), t_m.cast<darray>());
+    const darray te = b.attr("__getitem__")(0).cast<darray>(), tm = b.attr("__getitem__")(1).cast<darray>();
+    check_times(te, "massx.throw_dv: t_e");
+    check_times(tm, "massx.throw_dv: t_m");
+    darray dv(with(shape_of(te), 3));
+    py::array_t<std::int8_t> status(shape_of(te));
+    const double *e = te.data(), *m = tm.data();
+    double* o = dv.mutable_data();
+    std::int8_t* st = status.mutable_data();
+    {
+        const py::gil_scoped_release free;
+        const massx::ExchangeProblem& p = sc.problem;
+        for (py::ssize_t i = 0; i < te.size(); ++i) {
+            // as massx::exchange() throws (exchange.cpp), in the scenario's frame (report.cpp)
+            const massx::ThrowSolution s = massx::solve_throw(
+                massx::thrower_state(p, e[i]), massx::catcher_state(p, e[i]), m[i] - e[i], p.omega);
+            st[i] = static_cast<std::int8_t>(s.status);
+            Eigen::Map<massx::Vec3>(o + 3 * i) =
+                s.status == massx::ThrowStatus::ok ? massx::from_paper(s.dv, sc.frame)
+                                                   : massx::Vec3::Constant(std::nan(""));
+        }
+    }
+    if (with_status) return py::make_tuple(dv, status);
+    return dv;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sweeps
+
+py::object sweep(const py::object& grid, const py::object& jobs, const py::object& shard,
+                 bool resume, const py::object& out) {
+    massx::SweepGrid g;
+    if (py::isinstance<py::dict>(grid)) {
+        check_finite(pyjson::to_json(grid), "", "grid");
+        // Python's json keeps the dict's order: the grid's identity is that of the same file
+        const std::string text = py::str(py::module_::import("json").attr("dumps")(grid));
+        g = massx::parse_grid(text, "grid", std::filesystem::current_path().string());
+    } else {
+        g = massx::load_grid(py::str(py::module_::import("os").attr("fspath")(grid)));
+    }
+    massx::SweepOptions so;
+    so.jobs = jobs.is_none() ? cores() : jobs.cast<unsigned>();
+    if (so.jobs < 1 || so.jobs > 256) throw massx::InputError("--jobs: must be in [1, 256]");
+    if (!shard.is_none()) {
+        const auto t = shard.cast<std::pair<std::size_t, std::size_t>>();
+        so.shard = t.first;
+        so.shards = t.second;
+    }
+    so.resume = resume;
+    std::optional<TempFile> tmp;
+    if (out.is_none()) {
+        tmp.emplace(g.csv ? ".csv" : ".jsonl");
+        std::remove(tmp->path.c_str()); // run_sweep refuses an existing file without resume
+        so.out_path = tmp->path;
+    } else {
+        so.out_path = py::str(py::module_::import("os").attr("fspath")(out));
+    }
+    {
+        const py::gil_scoped_release free;
+        (void)massx::run_sweep(g, so);
+    }
+    std::ifstream in(so.out_path);
+    py::list rows;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        if (g.csv) rows.append(py::str(line));
+        else rows.append(to_python(ojson::parse(line)));
+    }
+    return rows;
+}
+
+/// For bench/python_bench.py: the seconds of each of `repeats` library calls run_command(o, sc),
+/// the words parsed once beforehand (or, with parse, at every call as a Python call parses
+/// them): what a Python call costs without the binding.
+std::vector<double> library_seconds(const py::object& scenario, const std::vector<std::string>& words,
+                                    int repeats, bool parse) {
+    const massx::Scenario& sc = scenario_of(scenario).sc;
+    massx::CommandOptions o = massx::parse_command_words(words, cores());
+    std::vector<double> out;
+    const py::gil_scoped_release free;
+    for (int i = 0; i < repeats; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        if (parse) o = massx::parse_command_words(words, cores());
+        const_cast<massx::CommonOptions&>(std::as_const(o).common()).json = true;
+        const massx::Outcome r = massx::run_command(o, sc);
+        out.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        if (r.json.is_null()) throw std::logic_error("massx._library_seconds: no report");
+    }
+    return out;
+}
+
+} // namespace
+
+PYBIND11_MODULE(massx, m) {
+    m.doc() = R"(massx: satellite formation flying controlled by mass exchange, from Python.
+
+One satellite throws a payload that another catches (Clohessy-Wiltshire relative motion;
+Shestakov & Ivanov, KIAM preprint 69, 2014). Units are SI (m, m/s, s, kg, rad); times are
+absolute (s, the scenario's epoch included); vectors are in the scenario's frame ("paper",
+"rsw" or "lvlh", README "Frames") unless a function says otherwise; the constants C1..C6 are
+always those of eq. (4) in the paper's frame.
+
+Each subcommand function returns what `massx SUBCOMMAND SCENARIO --json` prints, parsed
+(dicts and lists; propagate's states and trajectories as NumPy arrays). Bad input raises
+massx.InputError with the CLI's message (the JSON path or option and the value); a valid
+question without an answer raises massx.NoAnswer (the CLI's exit code 1) with the reason and
+the report, when the CLI prints one. The GIL is released while the library computes.)";
+    m.attr("__version__") = MASSX_VERSION;
+
+    py::register_exception<massx::InputError>(m, "InputError", PyExc_ValueError);
+    m.attr("InputError").attr("__doc__") =
+        "Bad input: a scenario field (the message names its JSON path and value), a file, or an "
+        "option (named as on the command line, e.g. --te). The CLI's exit code 2.";
+    py::exec(R"(
+class NoAnswer(Exception):
+    """A valid question without an answer (the CLI's exit code 1): no root in the window, a
+    singular transfer, no feasible throw, no minimum. `reason` is the CLI's one line;
+    `report` the JSON report the CLI prints with it (a dict), or None when it prints none."""
+
+    def __init__(self, reason, report=None):
+        super().__init__(reason)
+        self.reason = reason
+        self.report = report
+)",
+             m.attr("__dict__"));
+
+    py::class_<PyScenario>(m, "Scenario", R"(A validated scenario (README "Scenario files").
+
+Immutable: change its dict and read it again, Scenario.from_dict(d).)")
+        .def_static("load", &scenario_load, py::arg("path"),
+                    "Reads and validates a scenario file (JSON, SI units, vectors in its frame). "
+                    "Raises InputError with the CLI's message: the JSON path and the value.")
+        .def_static("from_dict", &scenario_from_dict, py::arg("d"), py::arg("source") = "scenario",
+                    "Validates a scenario given as a dict, as Scenario.load validates a file; "
+                    "`source` names it in messages where the CLI names the file. NaN and "
+                    "infinity are refused with their JSON path.")
+        .def("to_dict", [](const PyScenario& s) { return pyjson::from_json(s.doc); },
+             "The scenario as a dict, as it was given (from_dict(to_dict()) is the same scenario).")
+        .def_property_readonly("name", [](const PyScenario& s) { return s.sc.name; })
+        .def_property_readonly("source", [](const PyScenario& s) { return s.sc.source; },
+                               "The file name, or from_dict's source: how messages name it.")
+        .def_property_readonly("frame", [](const PyScenario& s) { return std::string(massx::frame_name(s.sc.frame)); },
+                               "The frame of the scenario's vectors: paper, rsw or lvlh.")
+        .def_property_readonly("mean_motion", [](const PyScenario& s) { return s.sc.problem.omega; },
+                               "Mean motion of the reference orbit, 1/s.")
+        .def_property_readonly("epoch", [](const PyScenario& s) { return s.sc.problem.epoch; },
+                               "Absolute time at which the states hold, s.")
+        .def("__repr__", [](const PyScenario& s) {
+            return "massx.Scenario(" + py::repr(py::str(s.sc.name)).cast<std::string>() + ", source=" +
+                   py::repr(py::str(s.sc.source)).cast<std::string>() + ")";
+        });
+
+    const auto none = py::none();
+    m.def(
+        "propagate",
+        [](const py::object& sc, const py::object& body, const py::object& to, const py::object& step) {
+            return run(scenario_of(sc), Words{"propagate"}.option("--body", body).option("--to", to).option("--step", step));
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("body") = none, py::arg("to") = none, py::arg("step") = none,
+        R"(massx propagate: one satellite's CW orbit, sampled (paper 1.1).
+
+body: "thrower" (default) or "catcher"; to: end time, absolute s (default epoch + 1 period);
+step: s (default 1/24 period). Returns the CLI's JSON report: the constants C (eq. 4, paper
+frame, m), A, B (m), phi, psi (rad), drift_per_rev (m), and "states" as NumPy arrays
+{"t": (N,) s, "position": (N, 3) m, "velocity": (N, 3) m/s} in the scenario's frame.)");
+    m.def(
+        "exchange",
+        [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& trajectory) {
+            return run(scenario_of(sc), Words{"exchange"}.option("--te", te).option("--tm", tm), trajectory);
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none,
+        py::arg("trajectory") = none,
+        R"(massx exchange: one throw at t_e caught at t_m (paper 1.2-1.3).
+
+te, tm: absolute s (default: the scenario's throw block). Returns the CLI's JSON report: the
+throw (dv in m/s, scenario frame), the states at each event, the orbits after. trajectory:
+a file name (written as --trajectory writes it) or True: the report gains "trajectory",
+{body: {"t", "position", "velocity"}} NumPy arrays for thrower, payload, catcher and relative
+(thrower - catcher after the exchange), scenario frame, from the epoch to one period after
+the catch. Raises NoAnswer when no throw reaches the catcher.)");
+    m.def(
+        "solve_drift_stop",
+        [](const py::object& sc, const py::object& roots, const py::object& window, const py::object& te,
+           bool both_closed, const py::object& trajectory) {
+            return run(scenario_of(sc),
+                       Words{"solve-drift-stop"}.option("--roots", roots).option("--window", window).option("--te", te).flag("--both-closed", both_closed),
+                       trajectory);
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("roots") = none, py::arg("window") = none,
+        py::arg("te") = none, py::arg("both_closed") = false, py::arg("trajectory") = none,
+        R"(massx solve-drift-stop: catch times that stop the relative drift, C1bar = 0 (paper 2.1).
+
+roots: how many (default 3); window: the longest flight t_m - t_e, s; te: throw time,
+absolute s; both_closed: close both orbits (2.2). Returns the CLI's JSON report (solutions in
+increasing t_m, dv in m/s in the scenario's frame). trajectory as for exchange (first root).)");
+    m.def(
+        "optimize",
+        [](const py::object& sc, const std::string& objective, const py::object& trajectory) {
+            return run(scenario_of(sc), Words{"optimize", objective}, trajectory);
+        },
+        py::arg("scenario"), py::arg("objective"), py::kw_only(), py::arg("trajectory") = none,
+        R"(massx optimize: the best drift-stopping throw in the scenario's search window (paper 3).
+
+objective: "closest", "min-dv" or "min-time". Returns the CLI's JSON report: "best" (t_e,
+t_m in absolute s, dv in m/s in the scenario's frame), the local optima, the window.
+trajectory as for exchange. Releases the GIL.)");
+    m.def(
+        "error_budget",
+        [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
+           const py::object& samples, const py::object& seed, const py::object& threads) {
+            return run(scenario_of(sc), Words{"error-budget"}
+                                             .option("--te", te)
+                                             .option("--tm", tm)
+                                             .option("--plan", plan)
+                                             .option("--samples", samples)
+                                             .option("--seed", seed)
+                                             .option("--threads", threads));
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none, py::arg("plan") = none,
+        py::arg("samples") = none, py::arg("seed") = none, py::arg("threads") = none,
+        R"(massx error-budget: how precise the throw must be (paper 4).
+
+te, tm: absolute s, or plan: "drift-stop", "closest", "min-dv" or "min-time"; samples, seed:
+the Monte Carlo (default: the scenario's errors block); threads: Monte Carlo threads (default
+all cores; the numbers do not depend on it). Returns the CLI's JSON report (miss in m, bounds
+in m/s and s, capture probability). Releases the GIL.)");
+    m.def(
+        "truth",
+        [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
+           const py::object& gravity, bool retarget, const py::object& revs, const py::object& trajectory,
+           const py::object& oem) {
+            return run(scenario_of(sc),
+                       Words{"truth"}
+                           .option("--te", te)
+                           .option("--tm", tm)
+                           .option("--plan", plan)
+                           .option("--gravity", gravity)
+                           .flag("--retarget", retarget)
+                           .option("--revs", revs)
+                           .option("--oem", oem),
+                       trajectory);
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none, py::arg("plan") = none,
+        py::arg("gravity") = none, py::arg("retarget") = false, py::arg("revs") = none,
+        py::arg("trajectory") = none, py::arg("oem") = none,
+        R"(massx truth: the plan flown in two-body (+ J2) gravity (docs/truth.md).
+
+te, tm: absolute s, or plan as for error_budget; gravity: "two-body" or "j2"; retarget:
+correct the plan; revs: revolutions of the drift fit (default 10); oem: a CCSDS OEM file to
+write. Needs orbit.inclination_deg. Returns the CLI's JSON report: the miss at t_m (m, the
+scenario's frame), the drift per revolution (m/rev). trajectory as for exchange.)");
+    // massx campaign (not in the library yet): when it lands, bind it here as the others, a
+    // Words{"campaign"} with its options, and add it to massx.pyi and to the tests' COMMANDS.
+    m.def("sweep", &sweep, py::arg("grid"), py::kw_only(), py::arg("jobs") = none, py::arg("shard") = none,
+          py::arg("resume") = false, py::arg("out") = none,
+          R"(massx sweep: a grid of scenarios through one subcommand, one row per point.
+
+grid: a grid file name or a dict (README "sweep"; a relative "base" is then relative to the
+current directory). jobs: threads (default all cores; the rows do not depend on it); shard:
+(I, N), the I-th of N contiguous blocks; resume and out as --resume and --out. Returns the
+rows in index order: dicts (JSONL grids) or the CSV lines (str). Releases the GIL.)");
+
+    m.def("cw_stm", &cw_stm, py::arg("tau"), py::arg("omega"),
+          R"(CW state transition matrix Phi(tau), eq. (1), paper frame.
+
+tau: elapsed time(s), s (any shape, any sign); omega: mean motion, 1/s. Returns an array of
+shape tau.shape + (6, 6): state(t0 + tau) = Phi(tau) @ state(t0), states (x, y, z, vx, vy, vz)
+in m and m/s.)");
+    m.def("cw_propagate", &cw_propagate, py::arg("state"), py::arg("tau"), py::arg("omega"),
+          R"(A CW state (6 numbers, m and m/s, paper frame) propagated by each tau (s, any shape):
+an array of shape tau.shape + (6,), Phi(tau) @ state.)");
+    m.def("states", &body_states, py::arg("scenario"), py::arg("t"), py::arg("body") = "thrower",
+          R"(The states of a satellite before any exchange at absolute times t (s, any shape), as
+propagate samples them: an array of shape t.shape + (6,) (m, m/s) in the scenario's frame.)");
+    m.def("drift_stop_dvx", &drift_stop_dvx, py::arg("scenario"), py::arg("payload_mass") = none,
+          R"(The closed-form along-track ejection velocity that stops the drift, m/s:
+dvx* = omega M_t M_c (C1_t - C1_c) / (m (M_t + M_c + m)), whatever t_e and t_m (README
+"Model"). With payload_mass (kg, any shape), one value per mass: an array of that shape.)");
+    m.def("throw_dv", &throw_dv, py::arg("scenario"), py::arg("t_e"), py::arg("t_m"), py::kw_only(),
+          py::arg("status") = false,
+          R"(The throw's ejection velocity dv for throws at t_e caught at t_m (absolute s; arrays,
+broadcast together), eq. (8): an array of shape broadcast(t_e, t_m).shape + (3,) in m/s in the
+scenario's frame, element by element exchange()'s throw.dv; NaN where no throw reaches the
+catcher. status=True also returns an int8 array: 0 ok, 1 nonpositive_flight_time,
+2 in_plane_singular, 3 out_of_plane_singular (massx.THROW_STATUS names them).)");
+    m.def("_library_seconds", &library_seconds, py::arg("scenario"), py::arg("words"), py::arg("repeats"), py::arg("parse") = false,
+          "For bench/python_bench.py: seconds of each library call run_command(words) in C++.");
+    m.attr("THROW_STATUS") = py::make_tuple("ok", "nonpositive_flight_time", "in_plane_singular", "out_of_plane_singular");
+}

@@ -78,6 +78,15 @@ if [ "$only" = truth ]; then
   exit 0
 fi
 
+# Python (issue 15), only when asked: scripts/bench.sh [REPETITIONS] python. import massx: a
+# call's overhead over the library, and throw_dv over 10^6 pairs against a NumPy baseline in
+# the same run (bench/python_bench.py; docs/performance.md "Python").
+if [ "$only" = python ]; then
+  echo "== python: import massx (bench/python_bench.py, $reps rounds)"
+  PYTHONPATH="$bdir/python" "$py" bench/python_bench.py --rounds "$reps" --massx "$bdir/bin/massx"
+  exit 0
+fi
+
 echo "== library (Google Benchmark, $reps repetitions, medians)"
 "$bdir"/bin/bench_massx --benchmark_filter='-^BM_truth_' --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
   --benchmark_out="$bdir/bench.json" --benchmark_out_format=json | grep -E "median|Benchmark|---"

@@ -173,9 +173,9 @@ struct Words {
     }
 };
 
-[[noreturn]] void raise_no_answer(const std::string& reason, py::object report) {
+[[noreturn]] void raise_no_answer(const std::string& reason, const py::object& report) {
     const py::object cls = py::module_::import("massx").attr("NoAnswer");
-    const py::object e = cls(reason, std::move(report));
+    const py::object e = cls(reason, report);
     PyErr_SetObject(cls.ptr(), e.ptr());
     throw py::error_already_set();
 }
@@ -223,10 +223,16 @@ void check_finite(const nlohmann::json& j, const std::string& at, const std::str
     if (j.is_number_float() && !std::isfinite(j.get<double>()))
         throw massx::InputError(source + ": " + (at.empty() ? "/" : at) +
                                 ": must be a finite number, got " + py::repr(py::float_(j.get<double>())).cast<std::string>());
+    auto child = [&](const std::string& key) {
+        std::string p = at;
+        p += '/';
+        p += key;
+        return p;
+    };
     if (j.is_object())
-        for (const auto& [k, v] : j.items()) check_finite(v, at + "/" + k, source);
+        for (const auto& [k, v] : j.items()) check_finite(v, child(k), source);
     if (j.is_array())
-        for (std::size_t i = 0; i < j.size(); ++i) check_finite(j[i], at + "/" + std::to_string(i), source);
+        for (std::size_t i = 0; i < j.size(); ++i) check_finite(j[i], child(std::to_string(i)), source);
 }
 
 PyScenario scenario_load(const py::object& path) {

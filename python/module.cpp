@@ -515,11 +515,14 @@ frame, m), A, B (m), phi, psi (rad), drift_per_rev (m), and "states" as NumPy ar
 {"t": (N,) s, "position": (N, 3) m, "velocity": (N, 3) m/s} in the scenario's frame.)");
     m.def(
         "exchange",
-        [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& trajectory) {
-            return run(scenario_of(sc), Words{"exchange"}.option("--te", te).option("--tm", tm), trajectory);
+        [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& trajectory,
+           const py::object& safety_revs) {
+            return run(scenario_of(sc),
+                       Words{"exchange"}.option("--te", te).option("--tm", tm).option("--safety-revs", safety_revs),
+                       trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none,
-        py::arg("trajectory") = none,
+        py::arg("trajectory") = none, py::arg("safety_revs") = none,
         R"(massx exchange: one throw at t_e caught at t_m (paper 1.2-1.3).
 
 te, tm: absolute s (default: the scenario's throw block). Returns the CLI's JSON report: the
@@ -527,33 +530,43 @@ throw (dv in m/s, scenario frame), the states at each event, the orbits after. t
 a file name (written as --trajectory writes it) or True: the report gains "trajectory",
 {body: {"t", "position", "velocity"}} NumPy arrays for thrower, payload, catcher and relative
 (thrower - catcher after the exchange), scenario frame, from the epoch to one period after
-the catch. Raises NoAnswer when no throw reaches the catcher.)");
+the catch. safety_revs: the horizon of the "safety" block (closest approaches, m and s), in
+revolutions after the catch (default 10). Raises NoAnswer when no throw reaches the catcher.)");
     m.def(
         "solve_drift_stop",
         [](const py::object& sc, const py::object& roots, const py::object& window, const py::object& te,
-           bool both_closed, const py::object& trajectory) {
+           bool both_closed, const py::object& trajectory, const py::object& safety_revs) {
             return run(scenario_of(sc),
-                       Words{"solve-drift-stop"}.option("--roots", roots).option("--window", window).option("--te", te).flag("--both-closed", both_closed),
+                       Words{"solve-drift-stop"}
+                           .option("--roots", roots)
+                           .option("--window", window)
+                           .option("--te", te)
+                           .flag("--both-closed", both_closed)
+                           .option("--safety-revs", safety_revs),
                        trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("roots") = none, py::arg("window") = none,
         py::arg("te") = none, py::arg("both_closed") = false, py::arg("trajectory") = none,
+        py::arg("safety_revs") = none,
         R"(massx solve-drift-stop: catch times that stop the relative drift, C1bar = 0 (paper 2.1).
 
 roots: how many (default 3); window: the longest flight t_m - t_e, s; te: throw time,
 absolute s; both_closed: close both orbits (2.2). Returns the CLI's JSON report (solutions in
-increasing t_m, dv in m/s in the scenario's frame). trajectory as for exchange (first root).)");
+increasing t_m, dv in m/s in the scenario's frame, each with its "safety"). trajectory and
+safety_revs as for exchange (trajectory: the first root).)");
     m.def(
         "optimize",
-        [](const py::object& sc, const std::string& objective, const py::object& trajectory) {
-            return run(scenario_of(sc), Words{"optimize", objective}, trajectory);
+        [](const py::object& sc, const std::string& objective, const py::object& trajectory,
+           const py::object& safety_revs) {
+            return run(scenario_of(sc), Words{"optimize", objective}.option("--safety-revs", safety_revs), trajectory);
         },
         py::arg("scenario"), py::arg("objective"), py::kw_only(), py::arg("trajectory") = none,
+        py::arg("safety_revs") = none,
         R"(massx optimize: the best drift-stopping throw in the scenario's search window (paper 3).
 
 objective: "closest", "min-dv" or "min-time". Returns the CLI's JSON report: "best" (t_e,
 t_m in absolute s, dv in m/s in the scenario's frame), the local optima, the window.
-trajectory as for exchange. Releases the GIL.)");
+trajectory and safety_revs as for exchange. Releases the GIL.)");
     m.def(
         "error_budget",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
@@ -578,7 +591,7 @@ in m/s and s, capture probability). Releases the GIL.)");
         "truth",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
            const py::object& gravity, bool retarget, const py::object& revs, const py::object& trajectory,
-           const py::object& oem) {
+           const py::object& oem, const py::object& safety_revs) {
             return run(scenario_of(sc),
                        Words{"truth"}
                            .option("--te", te)
@@ -587,12 +600,13 @@ in m/s and s, capture probability). Releases the GIL.)");
                            .option("--gravity", gravity)
                            .flag("--retarget", retarget)
                            .option("--revs", revs)
-                           .option("--oem", oem),
+                           .option("--oem", oem)
+                           .option("--safety-revs", safety_revs),
                        trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none, py::arg("plan") = none,
         py::arg("gravity") = none, py::arg("retarget") = false, py::arg("revs") = none,
-        py::arg("trajectory") = none, py::arg("oem") = none,
+        py::arg("trajectory") = none, py::arg("oem") = none, py::arg("safety_revs") = none,
         R"(massx truth: the plan flown in two-body (+ J2) gravity (docs/truth.md).
 
 te, tm: absolute s, or plan as for error_budget; gravity: "two-body" or "j2"; retarget:

@@ -92,7 +92,9 @@ COMMANDS = [["propagate"], ["propagate", "--body", "catcher", "--step", "100"],
             ["optimize", "closest"], ["optimize", "min-dv"], ["optimize", "min-time"],
             ["error-budget", "--samples", "2000"], ["error-budget", "--plan", "drift-stop", "--samples", "2000"],
             ["error-budget", "--plan", "min-dv", "--samples", "2000", "--seed", "7"],
-            ["truth", "--plan", "drift-stop", "--retarget"], ["truth", "--gravity", "two-body"]]
+            ["truth", "--plan", "drift-stop", "--retarget"], ["truth", "--gravity", "two-body"],
+            ["exchange", "--safety-revs", "2.5"], ["solve-drift-stop", "--roots", "2", "--safety-revs", "3"],
+            ["optimize", "min-dv", "--safety-revs", "1"], ["truth", "--plan", "min-dv", "--safety-revs", "4"]]
 
 
 @pytest.mark.parametrize("config", SCENARIOS, ids=os.path.basename)

@@ -222,6 +222,9 @@ def main():
           rows[0]["relative_A"] == e["after"]["relative"]["A"], "exchange --csv: one row, the JSON report's numbers")
     rc, out, err = run("exchange", p3, "--csv", "--json")
     check(rc == 2 and err.startswith("massx: error:"), "--csv with --json: exit 2")
+    # a flight far beyond what the safety scan covers: refused at once, not scanned for minutes
+    rc, out, err = run("exchange", p3, "--te", "0", "--tm", "1e10")
+    check(rc == 2 and "more than the 10000 the safety block searches" in err, f"a 1e10 s flight: exit {rc}, {err.strip()[-120:]}")
     # bad horizons: exit 2 naming the option
     for bad in ("0", "-1", "nan", "1e5", "abc"):
         rc, out, err = run("exchange", p21, "--safety-revs", bad)

@@ -76,7 +76,8 @@ struct Safety {
 /// The safety of the exchange r of problem p (r must be ok), with the thrower–catcher minimum
 /// over `revs` revolutions after the catch; u0 is the reference point's argument of latitude
 /// at the epoch (rad). Throws std::invalid_argument when r is not ok or revs is not in
-/// (0, max_safety_revs].
+/// (0, max_safety_revs], and InputError when the flight is longer than max_safety_revs
+/// revolutions.
 [[nodiscard]] Safety safety(const ExchangeProblem& p, const ExchangeResult& r,
                             double revs = default_safety_revs, double u0 = 0.0);
 

@@ -101,8 +101,9 @@ std::string drift_words(std::string_view who, std::string_view of, double drift)
 
 std::string orbit_line(std::string_view who, const Constants& c) {
     const Shape sh = shape(c);
-    const std::string words = who == "relative" ? drift_words("the thrower", "the catcher", sh.drift_per_rev)
-                                                : drift_words(who, "the reference point", sh.drift_per_rev);
+    const std::string words =
+        who == "relative" ? drift_words("the thrower", "the catcher", sh.drift_per_rev)
+                          : drift_words(who == "orbit" ? "the satellite" : who, "the reference point", sh.drift_per_rev);
     return fmt::format("  {:<9} C = [{}, {}, {}, {}, {}, {}] m   A = {} m  B = {} m  drift/rev = {} m ({})\n",
                        who, fixed(c[0], 4), fixed(c[1], 4), fixed(c[2], 4), fixed(c[3], 4),
                        fixed(c[4], 4), fixed(c[5], 4), fixed(sh.A, 4), fixed(sh.B, 4),

@@ -165,6 +165,12 @@ TEST(optimize, no_feasible_throw_says_so) {
     EXPECT_EQ(optimize(p, Objective::min_dv, slow).status, OptimizeStatus::infeasible);
     EXPECT_THROW((void)optimize(p, Objective::min_dv, SearchWindow{5, 5, 0, 10, {}}),
                  std::invalid_argument);
+    // a fuzz finding: a flight window at 3.7e19 s, where T/48 is below the ulp of the time, hung
+    // the slice scan; times beyond max_time are refused at once
+    EXPECT_THROW((void)optimize(p, Objective::closest, SearchWindow{0, 1e-300, 3.7e19, 3.7e19 + 5712, {}}),
+                 std::invalid_argument);
+    EXPECT_THROW((void)optimize(p, Objective::closest, SearchWindow{2e12, 2e12 + 100, 0, 100, {}}),
+                 std::invalid_argument);
 }
 
 TEST(optimize, never_worse_than_brute_force_and_always_feasible) {

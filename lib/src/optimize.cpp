@@ -57,6 +57,10 @@ void validate(const SearchWindow& w) {
         bad("flight_time must be a finite non-empty interval with lo >= 0");
     if (w.max_throw_speed && (!std::isfinite(*w.max_throw_speed) || !(*w.max_throw_speed > 0.0)))
         bad("max_throw_speed must be positive and finite");
+    // beyond max_time a slice step of T/48 can be below the ulp of the time (3.7e19 s: 8192 s),
+    // and a scan that adds it would never advance (a fuzz finding)
+    for (const double t : {w.te_lo, w.te_hi, w.flight_lo, w.flight_hi})
+        if (std::abs(t) > max_time) bad(fmt::format("times beyond {:g} s, got {}", max_time, t));
 }
 
 ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e, double flight_time) {

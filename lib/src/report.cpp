@@ -39,6 +39,16 @@ json header(const Scenario& sc) {
                 {"mean_motion", sc.problem.omega}};
 }
 
+/// Each satellite's own velocity change at the exchange, in the scenario's frame: the thrower's
+/// recoil at t_e and the catcher's impulse at t_m.
+struct SatelliteDv {
+    Vec3 thrower, catcher;
+};
+SatelliteDv satellite_dv(const Scenario& sc, const ExchangeResult& r) {
+    return {from_paper(Vec3(r.thrower_after.tail<3>() - r.thrower_before.tail<3>()), sc.frame),
+            from_paper(Vec3(r.catcher_after.tail<3>() - r.catcher_before.tail<3>()), sc.frame)};
+}
+
 json throw_json(const Scenario& sc, const ExchangeResult& r) {
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
     json t{{"t_e", r.t_e},
@@ -51,13 +61,11 @@ json throw_json(const Scenario& sc, const ExchangeResult& r) {
     if (r.ok()) {
         t["dv"] = vec(dv);
         t["dv_norm"] = dv.norm();
-        // each satellite's own velocity change: the thrower's recoil, the catcher's impulse
-        const Vec3 thr = from_paper(Vec3(r.thrower_after.tail<3>() - r.thrower_before.tail<3>()), sc.frame);
-        const Vec3 cat = from_paper(Vec3(r.catcher_after.tail<3>() - r.catcher_before.tail<3>()), sc.frame);
-        t["thrower_dv"] = vec(thr);
-        t["thrower_dv_norm"] = thr.norm();
-        t["catcher_dv"] = vec(cat);
-        t["catcher_dv_norm"] = cat.norm();
+        const SatelliteDv own = satellite_dv(sc, r);
+        t["thrower_dv"] = vec(own.thrower);
+        t["thrower_dv_norm"] = own.thrower.norm();
+        t["catcher_dv"] = vec(own.catcher);
+        t["catcher_dv_norm"] = own.catcher.norm();
     }
     return t;
 }
@@ -121,11 +129,10 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double sa
     out += fmt::format("  dv = {} m/s [{} frame], |dv| = {:.6f} m/s (the payload's velocity "
                        "relative to the thrower)\n",
                        v3(dv), frame_name(sc.frame), dv.norm());
-    const Vec3 thr = from_paper(Vec3(r.thrower_after.tail<3>() - r.thrower_before.tail<3>()), sc.frame);
-    const Vec3 cat = from_paper(Vec3(r.catcher_after.tail<3>() - r.catcher_before.tail<3>()), sc.frame);
+    const SatelliteDv own = satellite_dv(sc, r);
     out += fmt::format("  each satellite's velocity change: thrower (recoil) {} m/s, |{:.6f}|; "
                        "catcher (catch) {} m/s, |{:.6f}|\n",
-                       v3(thr), thr.norm(), v3(cat), cat.norm());
+                       v3(own.thrower), own.thrower.norm(), v3(own.catcher), own.catcher.norm());
     out += safety_text(scenario_safety(sc, r, safety_revs));
     out += "  after the exchange (constants of eq. (4), paper frame):\n";
     out += orbit_line("thrower", r.thrower);
@@ -148,8 +155,8 @@ std::string exchange_csv_header(const Scenario& sc, const std::string& what, con
 std::string exchange_csv_row(const Scenario& sc, const ExchangeResult& r, double safety_revs,
                              const std::string& extra) {
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
-    const double thr = (r.thrower_after.tail<3>() - r.thrower_before.tail<3>()).norm();
-    const double cat = (r.catcher_after.tail<3>() - r.catcher_before.tail<3>()).norm();
+    const SatelliteDv own = satellite_dv(sc, r);
+    const double thr = own.thrower.norm(), cat = own.catcher.norm();
     const Shape rel = shape(r.relative);
     const Safety sf = scenario_safety(sc, r, safety_revs);
     return fmt::format("{}{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"

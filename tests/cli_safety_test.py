@@ -6,9 +6,11 @@ events' states that massx prints, and the momentum bookkeeping of the throw and 
 
 Usage: cli_safety_test.py MASSX CONFIGS_DIR (numpy: Debian's python3-numpy)."""
 
+import atexit
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -17,6 +19,7 @@ import numpy as np
 
 MASSX, CONFIGS = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="massx-safety-")
+atexit.register(shutil.rmtree, TMP, ignore_errors=True)
 W = 0.0011
 T = 2 * math.pi / W
 failures = []
@@ -229,6 +232,49 @@ def main():
     for bad in ("0", "-1", "nan", "1e5", "abc"):
         rc, out, err = run("exchange", p21, "--safety-revs", bad)
         check(rc == 2 and "--safety-revs" in err, f"--safety-revs {bad}: exit {rc}, {err.strip()[:90]}")
+    # search.min_separation: optimize's bound, over the horizon --safety-revs sets
+    def with_search(name, **search):
+        d = json.loads(json.dumps(sc3))
+        d["name"] = name
+        d.setdefault("search", {}).update(search)
+        path = os.path.join(TMP, name + ".json")
+        with open(path, "w") as f:
+            json.dump(d, f)
+        return path
+    free = run_json("optimize", "min-dv", p3)["best"]
+    d_sep = 150.0
+    check(free["safety"]["min_distance"]["distance"] < d_sep, "paper-3 min-dv comes closer than 150 m")
+    bounded = with_search("p3-sep150", min_separation=d_sep)
+    for revs in ("10", "2"):
+        op = run_json("optimize", "min-dv", bounded, "--safety-revs", revs)
+        b = op["best"]
+        ex = run_json("exchange", bounded, "--te", repr(b["t_e"]), "--tm", repr(b["t_m"]), "--safety-revs", revs)
+        check_exchange(f"3 min-dv, min_separation 150 m, {revs} revolutions", {**ex["throw"], "safety": ex["safety"]},
+                       ex["events"], m3)
+        got = b["safety"]["min_distance"]["distance"]
+        check(abs(got - d_sep) <= 1e-6 * d_sep and "min_separation" in b["active_bounds"] and
+              op["window"]["min_separation"] == d_sep and op["window"]["separation_revs"] == float(revs),
+              f"min_separation 150 m over {revs} revolutions: best keeps {got:.9f} m, on the bound "
+              f"{b['active_bounds']}")
+        check(b["value"] >= free["value"], "the bound costs |dv|, never saves it")
+        check(all(o["safety"]["min_distance"]["distance"] >= d_sep * (1 - 1e-9) for o in op["local_optima"]),
+              f"every listed optimum keeps 150 m ({revs} revolutions)")
+    rc, text, err = run("optimize", "min-dv", bounded)
+    check(rc == 0 and "separation >= 150 m until 10 revolutions after the catch" in text and
+          "(on the bound min_separation)" in text, "optimize text: the bound and that it is active")
+    loose = with_search("p3-sep1", min_separation=1.0)
+    lb = run_json("optimize", "min-dv", loose)["best"]
+    # the same optimum to SLSQP's precision: the extra (inactive) constraint changes its path
+    check(abs(lb["t_e"] - free["t_e"]) < 1e-6 and abs(lb["value"] - free["value"]) < 1e-12 * free["value"]
+          and "min_separation" not in lb["active_bounds"],
+          f"an inactive min_separation leaves the optimum where it was (t_e {lb['t_e']!r} vs {free['t_e']!r})")
+    far = with_search("p3-sep-far", min_separation=1e6)
+    rc, out, err = run("optimize", "min-dv", far)
+    check(rc == 1 and "keeping the satellites at least 1000000 m apart" in out + err,
+          f"an unreachable min_separation: exit {rc}, the reason says why")
+    for bad in (-1.0, 0.0, "150"):
+        rc, out, err = run("optimize", "min-dv", with_search("p3-sep-bad", min_separation=bad))
+        check(rc == 2 and "search/min_separation" in err, f"min_separation {bad!r}: exit {rc}, {err.strip()[:100]}")
     if failures:
         print(f"{len(failures)} failed")
         return 1

@@ -2,6 +2,7 @@
 #include "massx/optimize.hpp"
 
 #include "test_util.hpp"
+#include "window_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -222,7 +223,7 @@ TEST(nlp, drift_stop_gradients_match_finite_differences) {
         const double u = uu(rng);
         if (std::abs(std::sin(u)) < 0.2 || std::abs(throw_determinant(u)) < 0.2 * u) continue;
         const double te = p.epoch + ut(rng) * T, tau = u / w;
-        SearchWindow win{p.epoch, p.epoch + T, 0.0, T, std::nullopt};
+        SearchWindow win = test::window(p.epoch, p.epoch + T, 0.0, T);
         const ExchangeResult ex = exchange(p, te, te + tau);
         ASSERT_TRUE(ex.ok());
         const double v = us(rng) * ex.thrown.dv.norm();
@@ -281,6 +282,51 @@ TEST(nlp, drift_stop_gradients_match_finite_differences) {
     EXPECT_GT(checked, 100);
 }
 
+TEST(nlp, separation_bound_gradient_matches_finite_differences) {
+    // search.min_separation's inequality 1 − s/d: its Danskin gradient (the distance at the
+    // minimising time, held fixed or moving with the throw, the catch or the horizon's end)
+    // against central differences of the whole minimum; kinks (two minima that swap) skipped.
+    std::mt19937 rng(test::seed + 5);
+    std::uniform_real_distribution<double> uu(0.2, 6.0), ut(0.0, 1.0);
+    int checked = 0, at_events = 0;
+    for (int i = 0; i < 300; ++i) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const double w = p.omega, T = 2.0 * pi / w;
+        const double u = uu(rng);
+        if (std::abs(std::sin(u)) < 0.2 || std::abs(throw_determinant(u)) < 0.2 * u) continue;
+        const double te = p.epoch + ut(rng) * T, tau = u / w;
+        SearchWindow win = test::window(p.epoch, p.epoch + T, 0.0, T);
+        win.separation_revs = 1.0 + 3.0 * ut(rng);
+        const ExchangeResult ex = exchange(p, te, te + tau);
+        ASSERT_TRUE(ex.ok());
+        const double s = min_thrower_catcher(p, ex, win.separation_revs).distance;
+        win.min_separation = s * (0.5 + ut(rng));
+        const double d = *win.min_separation;
+        const Fitness f = drift_stop_fitness(p, Objective::min_dv, win, te, tau);
+        ASSERT_EQ(f.ineq.size(), 1u);
+        EXPECT_NEAR(f.ineq[0], 1.0 - s / d, 1e-12);
+        const double h = 1e-5; // rad
+        auto g = [&](double dte, double dtau) {
+            return drift_stop_fitness(p, Objective::min_dv, win, te + dte / w, tau + dtau / w).ineq[0];
+        };
+        const double f0 = f.ineq[0];
+        const double fwd0 = (g(h, 0) - f0) / h, bwd0 = (f0 - g(-h, 0)) / h;
+        const double fwd1 = (g(0, h) - f0) / h, bwd1 = (f0 - g(0, -h)) / h;
+        const double scale = std::hypot(f.grad_ineq[0], f.grad_ineq[1]) + 1e-9;
+        if (std::abs(fwd0 - bwd0) > 1e-3 * scale || std::abs(fwd1 - bwd1) > 1e-3 * scale) continue;
+        EXPECT_LE(std::hypot(0.5 * (fwd0 + bwd0) - f.grad_ineq[0], 0.5 * (fwd1 + bwd1) - f.grad_ineq[1]),
+                  1e-5 * scale)
+            << "u=" << u << " " << test::describe(p);
+        const Approach a = min_thrower_catcher(p, ex, win.separation_revs);
+        if (std::abs(a.t - ex.t_e) < 1e-6 * T || std::abs(a.t - ex.t_m) < 1e-6 * T ||
+            std::abs(a.t - ex.t_m - win.separation_revs * T) < 1e-6 * T)
+            ++at_events;
+        ++checked;
+    }
+    EXPECT_GT(checked, 100);
+    EXPECT_GT(at_events, 10); // minima on the throw, the catch or the horizon's end are covered
+}
+
 TEST(nlp, drift_stop_has_a_penalty_where_no_throw_exists) {
     const ExchangeProblem p = test::paper3();
     SearchWindow w = default_window(p);
@@ -322,7 +368,7 @@ TEST(nlp, one_fitness_call_per_point) {
     for (int i = 0; i < 40; ++i) {
         const ExchangeProblem p = test::random_problem(rng);
         const double T = 2.0 * pi / p.omega;
-        SearchWindow w{p.epoch, p.epoch + T, 0.0, T, std::nullopt};
+        SearchWindow w = test::window(p.epoch, p.epoch + T, 0.0, T);
         const double te = p.epoch + ut(rng) * T, tau = uu(rng) / p.omega;
         const ExchangeResult ex = exchange(p, te, te + tau);
         if (!ex.ok()) continue;

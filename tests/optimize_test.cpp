@@ -1,11 +1,16 @@
 #include "massx/optimize.hpp"
 
 #include "test_util.hpp"
+#include "window_util.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 
 using namespace massx;
 
@@ -26,6 +31,36 @@ double objective_of(const ExchangeProblem& p, Objective o, const ExchangeResult&
     case Objective::min_time: return e.t_m - e.t_e;
     }
     return 0;
+}
+
+/// The thrower–catcher minimum of an exchange from t_e to `revs` periods after t_m, independently
+/// of safety.cpp: the distance sampled 200 times per period with the transition matrix, each
+/// sampled local minimum (and each end) refined by golden section on the distance itself.
+double dense_separation(const ExchangeProblem& p, const ExchangeResult& e, double revs) {
+    const double w = p.omega, T = period(w);
+    auto dist = [&](double t) {
+        const State c = t <= e.t_m ? catcher_state(p, t) : State(propagate(e.catcher_after, t - e.t_m, w));
+        return (propagate(e.thrower_after, t - e.t_e, w) - c).head<3>().norm();
+    };
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [t0, t1] : {std::pair{e.t_e, e.t_m}, std::pair{e.t_m, e.t_m + revs * T}}) {
+        const int n = std::max(8, static_cast<int>(std::ceil(200.0 * (t1 - t0) / T)));
+        std::vector<double> d(n + 1);
+        for (int k = 0; k <= n; ++k) d[k] = dist(t0 + (t1 - t0) * k / n);
+        best = std::min({best, d.front(), d.back()});
+        for (int k = 0; k <= n; ++k) {
+            if ((k > 0 && d[k - 1] < d[k]) || (k < n && d[k + 1] < d[k])) continue;
+            double a = t0 + (t1 - t0) * std::max(k - 1, 0) / n, b = t0 + (t1 - t0) * std::min(k + 1, n) / n;
+            const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+            for (int it = 0; it < 100 && b - a > 1e-9; ++it) {
+                const double c = b - g * (b - a), dd = a + g * (b - a);
+                if (dist(c) < dist(dd)) b = dd;
+                else a = c;
+            }
+            best = std::min(best, dist(0.5 * (a + b)));
+        }
+    }
+    return best;
 }
 
 /// Brute force: on a grid of throw times, every flight time where C̄1·Δ changes sign (C̄1 from
@@ -61,7 +96,9 @@ double brute_force(const ExchangeProblem& p, Objective o, const SearchWindow& w,
                 const ExchangeResult e = exchange(p, te, te + 0.5 * (lo + hi));
                 const bool speed_ok =
                     !w.max_throw_speed || e.thrown.dv.norm() <= *w.max_throw_speed;
-                if (e.ok() && std::abs(e.relative[0]) < 1e-7 * scale && speed_ok)
+                const bool separation_ok = !w.min_separation || !e.ok() ||
+                                           dense_separation(p, e, w.separation_revs) >= *w.min_separation;
+                if (e.ok() && std::abs(e.relative[0]) < 1e-7 * scale && speed_ok && separation_ok)
                     best = std::min(best, objective_of(p, o, e));
             }
             a = b;
@@ -156,20 +193,20 @@ TEST(optimize, speed_limit_is_an_active_bound) {
 
 TEST(optimize, no_feasible_throw_says_so) {
     const ExchangeProblem p = paper3();
-    const SearchWindow w{0.0, 10.0, 10.0, 20.0, std::nullopt};
+    const SearchWindow w = test::window(0.0, 10.0, 10.0, 20.0);
     const OptimizeResult r = optimize(p, Objective::min_dv, w);
     EXPECT_EQ(r.status, OptimizeStatus::infeasible);
     EXPECT_NE(r.reason.find("no throw in the window"), std::string::npos);
     SearchWindow slow = default_window(p);
     slow.max_throw_speed = 0.5; // below δẋ* = 0.8156 m/s: impossible
     EXPECT_EQ(optimize(p, Objective::min_dv, slow).status, OptimizeStatus::infeasible);
-    EXPECT_THROW((void)optimize(p, Objective::min_dv, SearchWindow{5, 5, 0, 10, {}}),
+    EXPECT_THROW((void)optimize(p, Objective::min_dv, test::window(5, 5, 0, 10)),
                  std::invalid_argument);
     // a fuzz finding: a flight window at 3.7e19 s, where T/48 is below the ulp of the time, hung
     // the slice scan; times beyond max_time are refused at once
-    EXPECT_THROW((void)optimize(p, Objective::closest, SearchWindow{0, 1e-300, 3.7e19, 3.7e19 + 5712, {}}),
+    EXPECT_THROW((void)optimize(p, Objective::closest, test::window(0, 1e-300, 3.7e19, 3.7e19 + 5712)),
                  std::invalid_argument);
-    EXPECT_THROW((void)optimize(p, Objective::closest, SearchWindow{2e12, 2e12 + 100, 0, 100, {}}),
+    EXPECT_THROW((void)optimize(p, Objective::closest, test::window(2e12, 2e12 + 100, 0, 100)),
                  std::invalid_argument);
 }
 
@@ -181,11 +218,7 @@ TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
         const ExchangeProblem p = test::random_problem(rng);
         const double T = period(p.omega);
         const Objective o = static_cast<Objective>(i % 3);
-        SearchWindow w;
-        w.te_lo = p.epoch + T * (uni(rng) - 0.5);
-        w.te_hi = w.te_lo + T * (0.2 + 0.8 * uni(rng));
-        w.flight_lo = T * 0.2 * uni(rng) + (o == Objective::min_time ? 0.02 * T : 0.0);
-        w.flight_hi = w.flight_lo + T * (0.3 + 0.9 * uni(rng));
+        SearchWindow w = test::random_window(rng, p.epoch, T, o == Objective::min_time ? 0.02 * T : 0.0);
         if (i % 7 == 0) w.max_throw_speed = p.omega * 600.0 * (0.5 + uni(rng));
         const OptimizeResult r = optimize(p, o, w);
         const double brute = brute_force(p, o, w, 60, 120);
@@ -220,6 +253,56 @@ TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
         }
     }
     EXPECT_GE(compared, 200);
+}
+
+TEST(optimize, min_separation_never_worse_than_brute_force_and_always_kept) {
+    // search.min_separation (issue 13): the bound set just above or below the separation of the
+    // unbounded optimum, so that it is active in most cases; the result is compared with the
+    // brute force filtered by dense_separation, which shares no code with safety.cpp.
+    std::mt19937 rng(test::seed + 13);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    int compared = 0, active = 0, infeasible = 0;
+    for (int i = 0; i < 200; ++i) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const double T = period(p.omega);
+        const Objective o = static_cast<Objective>(i % 3);
+        SearchWindow w = test::random_window(rng, p.epoch, T, 0.02 * T);
+        w.separation_revs = 2.0;
+        const OptimizeResult free = optimize(p, o, w);
+        if (free.status != OptimizeStatus::ok) continue;
+        const double s0 = dense_separation(p, free.optima[0].exchange, w.separation_revs);
+        w.min_separation = s0 * (i % 4 == 3 ? 0.8 : 1.0 + 0.3 * uni(rng));
+        const OptimizeResult r = optimize(p, o, w);
+        const double brute = brute_force(p, o, w, 60, 120);
+        const std::string what = std::string(to_string(o)) + " " + test::describe(p) + " window te [" +
+                                 std::to_string(w.te_lo) + ", " + std::to_string(w.te_hi) + "] tau [" +
+                                 std::to_string(w.flight_lo) + ", " + std::to_string(w.flight_hi) +
+                                 "] min_separation " + std::to_string(*w.min_separation);
+        if (r.status == OptimizeStatus::infeasible) {
+            ++infeasible;
+            EXPECT_FALSE(std::isfinite(brute)) << "brute force found " << brute << " " << what;
+            continue;
+        }
+        ASSERT_EQ(r.status, OptimizeStatus::ok) << r.reason << " " << what;
+        for (const Optimum& opt : r.optima) {
+            const double s = dense_separation(p, opt.exchange, w.separation_revs);
+            EXPECT_GE(s, *w.min_separation * (1 - 1e-8)) << what;
+            const bool on_bound = std::find(opt.active_bounds.begin(), opt.active_bounds.end(),
+                                            "min_separation") != opt.active_bounds.end();
+            EXPECT_EQ(on_bound, std::abs(s - *w.min_separation) <= 1e-7 * *w.min_separation)
+                << "separation " << s << " " << what;
+        }
+        const auto& best = r.optima[0].active_bounds;
+        if (std::find(best.begin(), best.end(), "min_separation") != best.end()) ++active;
+        if (std::isfinite(brute)) {
+            ++compared;
+            EXPECT_LE(r.optima[0].value, brute + 1e-7 * std::abs(brute) + 1e-12) << what;
+        }
+    }
+    EXPECT_GE(compared, 100);
+    EXPECT_GE(active, 50);
+    std::printf("min_separation: %d compared with brute force, %d with the bound active, %d infeasible\n",
+                compared, active, infeasible);
 }
 
 TEST(optimize, a_shift_of_the_time_origin_changes_nothing) {

@@ -43,7 +43,11 @@ std::string_view to_string(OptimizeStatus s) {
 
 SearchWindow default_window(const ExchangeProblem& p) {
     const double T = period(p.omega);
-    return {p.epoch, p.epoch + T, 0.0, T, std::nullopt};
+    SearchWindow w;
+    w.te_lo = p.epoch;
+    w.te_hi = p.epoch + T;
+    w.flight_hi = T;
+    return w;
 }
 
 void validate(const SearchWindow& w) {
@@ -57,6 +61,14 @@ void validate(const SearchWindow& w) {
         bad("flight_time must be a finite non-empty interval with lo >= 0");
     if (w.max_throw_speed && (!std::isfinite(*w.max_throw_speed) || !(*w.max_throw_speed > 0.0)))
         bad("max_throw_speed must be positive and finite");
+    if (w.min_separation && (!std::isfinite(*w.min_separation) || !(*w.min_separation > 0.0)))
+        bad("min_separation must be positive and finite");
+    if (!(w.separation_revs > 0.0) || !(w.separation_revs <= max_safety_revs))
+        bad(fmt::format("the separation horizon must be in (0, {}] revolutions, got {}", max_safety_revs,
+                        w.separation_revs));
+    if (w.min_separation && !(w.separation_revs <= max_separation_revs))
+        bad(fmt::format("min_separation: the horizon must be at most {} revolutions, got {}",
+                        max_separation_revs, w.separation_revs));
     // beyond max_time a slice step of T/48 can be below the ulp of the time (3.7e19 s: 8192 s),
     // and a scan that adds it would never advance (a fuzz finding)
     for (const double t : {w.te_lo, w.te_hi, w.flight_lo, w.flight_hi})
@@ -145,6 +157,67 @@ constexpr double penalty = 1e6;
 /// optimize_test misses the optimum by 1e-3 (relative). At 1e-8 SLSQP stops off the curve:
 /// paper-3's closest optimum moves by 4e-6 s and needs the branch descent (slsqp_corrected).
 constexpr double nlp_c1_tol = 1e-12, nlp_speed_tol = 1e-12;
+/// ... and on 1 − s/d, the separation bound: s is a minimum found by root finding on ρ·ρ̇ to
+/// ~1e-15 relative (the distance is flat there), and its Danskin gradient is a central
+/// difference good to ~1e-9 relative, so SLSQP's last steps land within 1e-11 of the bound.
+constexpr double nlp_separation_tol = 1e-11;
+
+/// The thrower–catcher minimum s(t_e, τ) of a throw (safety.hpp, min_thrower_catcher) and its
+/// gradient in (t_e, τ), s⁻¹. Danskin's theorem: the derivative of a minimum over t is the
+/// derivative of the distance at the minimising time t*, where t* is held fixed when it is an
+/// interior minimum (the distance is stationary in t there) and moves with the event it sits on
+/// otherwise (the throw t_e, the catch t_m = t_e + τ, the horizon's end t_m + H). The distance
+/// at such a t* is differentiated by central differences of the full exchange. Where two
+/// minima tie, the gradient is one of the two one-sided ones (s has a kink there).
+struct SeparationEvaluation {
+    bool ok = false;
+    double value = 0.0;
+    Eigen::Vector2d grad = Eigen::Vector2d::Zero();
+};
+
+/// Thrower − catcher distance at absolute time t for the throw (t_e, τ); nullopt when no throw.
+std::optional<double> distance_at(const ExchangeProblem& p, double t_e, double tau, double t) {
+    const ExchangeResult e = exchange(p, t_e, t_e + tau);
+    if (!e.ok()) return std::nullopt;
+    const double w = p.omega;
+    const State rel = t <= e.t_m ? State(propagate(e.thrower_after, t - t_e, w) - catcher_state(p, t))
+                                 : State(propagate(e.thrower_after, t - t_e, w) -
+                                         propagate(e.catcher_after, t - e.t_m, w));
+    return rel.head<3>().norm();
+}
+
+SeparationEvaluation separation(const ExchangeProblem& p, double t_e, double tau, double revs,
+                                bool with_gradient) {
+    SeparationEvaluation out;
+    const ExchangeResult e = exchange(p, t_e, t_e + tau);
+    if (!e.ok()) return out;
+    const Approach a = min_thrower_catcher(p, e, revs);
+    out.ok = true;
+    out.value = a.distance;
+    if (!with_gradient) return out;
+    const double T = period(p.omega), H = revs * T, tol = 1e-9 * T;
+    // t* = t_e·k_e + τ·k_τ + offset
+    double k_e = 0.0, k_tau = 0.0, offset = a.t;
+    if (std::abs(a.t - t_e) <= tol) {
+        k_e = 1.0;
+        offset = 0.0;
+    } else if (std::abs(a.t - e.t_m) <= tol) {
+        k_e = k_tau = 1.0;
+        offset = 0.0;
+    } else if (std::abs(a.t - (e.t_m + H)) <= tol) {
+        k_e = k_tau = 1.0;
+        offset = H;
+    }
+    const double h = 1e-7 * T;
+    auto d = [&](double te, double ta) {
+        return distance_at(p, te, ta, k_e * te + k_tau * ta + offset);
+    };
+    const auto e_hi = d(t_e + h, tau), e_lo = d(t_e - h, tau), t_hi = d(t_e, tau + h),
+               t_lo = d(t_e, tau - h);
+    if (e_hi && e_lo) out.grad[0] = (*e_hi - *e_lo) / (2.0 * h);
+    if (t_hi && t_lo) out.grad[1] = (*t_hi - *t_lo) / (2.0 * h);
+    return out;
+}
 
 /// The local program around a start point (paper §3) for solve_local (nlp.hpp): see
 /// drift_stop_fitness in optimize.hpp. One fitness is one evaluate(), gradients included
@@ -173,10 +246,14 @@ class DriftStopNlp final : public NlpProblem {
                 {omega_ * (w_.te_hi - w_.te_lo), omega_ * w_.flight_hi}};
     }
     [[nodiscard]] std::size_t n_eq() const override { return 1; }
-    [[nodiscard]] std::size_t n_ineq() const override { return w_.max_throw_speed ? 1 : 0; }
+    [[nodiscard]] std::size_t n_ineq() const override {
+        return (w_.max_throw_speed ? 1 : 0) + (w_.min_separation ? 1 : 0);
+    }
     [[nodiscard]] std::vector<double> tolerances() const override {
-        if (w_.max_throw_speed) return {nlp_c1_tol, nlp_speed_tol};
-        return {nlp_c1_tol};
+        std::vector<double> tol{nlp_c1_tol};
+        if (w_.max_throw_speed) tol.push_back(nlp_speed_tol);
+        if (w_.min_separation) tol.push_back(nlp_separation_tol);
+        return tol;
     }
     [[nodiscard]] Fitness fitness(const double* x, bool) const override {
         return fitness_at(w_.te_lo + x[0] / omega_, x[1] / omega_);
@@ -203,8 +280,16 @@ class DriftStopNlp final : public NlpProblem {
                        ev.d_c1bar[1] / (omega_ * len_scale_)};
         if (w_.max_throw_speed) {
             const double v2 = *w_.max_throw_speed * *w_.max_throw_speed;
-            fit.ineq = {ev.speed2 / v2 - 1.0};
-            fit.grad_ineq = {ev.d_speed2[0] / (v2 * omega_), ev.d_speed2[1] / (v2 * omega_)};
+            fit.ineq.push_back(ev.speed2 / v2 - 1.0);
+            fit.grad_ineq.push_back(ev.d_speed2[0] / (v2 * omega_));
+            fit.grad_ineq.push_back(ev.d_speed2[1] / (v2 * omega_));
+        }
+        if (w_.min_separation) {
+            const double d = *w_.min_separation;
+            const SeparationEvaluation s = separation(p_, t_e, tau, w_.separation_revs, true);
+            fit.ineq.push_back(1.0 - s.value / d); // s.ok: the throw exists (ev.ok)
+            fit.grad_ineq.push_back(-s.grad[0] / (d * omega_));
+            fit.grad_ineq.push_back(-s.grad[1] / (d * omega_));
         }
         return fit;
     }
@@ -227,7 +312,7 @@ class DriftStopNlp final : public NlpProblem {
 struct Point {
     double t_e, tau;
     double value;
-    bool feasible; // throw exists and within the speed limit
+    bool feasible; // throw exists, within the speed limit and the separation bound
 };
 
 /// Everything the search needs about one problem, and its counters.
@@ -266,10 +351,18 @@ class Search {
         return speed2 <= v * v * (1.0 + rel);
     }
 
+    /// Within the separation bound (to `rel`), or no bound; counts as an evaluation.
+    [[nodiscard]] bool separation_ok(double t_e, double tau, double rel = 1e-9) {
+        if (!w_.min_separation) return true;
+        ++evaluations;
+        const SeparationEvaluation s = separation(p_, t_e, tau, w_.separation_revs, false);
+        return s.ok && s.value >= *w_.min_separation * (1.0 - rel);
+    }
+
     Point make_point(double t_e, double tau) {
         const ThrowEvaluation ev = eval(t_e, tau);
         return {t_e, tau, ev.ok ? ev.value : std::numeric_limits<double>::infinity(),
-                ev.ok && speed_ok(ev.speed2)};
+                ev.ok && speed_ok(ev.speed2) && separation_ok(t_e, tau)};
     }
 
     /// Roots u of g at fixed t_e within the flight window, exactly (slice.hpp: g is
@@ -319,7 +412,7 @@ class Search {
         t_e = std::clamp(t_e, w_.te_lo, w_.te_hi);
         tau = std::clamp(tau, w_.flight_lo, w_.flight_hi);
         const ThrowEvaluation ev = eval(t_e, tau);
-        if (!ev.ok || !speed_ok(ev.speed2)) return std::nullopt;
+        if (!ev.ok || !speed_ok(ev.speed2) || !separation_ok(t_e, tau)) return std::nullopt;
         // C̄1 = 0 to roundoff, allowing for the resolution of t_e as a double
         const double ulp = std::nextafter(std::abs(t_e), INFINITY) - std::abs(t_e);
         if (!(std::abs(ev.c1bar) <= c1_tolerance() + 4.0 * ulp * ev.d_c1bar.cwiseAbs().sum()))
@@ -586,8 +679,11 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
             res.status = OptimizeStatus::no_minimum;
             res.reason = "no minimum: at t_e = " + num(pass.front()) +
                          " s the satellites pass each other along-track, so flights as short as "
-                         "you like stop the drift (with |dv| growing like 1/flight time); "
-                         "bound search.flight_time from below or set search.max_throw_speed";
+                         "you like stop the drift (with |dv| growing like 1/flight time)" +
+                         std::string(w.min_separation ? " and whether such throws keep min_separation is "
+                                                        "not decided"
+                                                      : "") +
+                         "; bound search.flight_time from below or set search.max_throw_speed";
             res.evaluations = search.evaluations;
             return res;
         }
@@ -649,6 +745,10 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
         res.status = OptimizeStatus::infeasible;
         res.reason = "no throw in the window stops the relative drift";
         if (w.max_throw_speed) res.reason += " within |dv| <= " + num(*w.max_throw_speed) + " m/s";
+        if (w.min_separation)
+            res.reason += std::string(w.max_throw_speed ? " and" : "") +
+                          " keeping the satellites at least " + num(*w.min_separation) + " m apart (over " +
+                          num(w.separation_revs) + " revolutions after the catch)";
         res.evaluations = search.evaluations;
         return res;
     }
@@ -670,12 +770,17 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
             !(std::abs(opt.exchange.relative[0]) <=
               search.c1_tolerance() + c1bar_time_resolution(p, opt.exchange)))
             continue;
+        const double sep =
+            w.min_separation ? min_thrower_catcher(p, opt.exchange, w.separation_revs).distance : 0.0;
+        if (w.min_separation && !(sep >= *w.min_separation * (1.0 - 1e-9))) continue;
         opt.value = q.value;
         opt.constraint_violation = std::abs(opt.exchange.relative[0]);
         opt.active_bounds = search.active_bounds(q);
         if (w.max_throw_speed &&
             std::abs(opt.exchange.thrown.dv.norm() - *w.max_throw_speed) <= 1e-7 * *w.max_throw_speed)
             opt.active_bounds.emplace_back("max_throw_speed");
+        if (w.min_separation && std::abs(sep - *w.min_separation) <= 1e-7 * *w.min_separation)
+            opt.active_bounds.emplace_back("min_separation");
         res.optima.push_back(std::move(opt));
     }
     if (res.optima.empty()) {

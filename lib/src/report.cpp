@@ -592,6 +592,7 @@ SearchWindow scenario_window(const Scenario& sc) {
         w.flight_hi = sc.search.flight_time->hi;
     }
     w.max_throw_speed = sc.search.max_throw_speed;
+    w.min_separation = sc.search.min_separation;
     return w;
 }
 
@@ -601,6 +602,10 @@ json window_json(const SearchWindow& w, std::string_view source) {
     json j{{"t_e", json::array({w.te_lo, w.te_hi})},
            {"flight_time", json::array({w.flight_lo, w.flight_hi})}};
     if (w.max_throw_speed) j["max_throw_speed"] = *w.max_throw_speed; // absent: no limit
+    if (w.min_separation) {
+        j["min_separation"] = *w.min_separation;
+        j["separation_revs"] = w.separation_revs;
+    }
     j["source"] = std::string(source);
     return j;
 }
@@ -671,8 +676,11 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                                   to_string(r.objective), frame_name(sc.frame));
     out += fmt::format("  window ({}): t_e in [{:.3f}, {:.3f}] s, flight time in [{:.3f}, {:.3f}] s",
                        window_source, w.te_lo, w.te_hi, w.flight_lo, w.flight_hi);
-    out += w.max_throw_speed ? fmt::format(", |dv| <= {} m/s\n", *w.max_throw_speed)
-                             : std::string(", no speed limit\n");
+    out += w.max_throw_speed ? fmt::format(", |dv| <= {} m/s", *w.max_throw_speed)
+                             : std::string(", no speed limit");
+    out += w.min_separation ? fmt::format(", separation >= {} m until {:g} revolutions after the catch\n",
+                                          *w.min_separation, w.separation_revs)
+                            : std::string("\n");
     if (r.status != OptimizeStatus::ok) return out + "  " + r.reason + "\n";
     const Optimum& b = r.optima.front();
     out += fmt::format("best: value = {:.6g} {}{}\n", b.value, value_unit(r.objective),

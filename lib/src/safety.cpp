@@ -99,6 +99,16 @@ PassiveSafety passive_safety(const State& rel, double t, double omega, double u)
     return out;
 }
 
+Approach min_thrower_catcher(const ExchangeProblem& p, const ExchangeResult& r, double revs) {
+    const double w = p.omega;
+    // thrower − catcher: during the flight (the catcher as before the catch), then after it
+    const State flight0 = r.thrower_after - catcher_state(p, r.t_e);
+    const State after0 = propagate(r.thrower_after, r.t_m - r.t_e, w) - r.catcher_after;
+    const Approach a = *closest_approach(flight0, r.t_e, r.t_m, w);
+    const Approach b = *closest_approach(after0, r.t_m, r.t_m + revs * period(w), w);
+    return b.distance < a.distance ? b : a;
+}
+
 Safety safety(const ExchangeProblem& p, const ExchangeResult& r, double revs, double u0) {
     if (!r.ok()) throw std::invalid_argument("safety: the exchange has no throw");
     if (!(revs > 0.0) || !(revs <= max_safety_revs))
@@ -114,12 +124,8 @@ Safety safety(const ExchangeProblem& p, const ExchangeResult& r, double revs, do
     Safety s;
     s.revs = revs;
     s.horizon = revs * T;
-    // thrower − catcher: during the flight (the catcher as before the catch), then after it
-    const State flight0 = r.thrower_after - catcher_state(p, r.t_e);
+    s.min_distance = min_thrower_catcher(p, r, revs);
     const State after0 = propagate(r.thrower_after, r.t_m - r.t_e, w) - r.catcher_after;
-    const Approach a = *closest_approach(flight0, r.t_e, r.t_m, w);
-    const Approach b = *closest_approach(after0, r.t_m, r.t_m + s.horizon, w);
-    s.min_distance = b.distance < a.distance ? b : a;
     s.passive = passive_safety(after0, r.t_m, w, u0 + w * (r.t_m - p.epoch));
     // the payload against the thrower and the catcher during the flight
     const State pt0 = r.payload_release - r.thrower_after;

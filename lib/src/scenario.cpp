@@ -179,7 +179,8 @@ constexpr std::array<std::string_view, 6> orbit_keys{"mean_motion", "radius", "m
 constexpr std::array<std::string_view, 3> body_keys{"mass", "position", "velocity"};
 constexpr std::array<std::string_view, 1> payload_keys{"mass"};
 constexpr std::array<std::string_view, 2> throw_keys{"t_e", "t_m"};
-constexpr std::array<std::string_view, 3> search_keys{"t_e", "flight_time", "max_throw_speed"};
+constexpr std::array<std::string_view, 4> search_keys{"t_e", "flight_time", "max_throw_speed",
+                                                     "min_separation"};
 
 json parse_json(std::string_view text, const std::string& source) {
     // Rejects duplicate keys and deep nesting while parsing, and keeps the path of the value being
@@ -483,6 +484,7 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                                  sc.search.flight_time->lo));
         }
         if (se.has("max_throw_speed")) sc.search.max_throw_speed = se.positive("max_throw_speed");
+        if (se.has("min_separation")) sc.search.min_separation = se.positive("min_separation");
     }
     if (top.has("errors")) {
         sc.has_errors = true;

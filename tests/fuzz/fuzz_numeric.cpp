@@ -69,9 +69,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             break;
         }
         case 3: {
-            SearchWindow w{t_e, t_m, 0.0, 0.0, std::nullopt};
+            SearchWindow w;
+            w.te_lo = t_e;
+            w.te_hi = t_m;
             w.flight_lo = std::abs(in.next());
             w.flight_hi = w.flight_lo + std::abs(in.next());
+            if (data[0] / 15 % 2 == 1) { // search.min_separation and its horizon, raw
+                w.min_separation = in.next();
+                w.separation_revs = in.next();
+            }
             // keep each input fast: windows of at most two periods
             const double T = period(p.omega);
             if (!(w.te_hi - w.te_lo <= 2 * T) || !(w.flight_hi - w.flight_lo <= 2 * T)) return 0;

@@ -13,11 +13,13 @@
 /// (nlp.hpp, NLopt LD_SLSQP with analytic gradients), projected back onto C̄1 = 0 to machine
 /// precision and verified, then checked along its branch (a walk downhill along C̄1 = 0,
 /// repeated until the point has no better neighbour). The result lists every local optimum
-/// found. What is exact and what is still sampled: docs/performance.md, "Why no branch is
-/// missed".
+/// found. With a separation bound (w.min_separation), only samples that keep it count, SLSQP
+/// holds it as an inequality and the walk along the branch stops where the branch leaves it.
+/// What is exact and what is still sampled: docs/performance.md, "Why no branch is missed".
 
 #include "massx/drift_stop.hpp"
 #include "massx/nlp.hpp"
+#include "massx/safety.hpp"
 
 #include <optional>
 #include <string>
@@ -28,6 +30,11 @@ namespace massx {
 
 enum class Objective { closest, min_dv, min_time };
 
+/// Longest horizon of search.min_separation, revolutions: every sample and every step of the
+/// local solver scans the horizon at 40 samples per revolution (safety.hpp), so the search
+/// costs about this many times more than without the bound.
+inline constexpr double max_separation_revs = 100.0;
+
 [[nodiscard]] std::string_view to_string(Objective o);
 [[nodiscard]] std::optional<Objective> parse_objective(std::string_view name);
 
@@ -35,9 +42,14 @@ struct SearchWindow {
     double te_lo = 0.0, te_hi = 0.0;         ///< throw time, absolute s
     double flight_lo = 0.0, flight_hi = 0.0; ///< τ = t_m − t_e, s (flight_lo ≥ 0)
     std::optional<double> max_throw_speed;   ///< |δv| ≤ this, m/s
+    /// The thrower–catcher distance stays ≥ this from the throw to separation_revs revolutions
+    /// after the catch (safety.hpp, min_thrower_catcher), m.
+    std::optional<double> min_separation;
+    double separation_revs = default_safety_revs; ///< the horizon of min_separation
 };
 
-/// One orbital period from the epoch for t_e, (0, one period] for τ, no speed limit.
+/// One orbital period from the epoch for t_e, (0, one period] for τ, no speed or separation
+/// limit.
 [[nodiscard]] SearchWindow default_window(const ExchangeProblem& p);
 
 /// Throws std::invalid_argument naming the bound when the window is empty or not finite.
@@ -60,7 +72,11 @@ struct ThrowEvaluation {
 ///   f    = k Φ, with k making Φ of order one (1/(A² + B² + 1) for closest, 1/(ωL)² for min-dv,
 ///          ω for min-time; A, B of the initial relative orbit, L = length_scale(p)),
 ///   eq   = {C̄1 / L},
-///   ineq = {|δv|² / v² − 1} with a speed limit v (w.max_throw_speed), else none,
+///   ineq = {|δv|² / v² − 1} with a speed limit v (w.max_throw_speed), then
+///          {1 − s / d} with a separation bound d (w.min_separation; s the thrower–catcher
+///          minimum, safety.hpp; its gradient by Danskin's theorem: the derivative of the
+///          distance at the minimising time, that time held fixed or moving with the event it
+///          sits on, by central differences),
 /// gradients with respect to the solver's variables x = ω (t_e − w.te_lo, τ) (dimensionless,
 /// bounds [0, ω (w.te_hi − w.te_lo)] × [ω w.flight_lo, ω w.flight_hi]). Where no throw exists
 /// (a singular flight) f and every constraint are a large penalty with zero gradients.

@@ -73,6 +73,12 @@ struct Safety {
 /// the reference point's argument of latitude is u (rad).
 [[nodiscard]] PassiveSafety passive_safety(const State& rel, double t, double omega, double u);
 
+/// The thrower–catcher minimum of Safety::min_distance alone: from the throw t_e to `revs`
+/// revolutions after the catch (r must be ok; revs in (0, max_safety_revs], not checked here).
+/// What optimize's search.min_separation bounds.
+[[nodiscard]] Approach min_thrower_catcher(const ExchangeProblem& p, const ExchangeResult& r,
+                                           double revs = default_safety_revs);
+
 /// The safety of the exchange r of problem p (r must be ok), with the thrower–catcher minimum
 /// over `revs` revolutions after the catch; u0 is the reference point's argument of latitude
 /// at the epoch (rad). Throws std::invalid_argument when r is not ok or revs is not in

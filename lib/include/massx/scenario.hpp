@@ -11,7 +11,8 @@
 ///   catcher      same keys, each optional: defaults to rest at the origin, thrower's mass
 ///   payload      {"mass" [kg]}
 ///   throw        {"t_e" [s], "t_m" [s]}, both optional
-///   search       {"t_e": [lo, hi] s, "flight_time": [lo, hi] s, "max_throw_speed": m/s}
+///   search       {"t_e": [lo, hi] s, "flight_time": [lo, hi] s, "max_throw_speed": m/s,
+///                 "min_separation": m (optimize only)}
 ///   errors       {"capture_radius" m (default 1), "throw_time_sigma" s,
 ///                 "throw_velocity_sigma" [3] m/s or "throw_velocity_covariance" [[3]×3] (m/s)²,
 ///                 "release_position_sigma" [3] m, "catch_offset_sigma" [3] m, "samples",
@@ -44,6 +45,7 @@ struct SearchSpec {
     std::optional<Window> t_e;          ///< throw-time window, absolute s
     std::optional<Window> flight_time;  ///< t_m − t_e window, s
     std::optional<double> max_throw_speed; ///< |δv| bound, m/s
+    std::optional<double> min_separation;  ///< optimize: thrower–catcher distance bound, m
 };
 
 struct ThrowSpec {

@@ -1,6 +1,8 @@
 // massx optimize: the best drift-stopping throw in the scenario's search window (paper §3).
 #include "internal.hpp"
 
+#include <fmt/format.h>
+
 namespace massx {
 
 namespace commands {
@@ -28,8 +30,15 @@ Outcome run_optimize(const OptimizeOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const auto objective = parse_objective(o.objective);
     if (!objective) throw InputError("objective: \"" + o.objective + "\" is not closest, min-dv or min-time");
-    const bool from_file = sc.search.t_e || sc.search.flight_time || sc.search.max_throw_speed;
-    const OptimizeResult r = optimize(sc.problem, *objective, scenario_window(sc));
+    const bool from_file = sc.search.t_e || sc.search.flight_time || sc.search.max_throw_speed ||
+                           sc.search.min_separation;
+    SearchWindow w = scenario_window(sc);
+    w.separation_revs = o.common.safety_revs;
+    if (w.min_separation && w.separation_revs > max_separation_revs)
+        throw InputError(fmt::format("--safety-revs {}: search.min_separation holds over at most {} "
+                                     "revolutions after the catch; ask for fewer",
+                                     w.separation_revs, max_separation_revs)); // the bound holds over the horizon the safety block shows
+    const OptimizeResult r = optimize(sc.problem, *objective, w);
     Outcome out;
     if (!r.optima.empty()) {
         commands::write_trajectory(o.common, sc, r.optima.front().exchange);

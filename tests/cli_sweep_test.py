@@ -77,6 +77,30 @@ for cfg in configs:
 check(compared >= 35, f"only {compared} reports compared")
 print(f"{compared} CLI reports equal to their one-point sweeps")
 
+# search.min_separation over a grid, with --safety-revs: each row is the CLI's report for the
+# point's scenario (the bound inactive, active, unreachable)
+P3 = os.path.join(CONFIGS, "paper-3.json")
+with open(P3) as f:
+    base3 = json.load(f)
+seps = [50.0, 150.0, 1e6]
+cmd = ["optimize", "min-dv", "--safety-revs", "2"]
+p, rows, _ = sweep({"base": base3, "command": cmd, "rows": "full",
+                    "axes": [{"pointer": "/search/min_separation", "values": seps}]}, name="sep")
+check(p.returncode == 0 and [r["status"] for r in rows] == ["ok", "ok", "no_solution"],
+      f"min_separation sweep: exit {p.returncode}, {[r['status'] for r in rows]}")
+for sep, row in zip(seps, rows):
+    point = json.loads(json.dumps(base3))
+    point["search"]["min_separation"] = sep
+    path = os.path.join(TMP, f"sep-{sep:g}.json")
+    with open(path, "w") as f:
+        json.dump(point, f)
+    cli = run(*cmd[:2], path, *cmd[2:], "--json")
+    check(STATUS.get(cli.returncode) == row["status"] and row.get("output") == json.loads(cli.stdout),
+          f"min_separation {sep:g} with --safety-revs 2: the sweep row is the CLI's report")
+check(rows[1]["output"]["best"]["active_bounds"] == ["min_separation"] and
+      abs(rows[1]["output"]["best"]["safety"]["min_distance"]["distance"] - 150.0) < 1e-6,
+      "min_separation 150 m in the sweep: active, kept to 1e-6 m")
+
 P21 = os.path.join(CONFIGS, "paper-2.1.json")
 # a sweep over the throw time through solve-drift-stop, with throw.t_m = 1500 in the base
 with open(P21) as f:

@@ -187,6 +187,29 @@ def main():
     check(np.allclose(b["throw"]["thrower_dv"], [z, x, y], atol=1e-15) and
           abs(a["throw"]["catcher_dv_norm"] - b["throw"]["catcher_dv_norm"]) < 1e-15,
           "rsw scenario: each satellite's velocity change comes out in rsw")
+    # the constants in the user's frame: the relative orbit's "motion" (rsw) against the test's
+    # own CW motion of the relative state after the catch (paper frame, from the events), mapped
+    # to rsw = (z, x, y)
+    ev, thr = a["events"], a["throw"]
+    t_e, t_m = thr["t_e"], thr["t_m"]
+    thr_e = st(ev["thrower_after"])
+    rel_m = np.concatenate([cw(thr_e, t_m - t_e), cw_velocity(thr_e, t_m - t_e)]) - st(ev["catcher_after"])
+    mo = b["after"]["relative"]["motion"]
+    worst = 0.0
+    for t in (t_m, t_m + 1000.0, t_m + 7.3 * T):
+        th = W * t
+        got = (np.array(mo["offset"]) + np.array(mo["secular"]) * th + np.array(mo["cos"]) * math.cos(th)
+               + np.array(mo["sin"]) * math.sin(th))
+        x, y, z = cw(rel_m, t - t_m)
+        worst = max(worst, float(np.abs(got - np.array([z, x, y])).max()))
+    check(mo["frame"] == "rsw" and worst < 1e-6,
+          f"rsw scenario: the relative orbit's motion in rsw reproduces the CW motion ({worst:.1e} m)")
+    rc, text, err = run("exchange", path)
+    check(rc == 0 and "the relative orbit in the rsw frame" in text and "x radial" in text and
+          "y along-track" in text and "z orbit normal" in text,
+          "rsw scenario: the text prints the relative orbit per rsw axis, named by direction")
+    rc, text, err = run("exchange", p21)
+    check(rc == 0 and "the relative orbit in the" not in text, "paper scenario: no second form of the constants")
     rc, text, err = run("exchange", p21)
     check(rc == 0 and "safety (CW, from the throw to 10 revolutions" in text and
           "closest thrower-catcher" in text and "thrower (recoil)" in text,

@@ -26,6 +26,15 @@ std::optional<Frame> parse_frame(std::string_view name) {
 
 std::span<const std::string_view> frame_names() { return names; }
 
+std::array<std::string_view, 3> axis_directions(Frame f) {
+    switch (f) {
+    case Frame::paper: return {"along-track", "orbit normal", "radial"};
+    case Frame::rsw: return {"radial", "along-track", "orbit normal"};
+    case Frame::lvlh: return {"along-track", "-orbit normal", "-radial"};
+    }
+    return {"along-track", "orbit normal", "radial"};
+}
+
 Mat3 frame_to_paper(Frame f) {
     Mat3 r;
     switch (f) {

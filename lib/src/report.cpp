@@ -25,10 +25,29 @@ json consts(const Constants& c) {
     return a;
 }
 
-json orbit_json(const Constants& c, bool with_drift) {
+/// A CW orbit as a motion r(θ) = offset + secular θ + cos θ · cos_part + sin θ · sin_part,
+/// θ = ω t (t absolute), every vector in frame f: eq. (5) regrouped, C1..C6 at c[0..5]
+/// (x = C4 − 3 C1 θ + 2 C2 cos θ + 2 C3 sin θ, y = C6 cos θ + C5 sin θ,
+/// z = 2 C1 − C3 cos θ + C2 sin θ in the paper's frame).
+struct Motion {
+    Vec3 offset, secular, cos_part, sin_part; ///< m
+};
+
+Motion motion_in(const Constants& c, Frame f) {
+    return {from_paper(Vec3(c[3], 0.0, 2.0 * c[0]), f), from_paper(Vec3(-3.0 * c[0], 0.0, 0.0), f),
+            from_paper(Vec3(2.0 * c[1], c[5], -c[2]), f), from_paper(Vec3(2.0 * c[2], c[4], c[1]), f)};
+}
+
+json orbit_json(const Constants& c, bool with_drift, Frame f) {
     const Shape sh = shape(c);
     json o{{"C", consts(c)}, {"A", sh.A}, {"B", sh.B}, {"phi", sh.phi}, {"psi", sh.psi}};
     if (with_drift) o["drift_per_rev"] = sh.drift_per_rev;
+    const Motion m = motion_in(c, f);
+    o["motion"] = {{"frame", std::string(frame_name(f))},
+                   {"offset", vec(m.offset)},
+                   {"secular", vec(m.secular)},
+                   {"cos", vec(m.cos_part)},
+                   {"sin", vec(m.sin_part)}};
     return o;
 }
 
@@ -70,10 +89,10 @@ json throw_json(const Scenario& sc, const ExchangeResult& r) {
     return t;
 }
 
-json after_json(const ExchangeResult& r) {
-    return json{{"thrower", orbit_json(r.thrower, true)},
-                {"catcher", orbit_json(r.catcher, true)},
-                {"relative", orbit_json(r.relative, true)}};
+json after_json(const ExchangeResult& r, Frame f) {
+    return json{{"thrower", orbit_json(r.thrower, true, f)},
+                {"catcher", orbit_json(r.catcher, true, f)},
+                {"relative", orbit_json(r.relative, true, f)}};
 }
 
 json events_json(const Scenario& sc, const ExchangeResult& r) {
@@ -118,6 +137,20 @@ std::string orbit_line(std::string_view who, const Constants& c) {
                        fixed(sh.drift_per_rev, 4), words);
 }
 
+/// The relative orbit in the scenario's frame, one line per axis: what the constants mean there.
+std::string motion_text(const Constants& c, Frame f) {
+    const Motion m = motion_in(c, f);
+    const auto dirs = axis_directions(f);
+    std::string out = fmt::format("  the relative orbit in the {} frame, r = offset + secular*theta + c*cos(theta) + "
+                                  "s*sin(theta), theta = omega*t [m]:\n",
+                                  frame_name(f));
+    for (int k = 0; k < 3; ++k)
+        out += fmt::format("    {} {:<14} offset {:>12}  secular {:>12}  c {:>12}  s {:>12}\n",
+                           "xyz"[k], dirs[static_cast<std::size_t>(k)], fixed(m.offset[k], 4),
+                           fixed(m.secular[k], 4), fixed(m.cos_part[k], 4), fixed(m.sin_part[k], 4));
+    return out;
+}
+
 std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double safety_revs) {
     std::string out;
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
@@ -138,6 +171,7 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double sa
     out += orbit_line("thrower", r.thrower);
     out += orbit_line("catcher", r.catcher);
     out += orbit_line("relative", r.relative);
+    if (sc.frame != Frame::paper) out += motion_text(r.relative, sc.frame);
     return out;
 }
 
@@ -331,7 +365,7 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
         j["warnings"] = warnings_json(warnings);
         j["throw"] = throw_json(sc, r);
         if (r.ok()) {
-            j["after"] = after_json(r);
+            j["after"] = after_json(r, sc.frame);
             j["safety"] = safety_json(scenario_safety(sc, r, safety_revs));
             j["events"] = events_json(sc, r);
         } else {
@@ -394,7 +428,7 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
         json arr = json::array();
         for (const auto& s : r.solutions) {
             json e = throw_json(sc, s);
-            e["after"] = after_json(s);
+            e["after"] = after_json(s, sc.frame);
             e["safety"] = safety_json(scenario_safety(sc, s, safety_revs));
             arr.push_back(std::move(e));
         }
@@ -615,7 +649,7 @@ json optimum_json(const Scenario& sc, const Optimum& o, double safety_revs) {
     t["value"] = o.value;
     t["constraint_violation"] = o.constraint_violation;
     t["active_bounds"] = o.active_bounds;
-    t["after"] = after_json(o.exchange);
+    t["after"] = after_json(o.exchange, sc.frame);
     t["safety"] = safety_json(scenario_safety(sc, o.exchange, safety_revs));
     return t;
 }

@@ -9,6 +9,7 @@
 
 #include "massx/cw.hpp"
 
+#include <array>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -25,6 +26,10 @@ enum class Frame { paper, rsw, lvlh };
 
 /// Every accepted frame name, for messages and suggestions.
 [[nodiscard]] std::span<const std::string_view> frame_names();
+
+/// What each axis of the frame points along, x, y, z: e.g. rsw {"radial", "along-track",
+/// "orbit normal"}; lvlh's y and z are "-orbit normal" and "-radial" (towards Earth).
+[[nodiscard]] std::array<std::string_view, 3> axis_directions(Frame f);
 
 /// Rotation R with v_paper = R · v_frame.
 [[nodiscard]] Mat3 frame_to_paper(Frame f);

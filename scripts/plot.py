@@ -18,11 +18,13 @@ import argparse
 import csv
 import re
 import sys
+import textwrap
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 SIZE = (10, 7.5)  # inches; at 120 dpi: 1200 x 900 pixels
 DPI = 120
@@ -147,7 +149,10 @@ def finish(fig, axes, frame, out):
     a3.tick_params(labelsize=7)
     # equal scaling in 3-D: the box's sides in proportion to the data's ranges
     spans = [max(1e-9, hi - lo) for lo, hi in (a3.get_xlim3d(), a3.get_ylim3d(), a3.get_zlim3d())]
-    a3.set_box_aspect(spans)
+    a3.set_box_aspect(spans, zoom=0.7)  # room for the tick and axis labels inside the panel
+    for axis, span in zip((a3.xaxis, a3.yaxis, a3.zaxis), spans):
+        # a short side (equal scales make it short) gets few ticks, so its labels do not overlap
+        axis.set_major_locator(MaxNLocator(max(2, min(6, round(6 * span / max(spans))))))
     a3.set_title("3-D view (equal scales)", fontsize=8)
     ar.legend(loc="best", fontsize=7)
     fig.tight_layout()
@@ -275,7 +280,10 @@ def plot_sweep(path, out, x, y, z, title):
         ax.set_xscale("log")
         ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
         ax.xaxis.set_major_formatter(ScalarFormatter())
-    ax.set_title(title or f"{quantity(z)} over {quantity(x)}" + (f" and {quantity(y)}" if y else ""))
+    # a long title is wrapped to the axes' width, never clipped at the figure's edges
+    ax.set_title(textwrap.fill(title or f"{quantity(z)} over {quantity(x)}" + (f" and {quantity(y)}" if y else ""),
+                               70), fontsize=10)
+    fig.tight_layout()
     save(fig, out)
 
 

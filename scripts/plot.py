@@ -154,8 +154,10 @@ def finish(fig, axes, frame, out):
         # a short side (equal scales make it short) gets few ticks, so its labels do not overlap
         axis.set_major_locator(MaxNLocator(max(2, min(6, round(6 * span / max(spans))))))
     a3.set_title("3-D view (equal scales)", fontsize=8)
-    ar.legend(loc="best", fontsize=7)
     fig.tight_layout()
+    # the legend in the free space under the 3-D view, where it covers no curve or marker
+    handles, labels = ar.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.78, 0.06), fontsize=8)
     save(fig, out)
 
 

@@ -143,16 +143,16 @@ def finish(fig, axes, frame, out):
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.3)
         ax.tick_params(labelsize=8)
-    a3.set_xlabel("along-track [m]", fontsize=8)
-    a3.set_ylabel("cross-track [m]", fontsize=8)
-    a3.set_zlabel("radial [m]", fontsize=8)
+    a3.set_xlabel("along-track [m]", fontsize=8, labelpad=10)
+    a3.set_ylabel("cross-track [m]", fontsize=8, labelpad=10)
+    a3.set_zlabel("radial [m]", fontsize=8, labelpad=10)
     a3.tick_params(labelsize=7)
     # equal scaling in 3-D: the box's sides in proportion to the data's ranges
     spans = [max(1e-9, hi - lo) for lo, hi in (a3.get_xlim3d(), a3.get_ylim3d(), a3.get_zlim3d())]
     a3.set_box_aspect(spans, zoom=0.7)  # room for the tick and axis labels inside the panel
     for axis, span in zip((a3.xaxis, a3.yaxis, a3.zaxis), spans):
         # a short side (equal scales make it short) gets few ticks, so its labels do not overlap
-        axis.set_major_locator(MaxNLocator(max(2, min(6, round(6 * span / max(spans))))))
+        axis.set_major_locator(MaxNLocator(max(2, min(4, round(4 * span / max(spans))))))
     a3.set_title("3-D view (equal scales)", fontsize=8)
     fig.tight_layout()
     # the legend in the free space under the 3-D view, where it covers no curve or marker

@@ -224,6 +224,28 @@ def main():
     check(words in thr_line, f"drift in words: {words!r} in {thr_line.strip()!r}")
     check("states at the events (paper frame" in text and "payload, arriving" in text,
           "the exchange text shows the states at each event")
+    # --show-revs: times also in revolutions after the epoch, angles also in degrees; JSON unchanged
+    e3 = run_json("exchange", p3)
+    rc, text, err = run("exchange", p3, "--show-revs")
+    epoch = sc3.get("epoch", 0.0)
+    want = (f"t_e = {(e3['throw']['t_e'] - epoch) / T:.4f} rev, t_m = {(e3['throw']['t_m'] - epoch) / T:.4f} rev "
+            "after the epoch")
+    tmin = e3["safety"]["min_distance"]["t"]
+    check(rc == 0 and want in text and f"at t = {tmin:.3f} s ({(tmin - epoch) / T:.4f} rev)" in text,
+          f"exchange --show-revs: {want!r} and the closest approach in revolutions")
+    rc, plain, err = run("exchange", p3)
+    check(" rev)" not in plain and "after the epoch" not in plain, "exchange without --show-revs: seconds only")
+    check(run_json("exchange", p3, "--show-revs") == e3, "--show-revs leaves the JSON report as it is")
+    pj = run_json("propagate", p3)
+    rc, text, err = run("propagate", p3, "--show-revs")
+    # the phases' field names in the JSON report
+    orbit = pj.get("orbit", pj)
+    phi = orbit["phi"]
+    check(rc == 0 and f"phi = {phi:.6f} rad = {math.degrees(phi):.3f} deg" in text,
+          f"propagate --show-revs: phi in degrees too ({math.degrees(phi):.3f})")
+    for cmd in (["solve-drift-stop", p21], ["optimize", "min-dv", p3], ["truth", iss, "--plan", "drift-stop"]):
+        rc, text, err = run(*cmd, "--show-revs")
+        check(rc == 0 and " rev)" in text, f"{cmd[0]} --show-revs: times in revolutions")
     # --csv: one row per solution, the same numbers as the JSON report
     def csv_rows(*args):
         rc, out, err = run(*args, "--csv")

@@ -159,6 +159,9 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double sa
                        "(u = {:.6f} rad = {:.3f} deg, s = u/2 = {:.6f})\n",
                        r.t_e, r.t_m, r.t_m - r.t_e, (r.t_m - r.t_e) / T, r.thrown.u, r.thrown.u * 180.0 / pi,
                        0.5 * r.thrown.u);
+    if (sc.show_revs)
+        out += fmt::format("  t_e = {:.4f} rev, t_m = {:.4f} rev after the epoch\n", (r.t_e - sc.problem.epoch) / T,
+                           (r.t_m - sc.problem.epoch) / T);
     out += fmt::format("  dv = {} m/s [{} frame], |dv| = {:.6f} m/s (the payload's velocity "
                        "relative to the thrower)\n",
                        v3(dv), frame_name(sc.frame), dv.norm());
@@ -166,7 +169,7 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double sa
     out += fmt::format("  each satellite's velocity change: thrower (recoil) {} m/s, |{:.6f}|; "
                        "catcher (catch) {} m/s, |{:.6f}|\n",
                        v3(own.thrower), own.thrower.norm(), v3(own.catcher), own.catcher.norm());
-    out += safety_text(scenario_safety(sc, r, safety_revs));
+    out += safety_text(sc, scenario_safety(sc, r, safety_revs));
     out += "  after the exchange (constants of eq. (4), paper frame):\n";
     out += orbit_line("thrower", r.thrower);
     out += orbit_line("catcher", r.catcher);
@@ -244,25 +247,31 @@ json safety_json(const Safety& s) {
                 {"payload_catcher", approach(s.payload_catcher)}};
 }
 
-std::string safety_text(const Safety& s) {
+std::string at_time(const Scenario& sc, double t) {
+    std::string out = fmt::format("t = {:.3f} s", t);
+    if (sc.show_revs) out += fmt::format(" ({:.4f} rev)", (t - sc.problem.epoch) / period(sc.problem.omega));
+    return out;
+}
+
+std::string safety_text(const Scenario& sc, const Safety& s) {
     const PassiveSafety& p = s.passive;
     std::string out = fmt::format("  safety (CW, from the throw to {:g} revolutions ({:.0f} s) after the catch):\n",
                                   s.revs, s.horizon);
-    out += fmt::format("    closest thrower-catcher   {:.3f} m at t = {:.3f} s\n", s.min_distance.distance,
-                       s.min_distance.t);
-    out += fmt::format("    radial/cross-track min    {:.3f} m at t = {:.3f} s (passive safety; a.de = ({:.3f}, "
+    out += fmt::format("    closest thrower-catcher   {:.3f} m at {}\n", s.min_distance.distance,
+                       at_time(sc, s.min_distance.t));
+    out += fmt::format("    radial/cross-track min    {:.3f} m at {} (passive safety; a.de = ({:.3f}, "
                        "{:.3f}) m, a.di = ({:.3f}, {:.3f}) m, {})\n",
-                       p.min_radial_cross_track.distance, p.min_radial_cross_track.t, p.de[0], p.de[1],
+                       p.min_radial_cross_track.distance, at_time(sc, p.min_radial_cross_track.t), p.de[0], p.de[1],
                        p.di[0], p.di[1],
                        p.ei_angle_deg ? fmt::format("{:.1f} deg apart", *p.ei_angle_deg)
                                       : std::string("one of them is zero"));
     out += s.payload_thrower
-               ? fmt::format("    payload-thrower           closest return {:.3f} m at t = {:.3f} s\n",
-                             s.payload_thrower->distance, s.payload_thrower->t)
+               ? fmt::format("    payload-thrower           closest return {:.3f} m at {}\n",
+                             s.payload_thrower->distance, at_time(sc, s.payload_thrower->t))
                : std::string("    payload-thrower           none: the payload moves away from the thrower all the flight\n");
     out += s.payload_catcher
-               ? fmt::format("    payload-catcher           closest pass {:.3f} m at t = {:.3f} s, before the catch\n",
-                             s.payload_catcher->distance, s.payload_catcher->t)
+               ? fmt::format("    payload-catcher           closest pass {:.3f} m at {}, before the catch\n",
+                             s.payload_catcher->distance, at_time(sc, s.payload_catcher->t))
                : std::string("    payload-catcher           none: the payload closes in on the catcher all the way\n");
     return out;
 }
@@ -346,7 +355,9 @@ std::string render_propagate(const Scenario& sc, std::string_view body, const Co
     }
     std::string out = fmt::format("{}: {} ({} frame)\n", sc.name, body, frame_name(sc.frame));
     out += orbit_line("orbit", c);
-    out += fmt::format("  phases: phi = {:.6f} rad, psi = {:.6f} rad\n", sh.phi, sh.psi);
+    out += sc.show_revs ? fmt::format("  phases: phi = {:.6f} rad = {:.3f} deg, psi = {:.6f} rad = {:.3f} deg\n",
+                                      sh.phi, sh.phi * 180.0 / pi, sh.psi, sh.psi * 180.0 / pi)
+                        : fmt::format("  phases: phi = {:.6f} rad, psi = {:.6f} rad\n", sh.phi, sh.psi);
     out += fmt::format("  {:>12} {:>14} {:>14} {:>14} {:>12} {:>12} {:>12}\n", "t [s]", "x [m]",
                        "y [m]", "z [m]", "vx [m/s]", "vy [m/s]", "vz [m/s]");
     for (const auto& s : states) {
@@ -383,8 +394,10 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
     out += fmt::format("  states at the events ({} frame; position m, velocity m/s):\n", frame_name(sc.frame));
     auto event = [&](std::string_view what, double t, const State& st) {
         const State f = from_paper(st, sc.frame);
-        out += fmt::format("    {:<18} t = {:>12.3f} s  r = {}  v = {}\n", what, t, v3(f.head<3>(), 3),
-                           v3(f.tail<3>(), 6));
+        out += fmt::format("    {:<18} t = {:>12.3f} s{}  r = {}  v = {}\n", what, t,
+                           sc.show_revs ? fmt::format(" ({:7.4f} rev)", (t - sc.problem.epoch) / period(sc.problem.omega))
+                                        : std::string(),
+                           v3(f.head<3>(), 3), v3(f.tail<3>(), 6));
     };
     event("thrower, before", r.t_e, r.thrower_before);
     event("thrower, after", r.t_e, r.thrower_after);

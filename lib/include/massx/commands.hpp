@@ -35,6 +35,7 @@ struct CommonOptions {
     bool csv = false;          ///< propagate only
     std::string trajectory;    ///< --trajectory FILE.csv, where offered
     double safety_revs = default_safety_revs; ///< --safety-revs, where offered (safety.hpp)
+    bool revs = false; ///< --show-revs: text times also in revolutions, angles also in degrees
     [[nodiscard]] Format format() const {
         return json ? Format::json : csv ? Format::csv : Format::text;
     }

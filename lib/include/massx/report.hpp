@@ -53,7 +53,7 @@ struct DriftStopRequest {
 /// The "safety" JSON object of an exchange and its text lines (times in s, distances in m, the
 /// e/i vectors as in safety.hpp).
 [[nodiscard]] nlohmann::ordered_json safety_json(const Safety& s);
-[[nodiscard]] std::string safety_text(const Safety& s);
+[[nodiscard]] std::string safety_text(const Scenario& sc, const Safety& s);
 
 // Every JSON report has a "warnings" array (empty when there is none), after the header. Every
 // exchange reported (exchange, each drift-stop root, each optimum) has each satellite's velocity

@@ -86,6 +86,9 @@ struct Scenario {
     OrbitOrientation orientation;
     TruthSpec truth;
     std::optional<double> epoch_utc; ///< the UTC of `epoch`, s since 2000-01-01T00:00:00 (OEM files)
+    /// Text reports: every time also in revolutions after the epoch, every angle also in
+    /// degrees (the command line's --show-revs; not read from the file).
+    bool show_revs = false;
 };
 
 /// Parses and validates scenario text; `source` names it in messages. Throws InputError.

@@ -70,6 +70,11 @@ CommandOptions parse_command_words(const std::vector<std::string>& words,
 }
 
 Outcome run_command(const CommandOptions& o, const Scenario& sc) {
+    if (o.common().revs && !sc.show_revs) {
+        Scenario shown = sc;
+        shown.show_revs = true;
+        return run_command(o, shown);
+    }
     if (o.name == "propagate") return run_propagate(o.propagate, sc);
     if (o.name == "exchange") return run_exchange(o.exchange, sc);
     if (o.name == "solve-drift-stop") return run_drift_stop(o.drift_stop, sc);
@@ -95,6 +100,12 @@ void add_safety(CLI::App& app, CommonOptions& c) {
         ->type_name("K")
         ->check(positive_number())
         ->check(CLI::Range(0.0, max_safety_revs));
+    add_revs(app, c);
+}
+
+void add_revs(CLI::App& app, CommonOptions& c) {
+    app.add_flag("--show-revs", c.revs,
+                 "Text: show every time also in revolutions after the epoch and every angle also in degrees");
 }
 
 void add_csv(CLI::App& app, CommonOptions& c) {

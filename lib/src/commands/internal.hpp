@@ -20,7 +20,9 @@ CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<doub
 void add_common(CLI::App& app, CommonOptions& c, const std::string& scenario_help);
 
 /// --safety-revs K: the horizon of the safety block, revolutions after the catch.
-void add_safety(CLI::App& app, CommonOptions& c);
+void add_safety(CLI::App& app, CommonOptions& c); // also adds --show-revs
+/// --show-revs (CommonOptions::revs).
+void add_revs(CLI::App& app, CommonOptions& c);
 
 /// --csv: one row per solution (not with --json).
 void add_csv(CLI::App& app, CommonOptions& c);

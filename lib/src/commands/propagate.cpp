@@ -20,6 +20,7 @@ void setup_propagate(CLI::App& app, PropagateOptions& o) {
         ->check(positive_number());
     auto* pj = c->add_flag("--json", o.common.json, "Print JSON");
     c->add_flag("--csv", o.common.csv, "Print CSV")->excludes(pj);
+    add_revs(*c, o.common);
 }
 
 } // namespace commands

@@ -180,7 +180,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         "truth", f.miss_norm, f.drift_per_rev, f.A, f.B, from_paper(f.miss, sc.frame)[0],
         from_paper(f.miss, sc.frame)[1], from_paper(f.miss, sc.frame)[2], frame_name(sc.frame),
         f.miss_norm <= R ? "captured" : "MISSED", R);
-    text += safety_text(safe);
+    text += safety_text(sc, safe);
     if (o.retarget) {
         const Retarget r = retarget(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
         const Vec3 change = r.dv - ex.thrown.dv;

@@ -154,6 +154,14 @@ def main():
     tr = run_json("truth", iss, "--plan", "drift-stop")
     ex = run_json("exchange", iss, "--te", repr(tr["plan"]["t_e"]), "--tm", repr(tr["plan"]["t_m"]))
     check(tr["safety"] == ex["safety"], "truth reports the CW plan's safety, as exchange does")
+    tmd = tr["truth"]["min_distance"]
+    rc, text, err = run("truth", iss, "--plan", "drift-stop")
+    check(tr["plan"]["t_e"] <= tmd["t"] <= tr["plan"]["t_m"] + 10 * T * (1 + 1e-9) and 0 < tmd["distance"] and
+          f"in truth: closest thrower-catcher {tmd['distance']:.3f} m" in text,
+          "truth: the closest approach in the integrated motion, in JSON and in the text")
+    short_t = run_json("truth", iss, "--plan", "drift-stop", "--safety-revs", "1")["truth"]["min_distance"]
+    check(short_t["distance"] >= tmd["distance"] and short_t["t"] <= tr["plan"]["t_m"] + T * (1 + 1e-9),
+          "truth --safety-revs 1: the truth minimum over the shorter horizon")
     # the horizon: explicit values, and a shorter one cannot find a closer approach
     short = run_json("exchange", p21, "--safety-revs", "2")
     long_ = run_json("exchange", p21, "--safety-revs", "10")

@@ -289,6 +289,66 @@ TEST(truth, drift_samples_match_an_integration_stopped_at_each_sample) {
     EXPECT_LT(worst, 1e-5) << worst;
 }
 
+TEST(truth, closest_approach_matches_a_dense_integration_of_our_own) {
+    // truth_min_distance against the test's own RKF78 (1e-13) flying thrower, catcher and
+    // payload from the throw, merging payload and catcher at t_m by momentum, and sampling the
+    // thrower–catcher distance 4000 times per revolution; each sampled minimum refined by the
+    // vertex of the parabola through it and its neighbours (error of order the third derivative
+    // times dt^3, far below 1e-6 m)
+    for (const bool j2 : {true, false}) {
+        const TruthModel m = model(j2);
+        ExchangeProblem p = test::paper21();
+        p.omega = m.reference.omega();
+        const double T = period(p.omega), t_e = 0.0, t_m = 8070.0, revs = 3.0;
+        const ExchangeResult ex = exchange(p, t_e, t_m);
+        ASSERT_TRUE(ex.ok());
+        const Approach got = truth_min_distance(m, p, t_e, t_m, ex.thrown.dv, revs);
+        const TruthFlight f = fly_plan(m, p, t_e, t_m, ex.thrown.dv, 0);
+        using Y = std::array<double, 18>;
+        Y y{};
+        const Inertial thr0 = cw_to_inertial(m.reference, t_e, p.thrower.state);
+        const Inertial cat0 = cw_to_inertial(m.reference, t_e, p.catcher.state);
+        Inertial thr = thr0;
+        thr.tail<3>() -= p.payload_mass / p.thrower.mass * (f.payload_release.tail<3>() - thr0.tail<3>());
+        for (int i = 0; i < 6; ++i) y[i] = thr[i], y[6 + i] = cat0[i], y[12 + i] = f.payload_release[i];
+        auto rhs = [j2](const Y& s, Y& d, double) {
+            for (int b = 0; b < 3; ++b) {
+                const Vec3 r(s[6 * b], s[6 * b + 1], s[6 * b + 2]);
+                const Vec3 a = j2 ? j2_acceleration(r) : Vec3(-MU * r / std::pow(r.norm(), 3));
+                for (int i = 0; i < 3; ++i) d[6 * b + i] = s[6 * b + 3 + i], d[6 * b + 3 + i] = a[i];
+            }
+        };
+        namespace odeint = boost::numeric::odeint;
+        const double R = m.reference.radius;
+        std::vector<double> ds;
+        auto run = [&](double t0, double t1) {
+            const int n = static_cast<int>(std::ceil(4000 * (t1 - t0) / T));
+            std::vector<double> times;
+            for (int k = 0; k <= n; ++k) times.push_back(t0 + (t1 - t0) * k / n);
+            odeint::integrate_times(odeint::make_controlled(1e-13 * R, 1e-13, odeint::runge_kutta_fehlberg78<Y>()),
+                                    rhs, y, times.begin(), times.end(), 1.0, [&](const Y& s, double) {
+                                        ds.push_back(std::hypot(s[0] - s[6], s[1] - s[7], s[2] - s[8]));
+                                    });
+        };
+        run(t_e, t_m);
+        const double mc = p.catcher.mass, mp = p.payload_mass;
+        for (int i = 9; i < 12; ++i) y[i] = (mc * y[i] + mp * y[i + 6]) / (mc + mp); // the catch
+        run(t_m, t_m + revs * T);
+        double want = std::min(ds.front(), ds.back());
+        for (std::size_t k = 1; k + 1 < ds.size(); ++k) {
+            if (!(ds[k] <= ds[k - 1] && ds[k] <= ds[k + 1])) continue;
+            const double den = ds[k + 1] - 2 * ds[k] + ds[k - 1], slope = ds[k + 1] - ds[k - 1];
+            want = std::min(want, den > 0 ? ds[k] - slope * slope / (8 * den) : ds[k]);
+        }
+        EXPECT_NEAR(got.distance, want, 1e-6) << (j2 ? "j2" : "two-body") << " at t = " << got.t;
+        EXPECT_GE(got.t, t_e);
+        EXPECT_LE(got.t, t_m + revs * T);
+    }
+    // the horizon is checked
+    EXPECT_THROW((void)truth_min_distance(model(true), test::paper21(), 0.0, 8070.0, Vec3::Zero(), 0.0),
+                 InputError);
+}
+
 TEST(truth, drag_decays_a_circular_orbit_at_the_textbook_rate) {
     // a circular polar orbit at 400 km: per revolution Δa = −2π ρ (c_d A/m) a² (the atmosphere's
     // rotation is across a polar orbit's velocity and changes |v_r| by 0.2%)

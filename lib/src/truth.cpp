@@ -1,5 +1,7 @@
 #include "massx/truth.hpp"
 
+#include "massx/roots.hpp"
+
 #include <boost/numeric/odeint.hpp>
 #include <fmt/format.h>
 
@@ -453,34 +455,55 @@ std::vector<double> drift_samples(const TruthModel& m, const std::vector<Inertia
 
 } // namespace
 
-TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
-                     const Vec3& dv, int revs, bool with_stm) {
+namespace {
+
+/// The plan's bodies just after the throw, and the ballistic coefficients c_d A / m of each
+/// phase (the thrower holds the payload until t_e, the catcher from t_m).
+struct Launch {
+    Inertial thrower, catcher, payload; ///< at t_e, after the throw
+    double bc_thrower_loaded = 0, bc_thrower = 0, bc_catcher = 0, bc_catcher_loaded = 0, bc_payload = 0;
+};
+
+Launch launch(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m, const Vec3& dv) {
     if (!(t_e >= p.epoch))
         throw InputError(fmt::format("truth: the throw t_e = {} s is before the epoch {} s", t_e, p.epoch));
     if (!(t_m > t_e)) throw InputError("truth: t_m must be later than t_e");
-    if (revs < 0 || revs > max_truth_revs)
-        throw InputError(fmt::format("truth: revs = {} is outside [0, {}]", revs, max_truth_revs));
     const ReferenceOrbit& ref = m.reference;
-    // ballistic coefficients c_d A / m: the thrower holds the payload until t_e, the catcher
-    // from t_m
     auto bc = [&](auto member, double mass) {
         return m.drag ? ((*m.drag).*member).cd * ((*m.drag).*member).area / mass : 0.0;
     };
     const double mt = p.thrower.mass, mc = p.catcher.mass, mp = p.payload_mass;
-    const double bc_thrower_loaded = bc(&DragModel::thrower, mt + mp), bc_thrower = bc(&DragModel::thrower, mt);
-    const double bc_catcher = bc(&DragModel::catcher, mc), bc_catcher_loaded = bc(&DragModel::catcher, mc + mp);
-    const double bc_payload = bc(&DragModel::payload, mp);
+    Launch l;
+    l.bc_thrower_loaded = bc(&DragModel::thrower, mt + mp);
+    l.bc_thrower = bc(&DragModel::thrower, mt);
+    l.bc_catcher = bc(&DragModel::catcher, mc);
+    l.bc_catcher_loaded = bc(&DragModel::catcher, mc + mp);
+    l.bc_payload = bc(&DragModel::payload, mp);
     auto start = fly(m, {cw_to_inertial(ref, p.epoch, p.thrower.state), cw_to_inertial(ref, p.epoch, p.catcher.state)},
-                     p.epoch, t_e, {bc_thrower_loaded, bc_catcher});
+                     p.epoch, t_e, {l.bc_thrower_loaded, l.bc_catcher});
     const Mat3 ee = reference_axes(ref, t_e);
     const Vec3 dv_in = dv[2] * ee.col(0) + dv[0] * ee.col(1) + dv[1] * ee.col(2);
-    Inertial payload = start[0];
-    payload.tail<3>() += dv_in;
-    Inertial thrower = start[0];
-    thrower.tail<3>() -= (p.payload_mass / p.thrower.mass) * dv_in;
+    l.payload = start[0];
+    l.payload.tail<3>() += dv_in;
+    l.thrower = start[0];
+    l.thrower.tail<3>() -= (p.payload_mass / p.thrower.mass) * dv_in;
+    l.catcher = start[1];
+    return l;
+}
+
+} // namespace
+
+TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
+                     const Vec3& dv, int revs, bool with_stm) {
+    if (revs < 0 || revs > max_truth_revs)
+        throw InputError(fmt::format("truth: revs = {} is outside [0, {}]", revs, max_truth_revs));
+    const ReferenceOrbit& ref = m.reference;
+    const Launch l = launch(m, p, t_e, t_m, dv);
+    const double bc_thrower = l.bc_thrower, bc_catcher_loaded = l.bc_catcher_loaded, bc_payload = l.bc_payload;
+    const Inertial& payload = l.payload;
     TruthFlight f;
     f.payload_release = payload;
-    const auto at_tm = fly(m, {thrower, start[1], payload}, t_e, t_m, {bc_thrower, bc_catcher, bc_payload});
+    const auto at_tm = fly(m, {l.thrower, l.catcher, payload}, t_e, t_m, {bc_thrower, l.bc_catcher, bc_payload});
     const Vec3 miss_in = at_tm[2].head<3>() - at_tm[1].head<3>();
     const Mat3 em = reference_axes(ref, t_m);
     f.miss << miss_in.dot(em.col(1)), miss_in.dot(em.col(2)), miss_in.dot(em.col(0));
@@ -520,6 +543,60 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
 }
 
 #pragma GCC diagnostic pop
+
+Approach truth_min_distance(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
+                            const Vec3& dv, double revs) {
+    if (!(revs > 0.0) || !(revs <= max_safety_revs))
+        throw InputError(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
+                                     max_safety_revs, revs));
+    const double T = period(m.reference.omega());
+    if (t_m - t_e > max_safety_revs * T)
+        throw InputError(fmt::format("truth: the flight t_m - t_e = {} s is more than the {:g} revolutions the "
+                                     "safety block searches", t_m - t_e, max_safety_revs));
+    const Launch l = launch(m, p, t_e, t_m, dv);
+    std::optional<Approach> best;
+    auto consider = [&](double t, double d) {
+        if (!best || d < best->distance) best = Approach{t, d};
+    };
+    // one phase: the two bodies flown together from t0 to t1, their states kept every ≤ T/200
+    auto phase = [&](Inertial a, Inertial b, double t0, double t1, double bca, double bcb) {
+        const auto n = static_cast<std::size_t>(std::ceil(200.0 * (t1 - t0) / T));
+        double t = t0;
+        Vec3 r0 = a.head<3>() - b.head<3>(), v0 = a.tail<3>() - b.tail<3>();
+        consider(t0, r0.norm());
+        for (std::size_t k = 1; k <= n; ++k) {
+            const double tk = k == n ? t1 : t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(n);
+            const auto next = fly(m, {a, b}, t, tk, {bca, bcb});
+            a = next[0];
+            b = next[1];
+            const Vec3 r1 = a.head<3>() - b.head<3>(), v1 = a.tail<3>() - b.tail<3>();
+            consider(tk, r1.norm());
+            if (r0.dot(v0) < 0.0 && r1.dot(v1) > 0.0) {
+                // cubic Hermite of ρ on [t, tk], s in [0, 1]
+                const double h = tk - t;
+                auto rho = [&](double s) {
+                    const double s2 = s * s, s3 = s2 * s;
+                    return Vec3((2 * s3 - 3 * s2 + 1) * r0 + (s3 - 2 * s2 + s) * h * v0 +
+                                (-2 * s3 + 3 * s2) * r1 + (s3 - s2) * h * v1);
+                };
+                const double s = golden_section_min([&](double x) { return rho(x).norm(); }, 0.0, 1.0, 1e-10, 100);
+                consider(t + s * h, rho(s).norm());
+            }
+            t = tk;
+            r0 = r1;
+            v0 = v1;
+        }
+        return std::array<Inertial, 2>{a, b};
+    };
+    const auto at_tm = phase(l.thrower, l.catcher, t_e, t_m, l.bc_thrower, l.bc_catcher);
+    // the catch: the payload, flown alone, merges with the catcher (momentum conserved)
+    const Inertial payload = fly(m, {l.payload}, t_e, t_m, {l.bc_payload})[0];
+    Inertial catcher = at_tm[1];
+    catcher.tail<3>() = (p.catcher.mass * at_tm[1].tail<3>() + p.payload_mass * payload.tail<3>()) /
+                        (p.catcher.mass + p.payload_mass);
+    (void)phase(at_tm[0], catcher, t_m, t_m + revs * T, l.bc_thrower, l.bc_catcher_loaded);
+    return *best;
+}
 
 Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
                   const Vec3& dv0, int revs) {

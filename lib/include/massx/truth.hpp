@@ -26,6 +26,7 @@
 /// step sequence and their differences are accurate far below a millimetre.
 
 #include "massx/exchange.hpp"
+#include "massx/safety.hpp"
 
 #include <optional>
 #include <string>
@@ -135,6 +136,17 @@ struct TruthFlight {
 /// measures the drift after the catch; with_stm fills miss_from_dv.
 [[nodiscard]] TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e,
                                    double t_m, const Vec3& dv, int revs, bool with_stm = false);
+
+/// The closest thrower–catcher approach of the plan in truth, from the throw t_e to revs
+/// revolutions after the catch t_m (the thrower recoiled at t_e; the catcher with the payload
+/// from t_m): what Safety::min_distance is in CW. The two bodies are flown together and their
+/// states kept every T/200 (T the reference period; the throw, the catch and the horizon's end
+/// are nodes); on each interval where ρ·ρ̇ turns from negative to positive, the minimum of |ρ|
+/// on the cubic Hermite interpolant of ρ is found by golden section (interpolation error about
+/// |ρ| (2π/200)⁴/384 = 2.5e-9 |ρ|). Throws InputError like fly_plan, and when revs is not in
+/// (0, max_safety_revs].
+[[nodiscard]] Approach truth_min_distance(const TruthModel& m, const ExchangeProblem& p, double t_e,
+                                          double t_m, const Vec3& dv, double revs);
 
 /// One body's inertial state at one time, for trajectory files.
 struct TruthSample {

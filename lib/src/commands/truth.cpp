@@ -163,9 +163,12 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     j["cw"] = {{"miss_norm", 0.0}, {"drift_per_rev", cw_rel.drift_per_rev}, {"A", cw_rel.A}, {"B", cw_rel.B}};
     const Safety safe = scenario_safety(sc, ex, o.common.safety_revs); // of the CW plan
     j["safety"] = safety_json(safe);
+    // the same closest approach in truth, over the same horizon
+    const Approach closest = truth_min_distance(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, o.common.safety_revs);
     j["truth"] = {{"miss", vec(from_paper(f.miss, sc.frame))}, {"miss_norm", f.miss_norm},
                   {"captured", f.miss_norm <= R}, {"capture_radius", R},
-                  {"drift_per_rev", f.drift_per_rev}, {"A", f.A}, {"B", f.B}};
+                  {"drift_per_rev", f.drift_per_rev}, {"A", f.A}, {"B", f.B},
+                  {"min_distance", {{"t", closest.t}, {"distance", closest.distance}}}};
     std::string text = fmt::format(
         "{}: truth ({} frame), {} gravity{}, reference orbit r = {:.1f} m, i = {} deg\n"
         "  plan ({}): t_e = {:.3f} s, t_m = {:.3f} s, |dv| = {:.6f} m/s\n"
@@ -181,6 +184,9 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         from_paper(f.miss, sc.frame)[1], from_paper(f.miss, sc.frame)[2], frame_name(sc.frame),
         f.miss_norm <= R ? "captured" : "MISSED", R);
     text += safety_text(sc, safe);
+    text += fmt::format("    in truth: closest thrower-catcher {:.3f} m at t = {:.3f} s (the same horizon, the "
+                        "integrated motion)\n",
+                        closest.distance, closest.t);
     if (o.retarget) {
         const Retarget r = retarget(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
         const Vec3 change = r.dv - ex.thrown.dv;

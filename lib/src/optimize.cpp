@@ -292,6 +292,31 @@ class Search {
         return out;
     }
 
+    /// The roots of the slice of throw time t_e within link_radians of u0, exactly: those of
+    /// flights_at(t_e) that the walk along a branch may link to, found on that part of the
+    /// slice only (its monotone pieces are bracketed the same way, and there are fewer of them).
+    std::vector<double> flights_near(double t_e, double u0) {
+        const double u_lo = omega_ * w_.flight_lo, u_hi = omega_ * w_.flight_hi;
+        const double lo = std::max(u_lo, u0 - link_radians), hi = std::min(u_hi, u0 + link_radians);
+        if (!(hi >= lo)) return {};
+        // as in flights_at: u = 0 is no flight
+        return flight_form_roots(slices_.at_throw(t_e), lo, hi, lo > u_lo || u_lo > 0.0,
+                                 &evaluations);
+    }
+
+    /// The same on the slice of flight time τ: the roots t_e with ω |t_e − t_e0| < link_radians.
+    std::vector<double> throws_near(double tau, double t_e0) {
+        const SinLinear g = slices_.at(FlightTrig(omega_ * tau));
+        const double th0 = slices_.theta(t_e0);
+        const double lo = std::max(slices_.theta(w_.te_lo), th0 - link_radians),
+                     hi = std::min(slices_.theta(w_.te_hi), th0 + link_radians);
+        std::vector<double> out;
+        if (!(hi >= lo)) return out;
+        for (const double th : sin_linear_roots(g, lo, hi, true, &evaluations))
+            out.push_back(std::clamp(slices_.time(th), w_.te_lo, w_.te_hi));
+        return out;
+    }
+
     /// Refines a start point with SLSQP, then projects it onto C̄1 = 0.
     std::optional<Point> refine(const Point& start) {
         ++local_solves;
@@ -345,11 +370,13 @@ class Search {
     Point descend(const Point& q) {
         const ThrowEvaluation ev = eval(q.t_e, q.tau);
         const bool by_te = std::abs(ev.d_c1bar[1]) >= std::abs(ev.d_c1bar[0]);
-        // the other coordinate is first predicted along the branch's tangent at q, so that
-        // solve_near's short reach (1.3e-4 rad) follows the branch over long steps too
+        // the other coordinate is first predicted along the branch's tangent at q (then from
+        // the points solved so far, below), so that solve_near's short reach (1.3e-4 rad)
+        // follows the branch over long steps too
         const double slope = by_te ? -ev.d_c1bar[0] / ev.d_c1bar[1] : -ev.d_c1bar[1] / ev.d_c1bar[0];
         // Where the prediction is too far off for solve_near, the slice's exact roots stand in:
-        // the one nearest the prediction, within link_radians (else the branch has ended).
+        // the one nearest the prediction, within link_radians (else the branch has ended), found
+        // on that stretch of the slice alone (flights_near, throws_near).
         auto nearest = [](const std::vector<double>& roots, double x0, double& x) {
             double d = link_radians;
             bool found = false;
@@ -361,26 +388,60 @@ class Search {
                 }
             return found;
         };
-        auto at = [&](double s) -> std::optional<Point> {
+        // The points of the branch solved so far, (s, the other coordinate: u on slices of
+        // constant t_e, ω (t_e − q.t_e) on slices of constant τ). Past the first steps the
+        // prediction is the secant through the two solved points nearest s, which is far better
+        // than q's tangent where the walk has gone far (the bisection for a branch's end).
+        std::vector<std::pair<double, double>> known{{0.0, by_te ? omega_ * q.tau : 0.0}};
+        auto predict = [&](double s) {
+            if (known.size() < 3) return known.front().second + omega_ * slope * s;
+            std::size_t i1 = 0, i2 = 1;
+            if (std::abs(known[i2].first - s) < std::abs(known[i1].first - s)) std::swap(i1, i2);
+            for (std::size_t i = 2; i < known.size(); ++i) {
+                const double d = std::abs(known[i].first - s);
+                if (d < std::abs(known[i1].first - s)) {
+                    i2 = i1;
+                    i1 = i;
+                } else if (d < std::abs(known[i2].first - s)) {
+                    i2 = i;
+                }
+            }
+            const auto [s1, x1] = known[i1];
+            const auto [s2, x2] = known[i2];
+            return x1 + (x1 - x2) / (s1 - s2) * (s - s1);
+        };
+        auto solve = [&](double s) -> std::optional<Point> {
             double t_e = q.t_e, tau = q.tau, x;
+            const double x0 = predict(s);
             if (by_te) {
                 t_e += s;
-                const double x0 = omega_ * (tau + slope * s);
-                if (!solve_near(flight_residual(t_e), x0, x) && !nearest(flights_at(t_e), x0, x))
+                if (!solve_near(flight_residual(t_e), x0, x) &&
+                    !nearest(flights_near(t_e, x0), x0, x))
                     return std::nullopt;
                 tau = x / omega_;
             } else {
                 tau += s;
                 auto gt = [&, g = throw_residual(tau)](double y) { return g(t_e + y / omega_); };
-                const double y0 = omega_ * slope * s;
-                if (!solve_near(gt, y0, x)) {
+                if (!solve_near(gt, x0, x)) {
                     std::vector<double> ys;
-                    for (const double r : throws_at(tau)) ys.push_back(omega_ * (r - t_e));
-                    if (!nearest(ys, y0, x)) return std::nullopt;
+                    for (const double r : throws_near(tau, t_e + x0 / omega_))
+                        ys.push_back(omega_ * (r - t_e));
+                    if (!nearest(ys, x0, x)) return std::nullopt;
                 }
                 t_e += x / omega_;
             }
-            return accept(t_e, tau);
+            std::optional<Point> r = accept(t_e, tau);
+            if (r) known.emplace_back(s, x);
+            return r;
+        };
+        // at(s) once per s: the walk asks again for points it has (its first steps, the ends of
+        // the bisection and of the golden section)
+        std::vector<std::pair<double, std::optional<Point>>> seen;
+        auto at = [&](double s) -> std::optional<Point> {
+            for (const auto& [t, r] : seen)
+                if (t == s) return r;
+            seen.emplace_back(s, solve(s));
+            return seen.back().second;
         };
         auto value = [&](double s) {
             const auto r = at(s);

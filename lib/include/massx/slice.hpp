@@ -18,7 +18,8 @@
 /// R = hypot(b, c), vanishes only where cos(θ + φ) = −d/R: at most two points per period, in
 /// closed form, none when |d| ≥ R. Between two neighbouring such points g is strictly
 /// monotone, so it has a root there exactly when it changes sign between them: every root of a
-/// slice is bracketed, none can be missed, and TOMS 748 (roots.hpp) refines each one.
+/// slice is bracketed, none can be missed, and a safeguarded Newton iteration refines each one
+/// (g' is closed form; a step that leaves the bracket becomes a bisection, so it stays a bracket).
 ///
 /// Slices of constant throw time (t_e fixed, u varies: solve-drift-stop's orientation). By (*)
 ///     g(u) = α (1 − cos u) + β sin u + γ u sin u,
@@ -52,7 +53,7 @@ struct SinLinear {
 
 /// Every root of f on [lo, hi] (or (lo, hi] when include_lo is false), strictly increasing,
 /// each once: f is evaluated at lo, hi and its extrema, and each monotone piece with a sign
-/// change is refined by TOMS 748. A zero at an extremum that does not change sign (a double
+/// change is refined by safeguarded Newton steps (f' in closed form) to full precision. A zero at an extremum that does not change sign (a double
 /// root) is reported once. Adds the evaluations of f to *evaluations when given.
 [[nodiscard]] std::vector<double> sin_linear_roots(const SinLinear& f, double lo, double hi,
                                                    bool include_lo = true,

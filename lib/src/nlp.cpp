@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <exception>
-#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -41,42 +40,53 @@ struct Verdict {
 /// of x: NLopt's objective, equality and inequality callbacks at one x cost one fitness call,
 /// and so does a point SLSQP comes back to (it restarts from an earlier iterate when its line
 /// search fails). At most one entry per objective evaluation, so at most max_evaluations + 1.
+/// The entries are flat arrays searched from the newest (a solve has tens of points, and the
+/// callbacks at one x come one after the other): no allocation per point for the cache itself.
 class Evaluator {
   public:
     Evaluator(const NlpProblem& problem, NlpBounds bounds, std::vector<double> tol)
         : problem_(problem), n_(problem.dim()), n_eq_(problem.n_eq()),
-          n_ineq_(problem.n_ineq()), bounds_(std::move(bounds)), tol_(std::move(tol)) {}
-    Evaluator(const Evaluator&) = delete; // the iterators point into seen_
+          n_ineq_(problem.n_ineq()), bounds_(std::move(bounds)), tol_(std::move(tol)) {
+        keys_.reserve(32 * n_); // most solves need fewer points; more grow the arrays
+        fits_.reserve(32);
+    }
+    Evaluator(const Evaluator&) = delete;
     Evaluator& operator=(const Evaluator&) = delete;
 
     /// The fitness at x, from the cache when x was evaluated before (with its gradient, if
     /// needed). While `tracking`, a new point that is feasible and better than the best so far
-    /// becomes the best.
+    /// becomes the best. The reference is valid until the next call.
     const Fitness& at(const double* x, bool with_gradient) {
-        auto usable = [&](Map::iterator it) {
-            return !with_gradient || it->second.has_gradient();
-        };
-        if (last_ != seen_.end() && same(last_->first, x) && usable(last_)) return last_->second;
-        Key key(n_);
-        for (std::size_t i = 0; i < n_; ++i) key[i] = std::bit_cast<std::uint64_t>(x[i]);
-        auto it = seen_.find(key);
-        if (it != seen_.end() && usable(it)) {
+        auto usable = [&](std::size_t i) { return !with_gradient || fits_[i].has_gradient(); };
+        if (last_ != none && same(last_, x) && usable(last_)) return fits_[last_];
+        std::size_t it = none;
+        for (std::size_t i = fits_.size(); i-- > 0;)
+            if (same(i, x)) {
+                it = i;
+                break;
+            }
+        if (it != none && usable(it)) {
             last_ = it;
-            return it->second;
+            return fits_[it];
         }
         ++evaluations;
         Fitness fit = problem_.fitness(x, with_gradient);
         validate(fit, with_gradient);
-        if (it == seen_.end()) it = seen_.emplace(std::move(key), std::move(fit)).first;
-        else it->second = std::move(fit); // the same values, now with the gradient
+        if (it == none) {
+            for (std::size_t i = 0; i < n_; ++i) keys_.push_back(std::bit_cast<std::uint64_t>(x[i]));
+            fits_.push_back(std::move(fit));
+            it = fits_.size() - 1;
+        } else {
+            fits_[it] = std::move(fit); // the same values, now with the gradient
+        }
         last_ = it;
         if (tracking) {
-            const Fitness& f = it->second;
+            const Fitness& f = fits_[it];
             if (verdict(x, f).feasible && std::isfinite(f.f) &&
-                (best_ == seen_.end() || f.f < best_->second.f))
+                (best_ == none || f.f < fits_[best_].f))
                 best_ = it;
         }
-        return it->second;
+        return fits_[it];
     }
 
     /// Bounds and constraints at x, whose fitness is fit.
@@ -100,13 +110,13 @@ class Evaluator {
         return v;
     }
 
-    [[nodiscard]] bool has_best() const { return best_ != seen_.end(); }
+    [[nodiscard]] bool has_best() const { return best_ != none; }
     [[nodiscard]] std::vector<double> best_x() const {
         std::vector<double> x(n_);
-        for (std::size_t i = 0; i < n_; ++i) x[i] = std::bit_cast<double>(best_->first[i]);
+        for (std::size_t i = 0; i < n_; ++i) x[i] = std::bit_cast<double>(keys_[best_ * n_ + i]);
         return x;
     }
-    [[nodiscard]] double best_value() const { return best_->second.f; }
+    [[nodiscard]] double best_value() const { return fits_[best_].f; }
 
     /// Called from inside a callback: keeps the exception for solve_local to rethrow and
     /// stops NLopt (NLopt 2.7.1 would otherwise turn it into runtime_error("nlopt failure")).
@@ -122,12 +132,13 @@ class Evaluator {
     int callbacks = 0;
 
   private:
-    using Key = std::vector<std::uint64_t>; ///< the bits of x
-    using Map = std::map<Key, Fitness>;
+    static constexpr std::size_t none = static_cast<std::size_t>(-1);
 
-    [[nodiscard]] bool same(const Key& a, const double* x) const {
-        for (std::size_t i = 0; i < n_; ++i)
-            if (a[i] != std::bit_cast<std::uint64_t>(x[i])) return false;
+    /// Whether entry i is the point x, bit for bit.
+    [[nodiscard]] bool same(std::size_t i, const double* x) const {
+        const std::uint64_t* k = keys_.data() + i * n_;
+        for (std::size_t j = 0; j < n_; ++j)
+            if (k[j] != std::bit_cast<std::uint64_t>(x[j])) return false;
         return true;
     }
 
@@ -149,8 +160,9 @@ class Evaluator {
     std::size_t n_, n_eq_, n_ineq_;
     NlpBounds bounds_;
     std::vector<double> tol_;
-    Map seen_;
-    Map::iterator last_ = seen_.end(), best_ = seen_.end();
+    std::vector<std::uint64_t> keys_; ///< the bits of entry i's x at [i·n_, (i + 1)·n_)
+    std::vector<Fitness> fits_;
+    std::size_t last_ = none, best_ = none;
 };
 
 double objective_cb(unsigned, const double* x, double* grad, void* data) {

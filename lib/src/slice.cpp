@@ -143,11 +143,12 @@ double FlightForm::slope(double u) const {
     return (alpha + gamma) * std::sin(u) + (beta + gamma * u) * std::cos(u);
 }
 
-std::vector<double> flight_form_extrema(const FlightForm& f, double lo, double hi,
-                                        std::size_t* evaluations) {
-    if (!(hi > lo)) return {};
-    // level 2: h = f'/cos u is monotone between the poles of tan u and the zeros of
-    // h' = A/cos² u + γ (cos² u = −A/γ), A = α + γ; there f' has at most one zero
+namespace {
+
+/// lo, hi and the points between them that split [lo, hi] into the pieces of level 2: the poles
+/// of tan u and the zeros of h' = A/cos² u + γ (cos² u = −A/γ), A = α + γ, where
+/// h = f'/cos u is monotone, so that f' has at most one zero on each piece.
+std::vector<double> flight_form_pieces(const FlightForm& f, double lo, double hi) {
     std::vector<double> inner;
     lattice(0.5 * pi, pi, lo, hi, inner);
     const double a = f.alpha + f.gamma;
@@ -159,14 +160,25 @@ std::vector<double> flight_form_extrema(const FlightForm& f, double lo, double h
             lattice(-x, pi, lo, hi, inner);
         }
     }
-    // f' and f'' = (α + 2γ) cos u − (β + γ u) sin u
-    auto fd = [&](double u) {
-        const double s = std::sin(u), c = std::cos(u), k = f.beta + f.gamma * u;
-        return ValueSlope{a * s + k * c, (a + f.gamma) * c - k * s};
-    };
-    std::vector<double> out =
-        roots_of_monotone_pieces([&](double u) { return f.slope(u); }, fd,
-                                 breakpoints(lo, hi, std::move(inner)), true, evaluations);
+    return breakpoints(lo, hi, std::move(inner));
+}
+
+/// f' and f'' = (α + 2γ) cos u − (β + γ u) sin u, from one sincos.
+ValueSlope flight_form_slope_curvature(const FlightForm& f, double u) {
+    const double s = std::sin(u), c = std::cos(u), k = f.beta + f.gamma * u;
+    return {(f.alpha + f.gamma) * s + k * c, (f.alpha + 2.0 * f.gamma) * c - k * s};
+}
+
+} // namespace
+
+std::vector<double> flight_form_extrema(const FlightForm& f, double lo, double hi,
+                                        std::size_t* evaluations) {
+    if (!(hi > lo)) return {};
+    // level 2: on each piece f' has at most one zero, bracketed by a sign change
+    std::vector<double> out = roots_of_monotone_pieces(
+        [&](double u) { return f.slope(u); },
+        [&](double u) { return flight_form_slope_curvature(f, u); }, flight_form_pieces(f, lo, hi),
+        true, evaluations);
     // only those strictly inside the window
     out.erase(std::remove_if(out.begin(), out.end(), [&](double u) { return !(u > lo && u < hi); }),
               out.end());
@@ -175,15 +187,65 @@ std::vector<double> flight_form_extrema(const FlightForm& f, double lo, double h
 
 std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi, bool include_lo,
                                       std::size_t* evaluations) {
-    // f from sin and cos of u/2 as FlightForm::operator() computes it, f' from the same
+    // f and f' from sin and cos of u/2, f as FlightForm::operator() computes it
     auto fd = [&](double u) {
         const double sh = std::sin(0.5 * u), ch = std::cos(0.5 * u), k = f.beta + f.gamma * u;
         return ValueSlope{2.0 * sh * (f.alpha * sh + k * ch),
                           (f.alpha + f.gamma) * (2.0 * sh * ch) + k * (ch - sh) * (ch + sh)};
     };
-    return roots_of_monotone_pieces(f, fd,
-                                    breakpoints(lo, hi, flight_form_extrema(f, lo, hi, evaluations)),
-                                    include_lo, evaluations);
+    // On each piece of level 2, f' has at most one zero u*, where f' changes sign. f is monotone
+    // on either side of u*, so only three cases need u* itself (found by Newton on f'): f is 0
+    // at an end of the piece, or f has the same sign at both ends and u* is an extremum towards
+    // 0 (a minimum of a positive f, a maximum of a negative one), where there are two roots or
+    // none. Where f changes sign over the piece, it has exactly one root there (f is monotone
+    // on each side of u*); where u* is an extremum away from 0, none. This finds the roots of
+    // flight_form_extrema's monotone pieces without refining every extremum.
+    const std::vector<double> xs = hi > lo ? flight_form_pieces(f, lo, hi) : std::vector<double>{lo};
+    std::size_t n = 0;
+    std::vector<ValueSlope> vs;
+    vs.reserve(xs.size());
+    for (const double x : xs) {
+        ++n;
+        vs.push_back(fd(x));
+    }
+    std::vector<double> roots;
+    auto emit = [&](double x) {
+        if (!include_lo && x <= xs.front()) return;
+        if (roots.empty() || x > roots.back()) roots.push_back(x);
+    };
+    auto opposite = [](double fa, double fb) {
+        return std::isfinite(fa) && std::isfinite(fb) && fa != 0.0 && fb != 0.0 &&
+               (fa < 0.0) != (fb < 0.0);
+    };
+    // one root in [a, b] where fa and fb have opposite signs and f has at most one extremum
+    auto refine = [&](double a, double b, double fa, double fb) {
+        if (!opposite(fa, fb)) return;
+        if (const auto r = newton_in_bracket(fd, a, b, fa, fb, n)) emit(*r);
+    };
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        if (vs[i].f == 0.0) emit(xs[i]);
+        if (i + 1 == xs.size()) break;
+        const double a = xs[i], b = xs[i + 1], fa = vs[i].f, fb = vs[i + 1].f;
+        const double da = vs[i].df, db = vs[i + 1].df;
+        if (!opposite(da, db) || opposite(fa, fb)) { // monotone, or one root
+            refine(a, b, fa, fb);
+            continue;
+        }
+        if (fa != 0.0 && fb != 0.0 && (fa > 0.0) == (da > 0.0)) continue; // extremum away from 0
+        const auto us = newton_in_bracket(
+            [&](double u) { return flight_form_slope_curvature(f, u); }, a, b, da, db, n);
+        if (!us || !(*us > a && *us < b)) {
+            refine(a, b, fa, fb);
+            continue;
+        }
+        ++n;
+        const double fu = f(*us);
+        refine(a, *us, fa, fu);
+        if (fu == 0.0) emit(*us);
+        refine(*us, b, fu, fb);
+    }
+    if (evaluations) *evaluations += n;
+    return roots;
 }
 
 namespace {

@@ -51,6 +51,32 @@ std::optional<double> newton_in_bracket(FD&& fd, double a, double b, double fa, 
     return 0.5 * (lo + hi);
 }
 
+/// Whether fa and fb are finite, not 0 and of opposite signs: a bracket.
+bool opposite_signs(double fa, double fb) {
+    return std::isfinite(fa) && std::isfinite(fb) && fa != 0.0 && fb != 0.0 &&
+           (fa < 0.0) != (fb < 0.0);
+}
+
+/// Roots as they are found, in increasing order, each once; one at lo only when include_lo.
+struct RootList {
+    double lo;
+    bool include_lo;
+    std::vector<double> roots;
+    void emit(double x) {
+        if (!include_lo && x <= lo) return;
+        if (roots.empty() || x > roots.back()) roots.push_back(x);
+    }
+};
+
+/// f at every point of xs, counted in n.
+template <class F> auto values_at(F&& f, const std::vector<double>& xs, std::size_t& n) {
+    std::vector<decltype(f(0.0))> out;
+    out.reserve(xs.size());
+    for (const double x : xs) out.push_back(f(x));
+    n += xs.size();
+    return out;
+}
+
 /// Roots of f on [xs.front(), xs.back()] where f is monotone between neighbouring points of xs
 /// (increasing): a root at a point of xs where f is 0, or one per sign-changing piece, refined by
 /// newton_in_bracket with fd (f and f' in closed form).
@@ -58,29 +84,18 @@ template <class F, class FD>
 std::vector<double> roots_of_monotone_pieces(F&& f, FD&& fd, const std::vector<double>& xs,
                                              bool include_lo, std::size_t* evaluations) {
     std::size_t n = 0;
-    std::vector<double> fs;
-    fs.reserve(xs.size());
-    for (const double x : xs) {
-        ++n;
-        fs.push_back(f(x));
-    }
-    std::vector<double> roots;
-    auto emit = [&](double x) {
-        if (!include_lo && x <= xs.front()) return;
-        if (roots.empty() || x > roots.back()) roots.push_back(x);
-    };
+    const std::vector<double> fs = values_at(f, xs, n);
+    RootList out{xs.front(), include_lo, {}};
     for (std::size_t i = 0; i < xs.size(); ++i) {
-        if (fs[i] == 0.0) emit(xs[i]);
+        if (fs[i] == 0.0) out.emit(xs[i]);
         if (i + 1 == xs.size()) break;
         const double fa = fs[i], fb = fs[i + 1];
-        if (!std::isfinite(fa) || !std::isfinite(fb) || fa == 0.0 || fb == 0.0 ||
-            (fa < 0.0) == (fb < 0.0))
-            continue;
+        if (!opposite_signs(fa, fb)) continue;
         // f is monotone on [xs[i], xs[i+1]]: exactly one root inside
-        if (const auto r = newton_in_bracket(fd, xs[i], xs[i + 1], fa, fb, n)) emit(*r);
+        if (const auto r = newton_in_bracket(fd, xs[i], xs[i + 1], fa, fb, n)) out.emit(*r);
     }
     if (evaluations) *evaluations += n;
-    return roots;
+    return std::move(out.roots);
 }
 
 /// lo, the points of `inner` strictly inside (lo, hi), hi: sorted, without repeats.
@@ -202,32 +217,19 @@ std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi,
     // flight_form_extrema's monotone pieces without refining every extremum.
     const std::vector<double> xs = hi > lo ? flight_form_pieces(f, lo, hi) : std::vector<double>{lo};
     std::size_t n = 0;
-    std::vector<ValueSlope> vs;
-    vs.reserve(xs.size());
-    for (const double x : xs) {
-        ++n;
-        vs.push_back(fd(x));
-    }
-    std::vector<double> roots;
-    auto emit = [&](double x) {
-        if (!include_lo && x <= xs.front()) return;
-        if (roots.empty() || x > roots.back()) roots.push_back(x);
-    };
-    auto opposite = [](double fa, double fb) {
-        return std::isfinite(fa) && std::isfinite(fb) && fa != 0.0 && fb != 0.0 &&
-               (fa < 0.0) != (fb < 0.0);
-    };
+    const std::vector<ValueSlope> vs = values_at(fd, xs, n);
+    RootList out{xs.front(), include_lo, {}};
     // one root in [a, b] where fa and fb have opposite signs and f has at most one extremum
     auto refine = [&](double a, double b, double fa, double fb) {
-        if (!opposite(fa, fb)) return;
-        if (const auto r = newton_in_bracket(fd, a, b, fa, fb, n)) emit(*r);
+        if (!opposite_signs(fa, fb)) return;
+        if (const auto r = newton_in_bracket(fd, a, b, fa, fb, n)) out.emit(*r);
     };
     for (std::size_t i = 0; i < xs.size(); ++i) {
-        if (vs[i].f == 0.0) emit(xs[i]);
+        if (vs[i].f == 0.0) out.emit(xs[i]);
         if (i + 1 == xs.size()) break;
         const double a = xs[i], b = xs[i + 1], fa = vs[i].f, fb = vs[i + 1].f;
         const double da = vs[i].df, db = vs[i + 1].df;
-        if (!opposite(da, db) || opposite(fa, fb)) { // monotone, or one root
+        if (!opposite_signs(da, db) || opposite_signs(fa, fb)) { // monotone, or one root
             refine(a, b, fa, fb);
             continue;
         }
@@ -241,11 +243,11 @@ std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi,
         ++n;
         const double fu = f(*us);
         refine(a, *us, fa, fu);
-        if (fu == 0.0) emit(*us);
+        if (fu == 0.0) out.emit(*us);
         refine(*us, b, fu, fb);
     }
     if (evaluations) *evaluations += n;
-    return roots;
+    return std::move(out.roots);
 }
 
 namespace {

@@ -153,6 +153,47 @@ TEST(slice, flight_form_roots_and_extrema_match_brute_force) {
     EXPECT_GT(extrema, 2000);
 }
 
+TEST(slice, root_near_a_prediction_is_the_nearby_root_or_none) {
+    // Newton from a prediction near a root (as the walk along a branch predicts): the same root
+    // as the brute-force grid, to its precision; from a prediction with no root within reach:
+    // nothing, or a true root within reach
+    std::mt19937 rng(test::seed + 5);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    int found = 0, refused = 0;
+    for (int i = 0; i < 500; ++i) {
+        const SinLinear s{uni(rng), uni(rng), uni(rng), 0.2 * uni(rng)};
+        const FlightForm f{uni(rng), uni(rng), 0.1 * uni(rng)};
+        const double lo = 0.5 + 5.0 * std::abs(uni(rng)), hi = lo + 10.0;
+        const double scale = 3.0 + std::abs(f.alpha) + std::abs(f.beta) + std::abs(f.gamma) * hi;
+        auto check = [&](auto&& g, auto&& near, const std::vector<double>& roots) {
+            for (const double r : roots) {
+                const double x0 = r + 1e-6 * uni(rng);
+                const auto got = near(x0, 1e-4);
+                ASSERT_TRUE(got.has_value()) << "case " << i << " root " << r;
+                EXPECT_NEAR(*got, r, 1e-9 * (1.0 + std::abs(r))) << "case " << i;
+                ++found;
+            }
+            // halfway between neighbouring roots at least 1e-3 apart: none within 1e-4
+            for (std::size_t k = 0; k + 1 < roots.size(); ++k) {
+                if (roots[k + 1] - roots[k] < 1e-3) continue;
+                const double x0 = 0.5 * (roots[k] + roots[k + 1]);
+                const auto got = near(x0, 1e-4);
+                if (!got) ++refused;
+                else {
+                    EXPECT_LE(std::abs(*got - x0), 1e-4) << "case " << i;
+                    EXPECT_LE(std::abs(g(*got)), 1e-13 * scale) << "case " << i;
+                }
+            }
+        };
+        check(s, [&](double x0, double reach) { return sin_linear_root_near(s, x0, reach); },
+              brute_roots(s, lo, hi, 20000));
+        check(f, [&](double x0, double reach) { return flight_form_root_near(f, x0, reach); },
+              brute_roots(f, lo, hi, 20000));
+    }
+    EXPECT_GT(found, 1000);
+    EXPECT_GT(refused, 500);
+}
+
 TEST(slice, coefficients_equal_the_residual_evaluated_directly) {
     // random general problems: moving catcher, unequal masses, any epoch
     std::mt19937 rng(test::seed + 1);

@@ -413,16 +413,27 @@ class Search {
         auto solve = [&](double s) -> std::optional<Point> {
             double t_e = q.t_e, tau = q.tau, x;
             const double x0 = predict(s);
+            // Newton from the prediction on the slice's closed form first (a few evaluations),
+            // then solve_near's bracketing, then the slice's roots near the prediction
+            constexpr double reach = 1.3e-4; // solve_near's, rad
             if (by_te) {
                 t_e += s;
-                if (!solve_near(flight_residual(t_e), x0, x) &&
-                    !nearest(flights_near(t_e, x0), x0, x))
+                if (const auto r = flight_form_root_near(slices_.at_throw(t_e), x0, reach,
+                                                         &evaluations)) {
+                    x = *r;
+                } else if (!solve_near(flight_residual(t_e), x0, x) &&
+                           !nearest(flights_near(t_e, x0), x0, x)) {
                     return std::nullopt;
+                }
                 tau = x / omega_;
             } else {
                 tau += s;
+                const double th = slices_.theta(t_e);
                 auto gt = [&, g = throw_residual(tau)](double y) { return g(t_e + y / omega_); };
-                if (!solve_near(gt, x0, x)) {
+                if (const auto r = sin_linear_root_near(slices_.at(FlightTrig(omega_ * tau)),
+                                                        th + x0, reach, &evaluations)) {
+                    x = *r - th;
+                } else if (!solve_near(gt, x0, x)) {
                     std::vector<double> ys;
                     for (const double r : throws_near(tau, t_e + x0 / omega_))
                         ys.push_back(omega_ * (r - t_e));

@@ -51,6 +51,19 @@ std::optional<double> newton_in_bracket(FD&& fd, double a, double b, double fa, 
     return 0.5 * (lo + hi);
 }
 
+/// f and f' of a SinLinear at θ, from one sincos.
+ValueSlope sin_linear_value_slope(const SinLinear& f, double th) {
+    const double s = std::sin(th), c = std::cos(th);
+    return {f.a + f.b * s + f.c * c + f.d * th, f.b * c - f.c * s + f.d};
+}
+
+/// f and f' of a FlightForm at u from sin and cos of u/2, f as FlightForm::operator() has it.
+ValueSlope flight_form_value_slope(const FlightForm& f, double u) {
+    const double sh = std::sin(0.5 * u), ch = std::cos(0.5 * u), k = f.beta + f.gamma * u;
+    return {2.0 * sh * (f.alpha * sh + k * ch),
+            (f.alpha + f.gamma) * (2.0 * sh * ch) + k * (ch - sh) * (ch + sh)};
+}
+
 /// Whether fa and fb are finite, not 0 and of opposite signs: a bracket.
 bool opposite_signs(double fa, double fb) {
     return std::isfinite(fa) && std::isfinite(fb) && fa != 0.0 && fb != 0.0 &&
@@ -75,6 +88,26 @@ template <class F> auto values_at(F&& f, const std::vector<double>& xs, std::siz
     for (const double x : xs) out.push_back(f(x));
     n += xs.size();
     return out;
+}
+
+/// Newton's method from x0 while it stays within reach of x0, at most 8 steps: the root where a
+/// step falls below 4 ulps, else nullopt (see sin_linear_root_near). Adds its evaluations to
+/// *evaluations when given.
+template <class FD>
+std::optional<double> newton_near(FD&& fd, double x0, double reach, std::size_t* evaluations) {
+    constexpr double eps4 = 4.0 * std::numeric_limits<double>::epsilon();
+    double x = x0;
+    for (int i = 0; i < 8; ++i) {
+        const ValueSlope v = fd(x);
+        if (evaluations) ++*evaluations;
+        if (!std::isfinite(v.f) || !std::isfinite(v.df)) return std::nullopt;
+        if (v.f == 0.0) return x;
+        const double dx = v.f / v.df, next = x - dx;
+        if (!(std::abs(next - x0) <= reach)) return std::nullopt;
+        if (std::abs(dx) <= eps4 * std::abs(x)) return next;
+        x = next;
+    }
+    return std::nullopt;
 }
 
 /// Roots of f on [xs.front(), xs.back()] where f is monotone between neighbouring points of xs
@@ -140,12 +173,15 @@ std::vector<double> sin_linear_extrema(const SinLinear& f, double lo, double hi)
 
 std::vector<double> sin_linear_roots(const SinLinear& f, double lo, double hi, bool include_lo,
                                      std::size_t* evaluations) {
-    auto fd = [&](double th) {
-        const double s = std::sin(th), c = std::cos(th);
-        return ValueSlope{f.a + f.b * s + f.c * c + f.d * th, f.b * c - f.c * s + f.d};
-    };
+    auto fd = [&](double th) { return sin_linear_value_slope(f, th); };
     return roots_of_monotone_pieces(f, fd, breakpoints(lo, hi, sin_linear_extrema(f, lo, hi)),
                                     include_lo, evaluations);
+}
+
+std::optional<double> sin_linear_root_near(const SinLinear& f, double x0, double reach,
+                                           std::size_t* evaluations) {
+    return newton_near([&](double th) { return sin_linear_value_slope(f, th); }, x0, reach,
+                       evaluations);
 }
 
 double FlightForm::operator()(double u) const {
@@ -202,12 +238,7 @@ std::vector<double> flight_form_extrema(const FlightForm& f, double lo, double h
 
 std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi, bool include_lo,
                                       std::size_t* evaluations) {
-    // f and f' from sin and cos of u/2, f as FlightForm::operator() computes it
-    auto fd = [&](double u) {
-        const double sh = std::sin(0.5 * u), ch = std::cos(0.5 * u), k = f.beta + f.gamma * u;
-        return ValueSlope{2.0 * sh * (f.alpha * sh + k * ch),
-                          (f.alpha + f.gamma) * (2.0 * sh * ch) + k * (ch - sh) * (ch + sh)};
-    };
+    auto fd = [&](double u) { return flight_form_value_slope(f, u); };
     // On each piece of level 2, f' has at most one zero u*, where f' changes sign. f is monotone
     // on either side of u*, so only three cases need u* itself (found by Newton on f'): f is 0
     // at an end of the piece, or f has the same sign at both ends and u* is an extremum towards
@@ -248,6 +279,12 @@ std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi,
     }
     if (evaluations) *evaluations += n;
     return std::move(out.roots);
+}
+
+std::optional<double> flight_form_root_near(const FlightForm& f, double x0, double reach,
+                                            std::size_t* evaluations) {
+    return newton_near([&](double u) { return flight_form_value_slope(f, u); }, x0, reach,
+                       evaluations);
 }
 
 namespace {

@@ -36,6 +36,7 @@
 #include <Eigen/Dense>
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace massx {
@@ -59,6 +60,14 @@ struct SinLinear {
                                                    bool include_lo = true,
                                                    std::size_t* evaluations = nullptr);
 
+/// A root of f within `reach` of x0, by Newton's method from x0 with f' in closed form: found
+/// when the iteration stays within reach and converges (a step below 4 ulps) in at most 8
+/// steps; nullopt otherwise, and the caller brackets instead. For following a branch from a
+/// close prediction. Adds the evaluations of f (with f') to *evaluations when given.
+[[nodiscard]] std::optional<double> sin_linear_root_near(const SinLinear& f, double x0,
+                                                         double reach,
+                                                         std::size_t* evaluations = nullptr);
+
 /// f(u) = α (1 − cos u) + β sin u + γ u sin u (f(0) = 0). Generic numerics.
 struct FlightForm {
     double alpha = 0.0, beta = 0.0, gamma = 0.0;
@@ -76,6 +85,11 @@ struct FlightForm {
 [[nodiscard]] std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi,
                                                     bool include_lo = true,
                                                     std::size_t* evaluations = nullptr);
+
+/// The same for a FlightForm.
+[[nodiscard]] std::optional<double> flight_form_root_near(const FlightForm& f, double x0,
+                                                          double reach,
+                                                          std::size_t* evaluations = nullptr);
 
 /// The drift-stop residual g of drift_stop.hpp on slices of constant flight time or of constant
 /// throw time, for one problem: the coefficients of the relative state are computed once, those

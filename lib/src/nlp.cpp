@@ -40,8 +40,8 @@ struct Verdict {
 /// of x: NLopt's objective, equality and inequality callbacks at one x cost one fitness call,
 /// and so does a point SLSQP comes back to (it restarts from an earlier iterate when its line
 /// search fails). At most one entry per objective evaluation, so at most max_evaluations + 1.
-/// The entries are flat arrays searched from the newest (a solve has tens of points, and the
-/// callbacks at one x come one after the other): no allocation per point for the cache itself.
+/// The entries are flat arrays with an open-addressing hash index on the bits (a long solve
+/// has hundreds of points): no allocation per point for the cache itself.
 class Evaluator {
   public:
     Evaluator(const NlpProblem& problem, NlpBounds bounds, std::vector<double> tol)
@@ -49,6 +49,7 @@ class Evaluator {
           n_ineq_(problem.n_ineq()), bounds_(std::move(bounds)), tol_(std::move(tol)) {
         keys_.reserve(32 * n_); // most solves need fewer points; more grow the arrays
         fits_.reserve(32);
+        slots_.assign(64, 0);
     }
     Evaluator(const Evaluator&) = delete;
     Evaluator& operator=(const Evaluator&) = delete;
@@ -59,10 +60,10 @@ class Evaluator {
     const Fitness& at(const double* x, bool with_gradient) {
         auto usable = [&](std::size_t i) { return !with_gradient || fits_[i].has_gradient(); };
         if (last_ != none && same(last_, x) && usable(last_)) return fits_[last_];
-        std::size_t it = none;
-        for (std::size_t i = fits_.size(); i-- > 0;)
-            if (same(i, x)) {
-                it = i;
+        std::size_t slot = hash(x) & (slots_.size() - 1), it = none;
+        for (; slots_[slot] != 0; slot = (slot + 1) & (slots_.size() - 1))
+            if (same(slots_[slot] - 1, x)) {
+                it = slots_[slot] - 1;
                 break;
             }
         if (it != none && usable(it)) {
@@ -76,6 +77,8 @@ class Evaluator {
             for (std::size_t i = 0; i < n_; ++i) keys_.push_back(std::bit_cast<std::uint64_t>(x[i]));
             fits_.push_back(std::move(fit));
             it = fits_.size() - 1;
+            slots_[slot] = static_cast<std::uint32_t>(it + 1);
+            if (2 * fits_.size() > slots_.size()) rehash(2 * slots_.size());
         } else {
             fits_[it] = std::move(fit); // the same values, now with the gradient
         }
@@ -134,6 +137,30 @@ class Evaluator {
   private:
     static constexpr std::size_t none = static_cast<std::size_t>(-1);
 
+    /// A hash of the bits of x (splitmix64's finaliser over the words).
+    [[nodiscard]] std::size_t hash(const double* x) const {
+        std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+        for (std::size_t i = 0; i < n_; ++i) {
+            h ^= std::bit_cast<std::uint64_t>(x[i]) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+            h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+            h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+            h ^= h >> 31;
+        }
+        return static_cast<std::size_t>(h);
+    }
+
+    /// The index rebuilt with `size` slots (a power of two, more than twice the entries).
+    void rehash(std::size_t size) {
+        slots_.assign(size, 0);
+        std::vector<double> x(n_);
+        for (std::size_t e = 0; e < fits_.size(); ++e) {
+            for (std::size_t i = 0; i < n_; ++i) x[i] = std::bit_cast<double>(keys_[e * n_ + i]);
+            std::size_t slot = hash(x.data()) & (size - 1);
+            while (slots_[slot] != 0) slot = (slot + 1) & (size - 1);
+            slots_[slot] = static_cast<std::uint32_t>(e + 1);
+        }
+    }
+
     /// Whether entry i is the point x, bit for bit.
     [[nodiscard]] bool same(std::size_t i, const double* x) const {
         const std::uint64_t* k = keys_.data() + i * n_;
@@ -162,6 +189,7 @@ class Evaluator {
     std::vector<double> tol_;
     std::vector<std::uint64_t> keys_; ///< the bits of entry i's x at [i·n_, (i + 1)·n_)
     std::vector<Fitness> fits_;
+    std::vector<std::uint32_t> slots_; ///< entry index + 1, 0 for an empty slot
     std::size_t last_ = none, best_ = none;
 };
 

@@ -415,10 +415,9 @@ class Search {
             const double x0 = predict(s);
             // Newton from the prediction on the slice's closed form first (a few evaluations),
             // then solve_near's bracketing, then the slice's roots near the prediction
-            constexpr double reach = 1.3e-4; // solve_near's, rad
             if (by_te) {
                 t_e += s;
-                if (const auto r = flight_form_root_near(slices_.at_throw(t_e), x0, reach,
+                if (const auto r = flight_form_root_near(slices_.at_throw(t_e), x0, near_reach,
                                                          &evaluations)) {
                     x = *r;
                 } else if (!solve_near(flight_residual(t_e), x0, x) &&
@@ -431,7 +430,7 @@ class Search {
                 const double th = slices_.theta(t_e);
                 auto gt = [&, g = throw_residual(tau)](double y) { return g(t_e + y / omega_); };
                 if (const auto r = sin_linear_root_near(slices_.at(FlightTrig(omega_ * tau)),
-                                                        th + x0, reach, &evaluations)) {
+                                                        th + x0, near_reach, &evaluations)) {
                     x = *r - th;
                 } else if (!solve_near(gt, x0, x)) {
                     std::vector<double> ys;
@@ -503,14 +502,31 @@ class Search {
         const double tol = 1e-9 * period_;
         const bool on_tau_bound =
             std::abs(tau - w_.flight_lo) <= tol || std::abs(tau - w_.flight_hi) <= tol;
-        auto gt = throw_residual(tau);
         double x;
-        if (!on_tau_bound && solve_near(flight_residual(t_e), omega_ * tau, x)) {
-            tau = x / omega_;
-        } else if (solve_near([&](double y) { return gt(t_e + y / omega_); }, 0.0, x)) {
-            t_e += x / omega_;
+        // Newton on the slice's closed form first, as in descend, then solve_near's brackets
+        if (!on_tau_bound) {
+            if (const auto r = flight_form_root_near(slices_.at_throw(t_e), omega_ * tau,
+                                                     near_reach, &evaluations)) {
+                tau = *r / omega_;
+                return;
+            }
+            if (solve_near(flight_residual(t_e), omega_ * tau, x)) {
+                tau = x / omega_;
+                return;
+            }
         }
+        const double th = slices_.theta(t_e);
+        if (const auto r = sin_linear_root_near(slices_.at(FlightTrig(omega_ * tau)), th,
+                                                near_reach, &evaluations)) {
+            t_e += (*r - th) / omega_;
+            return;
+        }
+        auto gt = throw_residual(tau);
+        if (solve_near([&](double y) { return gt(t_e + y / omega_); }, 0.0, x)) t_e += x / omega_;
     }
+
+    /// solve_near's reach, and the Newton iteration's that stands in for it, rad.
+    static constexpr double near_reach = 1.3e-4;
 
     /// A zero of f near x0 (within 1.3e-4 rad), bracketed by widening steps.
     template <class F> static bool solve_near(F&& f, double x0, double& root) {

@@ -29,7 +29,10 @@
 /// cos² u = −(α + γ)/γ: closed form. Between two neighbouring poles u = π/2 + kπ and zeros of
 /// h', h is monotone and cos u has one sign, so g' has at most one zero there, bracketed by a
 /// sign change of g' (finite everywhere); between neighbouring zeros of g', g is monotone. So
-/// every root of g on such a slice is bracketed exactly too, at two levels.
+/// every root of g on such a slice is bracketed exactly too, at two levels. flight_form_roots
+/// refines a zero u* of g' only where it can matter: where g changes sign over a level-2 piece
+/// it has exactly one root there, and where g has one sign at both ends and u* is an extremum
+/// away from 0, none.
 
 #include "massx/drift_stop.hpp"
 

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <exception>
-#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -41,42 +40,56 @@ struct Verdict {
 /// of x: NLopt's objective, equality and inequality callbacks at one x cost one fitness call,
 /// and so does a point SLSQP comes back to (it restarts from an earlier iterate when its line
 /// search fails). At most one entry per objective evaluation, so at most max_evaluations + 1.
+/// The entries are flat arrays with an open-addressing hash index on the bits (a long solve
+/// has hundreds of points): no allocation per point for the cache itself.
 class Evaluator {
   public:
     Evaluator(const NlpProblem& problem, NlpBounds bounds, std::vector<double> tol)
         : problem_(problem), n_(problem.dim()), n_eq_(problem.n_eq()),
-          n_ineq_(problem.n_ineq()), bounds_(std::move(bounds)), tol_(std::move(tol)) {}
-    Evaluator(const Evaluator&) = delete; // the iterators point into seen_
+          n_ineq_(problem.n_ineq()), bounds_(std::move(bounds)), tol_(std::move(tol)) {
+        keys_.reserve(32 * n_); // most solves need fewer points; more grow the arrays
+        fits_.reserve(32);
+        slots_.assign(64, 0);
+    }
+    Evaluator(const Evaluator&) = delete;
     Evaluator& operator=(const Evaluator&) = delete;
 
     /// The fitness at x, from the cache when x was evaluated before (with its gradient, if
     /// needed). While `tracking`, a new point that is feasible and better than the best so far
-    /// becomes the best.
+    /// becomes the best. The reference is valid until the next call.
     const Fitness& at(const double* x, bool with_gradient) {
-        auto usable = [&](Map::iterator it) {
-            return !with_gradient || it->second.has_gradient();
-        };
-        if (last_ != seen_.end() && same(last_->first, x) && usable(last_)) return last_->second;
-        Key key(n_);
-        for (std::size_t i = 0; i < n_; ++i) key[i] = std::bit_cast<std::uint64_t>(x[i]);
-        auto it = seen_.find(key);
-        if (it != seen_.end() && usable(it)) {
+        auto usable = [&](std::size_t i) { return !with_gradient || fits_[i].has_gradient(); };
+        if (last_ != none && same(last_, x) && usable(last_)) return fits_[last_];
+        std::size_t slot = hash(x) & (slots_.size() - 1), it = none;
+        for (; slots_[slot] != 0; slot = (slot + 1) & (slots_.size() - 1))
+            if (same(slots_[slot] - 1, x)) {
+                it = slots_[slot] - 1;
+                break;
+            }
+        if (it != none && usable(it)) {
             last_ = it;
-            return it->second;
+            return fits_[it];
         }
         ++evaluations;
         Fitness fit = problem_.fitness(x, with_gradient);
         validate(fit, with_gradient);
-        if (it == seen_.end()) it = seen_.emplace(std::move(key), std::move(fit)).first;
-        else it->second = std::move(fit); // the same values, now with the gradient
+        if (it == none) {
+            for (std::size_t i = 0; i < n_; ++i) keys_.push_back(std::bit_cast<std::uint64_t>(x[i]));
+            fits_.push_back(std::move(fit));
+            it = fits_.size() - 1;
+            slots_[slot] = static_cast<std::uint32_t>(it + 1);
+            if (2 * fits_.size() > slots_.size()) rehash(2 * slots_.size());
+        } else {
+            fits_[it] = std::move(fit); // the same values, now with the gradient
+        }
         last_ = it;
         if (tracking) {
-            const Fitness& f = it->second;
+            const Fitness& f = fits_[it];
             if (verdict(x, f).feasible && std::isfinite(f.f) &&
-                (best_ == seen_.end() || f.f < best_->second.f))
+                (best_ == none || f.f < fits_[best_].f))
                 best_ = it;
         }
-        return it->second;
+        return fits_[it];
     }
 
     /// Bounds and constraints at x, whose fitness is fit.
@@ -100,13 +113,13 @@ class Evaluator {
         return v;
     }
 
-    [[nodiscard]] bool has_best() const { return best_ != seen_.end(); }
+    [[nodiscard]] bool has_best() const { return best_ != none; }
     [[nodiscard]] std::vector<double> best_x() const {
         std::vector<double> x(n_);
-        for (std::size_t i = 0; i < n_; ++i) x[i] = std::bit_cast<double>(best_->first[i]);
+        for (std::size_t i = 0; i < n_; ++i) x[i] = std::bit_cast<double>(keys_[best_ * n_ + i]);
         return x;
     }
-    [[nodiscard]] double best_value() const { return best_->second.f; }
+    [[nodiscard]] double best_value() const { return fits_[best_].f; }
 
     /// Called from inside a callback: keeps the exception for solve_local to rethrow and
     /// stops NLopt (NLopt 2.7.1 would otherwise turn it into runtime_error("nlopt failure")).
@@ -122,12 +135,37 @@ class Evaluator {
     int callbacks = 0;
 
   private:
-    using Key = std::vector<std::uint64_t>; ///< the bits of x
-    using Map = std::map<Key, Fitness>;
+    static constexpr std::size_t none = static_cast<std::size_t>(-1);
 
-    [[nodiscard]] bool same(const Key& a, const double* x) const {
-        for (std::size_t i = 0; i < n_; ++i)
-            if (a[i] != std::bit_cast<std::uint64_t>(x[i])) return false;
+    /// A hash of the bits of x (splitmix64's finaliser over the words).
+    [[nodiscard]] std::size_t hash(const double* x) const {
+        std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+        for (std::size_t i = 0; i < n_; ++i) {
+            h ^= std::bit_cast<std::uint64_t>(x[i]) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+            h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+            h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+            h ^= h >> 31;
+        }
+        return static_cast<std::size_t>(h);
+    }
+
+    /// The index rebuilt with `size` slots (a power of two, more than twice the entries).
+    void rehash(std::size_t size) {
+        slots_.assign(size, 0);
+        std::vector<double> x(n_);
+        for (std::size_t e = 0; e < fits_.size(); ++e) {
+            for (std::size_t i = 0; i < n_; ++i) x[i] = std::bit_cast<double>(keys_[e * n_ + i]);
+            std::size_t slot = hash(x.data()) & (size - 1);
+            while (slots_[slot] != 0) slot = (slot + 1) & (size - 1);
+            slots_[slot] = static_cast<std::uint32_t>(e + 1);
+        }
+    }
+
+    /// Whether entry i is the point x, bit for bit.
+    [[nodiscard]] bool same(std::size_t i, const double* x) const {
+        const std::uint64_t* k = keys_.data() + i * n_;
+        for (std::size_t j = 0; j < n_; ++j)
+            if (k[j] != std::bit_cast<std::uint64_t>(x[j])) return false;
         return true;
     }
 
@@ -149,8 +187,10 @@ class Evaluator {
     std::size_t n_, n_eq_, n_ineq_;
     NlpBounds bounds_;
     std::vector<double> tol_;
-    Map seen_;
-    Map::iterator last_ = seen_.end(), best_ = seen_.end();
+    std::vector<std::uint64_t> keys_; ///< the bits of entry i's x at [i·n_, (i + 1)·n_)
+    std::vector<Fitness> fits_;
+    std::vector<std::uint32_t> slots_; ///< entry index + 1, 0 for an empty slot
+    std::size_t last_ = none, best_ = none;
 };
 
 double objective_cb(unsigned, const double* x, double* grad, void* data) {

@@ -18,7 +18,8 @@
 /// R = hypot(b, c), vanishes only where cos(θ + φ) = −d/R: at most two points per period, in
 /// closed form, none when |d| ≥ R. Between two neighbouring such points g is strictly
 /// monotone, so it has a root there exactly when it changes sign between them: every root of a
-/// slice is bracketed, none can be missed, and TOMS 748 (roots.hpp) refines each one.
+/// slice is bracketed, none can be missed, and a safeguarded Newton iteration refines each one
+/// (g' is closed form; a step that leaves the bracket becomes a bisection, so it stays a bracket).
 ///
 /// Slices of constant throw time (t_e fixed, u varies: solve-drift-stop's orientation). By (*)
 ///     g(u) = α (1 − cos u) + β sin u + γ u sin u,
@@ -28,13 +29,17 @@
 /// cos² u = −(α + γ)/γ: closed form. Between two neighbouring poles u = π/2 + kπ and zeros of
 /// h', h is monotone and cos u has one sign, so g' has at most one zero there, bracketed by a
 /// sign change of g' (finite everywhere); between neighbouring zeros of g', g is monotone. So
-/// every root of g on such a slice is bracketed exactly too, at two levels.
+/// every root of g on such a slice is bracketed exactly too, at two levels. flight_form_roots
+/// refines a zero u* of g' only where it can matter: where g changes sign over a level-2 piece
+/// it has exactly one root there, and where g has one sign at both ends and u* is an extremum
+/// away from 0, none.
 
 #include "massx/drift_stop.hpp"
 
 #include <Eigen/Dense>
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace massx {
@@ -52,11 +57,19 @@ struct SinLinear {
 
 /// Every root of f on [lo, hi] (or (lo, hi] when include_lo is false), strictly increasing,
 /// each once: f is evaluated at lo, hi and its extrema, and each monotone piece with a sign
-/// change is refined by TOMS 748. A zero at an extremum that does not change sign (a double
+/// change is refined by safeguarded Newton steps (f' in closed form) to full precision. A zero at an extremum that does not change sign (a double
 /// root) is reported once. Adds the evaluations of f to *evaluations when given.
 [[nodiscard]] std::vector<double> sin_linear_roots(const SinLinear& f, double lo, double hi,
                                                    bool include_lo = true,
                                                    std::size_t* evaluations = nullptr);
+
+/// A root of f within `reach` of x0, by Newton's method from x0 with f' in closed form: found
+/// when the iteration stays within reach and converges (a step below 4 ulps) in at most 8
+/// steps; nullopt otherwise, and the caller brackets instead. For following a branch from a
+/// close prediction. Adds the evaluations of f (with f') to *evaluations when given.
+[[nodiscard]] std::optional<double> sin_linear_root_near(const SinLinear& f, double x0,
+                                                         double reach,
+                                                         std::size_t* evaluations = nullptr);
 
 /// f(u) = α (1 − cos u) + β sin u + γ u sin u (f(0) = 0). Generic numerics.
 struct FlightForm {
@@ -75,6 +88,11 @@ struct FlightForm {
 [[nodiscard]] std::vector<double> flight_form_roots(const FlightForm& f, double lo, double hi,
                                                     bool include_lo = true,
                                                     std::size_t* evaluations = nullptr);
+
+/// The same for a FlightForm.
+[[nodiscard]] std::optional<double> flight_form_root_near(const FlightForm& f, double x0,
+                                                          double reach,
+                                                          std::size_t* evaluations = nullptr);
 
 /// The drift-stop residual g of drift_stop.hpp on slices of constant flight time or of constant
 /// throw time, for one problem: the coefficients of the relative state are computed once, those

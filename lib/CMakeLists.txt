@@ -13,6 +13,7 @@ add_library(massx_core
   src/nlp.cpp
   src/optimize.cpp
   src/error_budget.cpp
+  src/campaign.cpp
   src/scenario.cpp
   src/report.cpp
   src/commands/commands.cpp
@@ -22,6 +23,7 @@ add_library(massx_core
   src/commands/optimize.cpp
   src/commands/error_budget.cpp
   src/commands/truth.cpp
+  src/commands/campaign.cpp
   src/sweep.cpp
 )
 target_include_directories(massx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

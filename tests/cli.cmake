@@ -89,3 +89,22 @@ foreach(line IN LISTS MASSX_BAD_CASES)
   list(REMOVE_AT cmd_list 0)
   massx_cli(bad.${file} ${code} "${regex}" ${sub} ${BAD}/${file} ${cmd_list})
 endforeach()
+
+# massx campaign (issue 14): the bundled reshape, its JSON and trajectory, a goal out of reach,
+# a scenario without a campaign block.
+set(CAMPAIGN ${CFG}/campaign-reshape.json)
+massx_cli(campaign.reshape_text 0
+          "1 thrower -> catcher .*2 catcher -> thrower .*total throw speed 1\\.5[0-9]* m/s; goal met.*propellant equivalent \\(Isp 220 s\\)"
+          campaign ${CAMPAIGN})
+massx_cli(campaign.reshape_json 0
+          "\"goal\": \"reshape\",.*\"model\": \"cw\",.*\"sequence\": \\[.*\"from\": \"thrower\",.*\"from\": \"catcher\",.*\"total_dv\": 1\\.5[0-9]*,.*\"final\".*\"violations\": \\[\\],.*\"propellant_equivalent\".*\"runner_ups\": \\["
+          campaign ${CAMPAIGN} --json)
+add_test(NAME cli.campaign.trajectory COMMAND ${CMAKE_COMMAND} -E env bash -c
+         "out=$(mktemp -u).csv && '${MASSX_BIN}' campaign '${CAMPAIGN}' --trajectory \"$out\" > /dev/null && grep -q '^t,body,x,y,z,vx,vy,vz$' \"$out\" && grep -q ',payload,' \"$out\" && grep -q ',relative,' \"$out\" && rm -f \"$out\"")
+massx_cli(campaign.trajectory_unwritable 2 "cannot write"
+          campaign ${CAMPAIGN} --trajectory /nonexistent-dir/t.csv)
+massx_cli(campaign.unreachable 1 "goal NOT met: no sequence of at most 2 exchanges reaches the target within the limits; the closest"
+          campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_unreachable.json)
+massx_cli(campaign.unreachable_json 1 "\"met\": false,.*\"reason\": \"no sequence.*\"violations\": \\[.*\"constraint\""
+          campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_unreachable.json --json)
+massx_cli(campaign.no_block 2 "/campaign: required by campaign" campaign ${CFG}/paper-3.json)

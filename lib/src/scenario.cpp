@@ -164,9 +164,9 @@ class Reader {
     std::string path_;
 };
 
-constexpr std::array<std::string_view, 13> top_keys{
+constexpr std::array<std::string_view, 14> top_keys{
     "name", "description", "frame", "orbit", "epoch", "thrower", "catcher", "payload", "throw",
-    "search", "errors", "truth", "epoch_utc"};
+    "search", "errors", "truth", "epoch_utc", "campaign"};
 constexpr std::array<std::string_view, 7> truth_keys{"gravity", "mu", "earth_radius", "j2", "rtol", "revs", "drag"};
 constexpr std::array<std::string_view, 3> drag_keys{"thrower", "payload", "catcher"};
 constexpr std::array<std::string_view, 2> drag_body_keys{"cd", "area"};
@@ -253,6 +253,84 @@ std::string problem_path(const ProblemError& e, Frame frame, std::string_view om
     case ProblemField::payload_mass: return std::string("/payload/mass");
     }
     return std::string("/");
+}
+
+
+constexpr std::array<std::string_view, 10> campaign_keys{
+    "goal", "model", "target", "max_exchanges", "min_gap", "max_throw_speed", "flight_time",
+    "horizon", "tolerance", "isp"};
+constexpr std::array<std::string_view, 4> target_keys{"A", "B", "phi_deg", "psi_deg"};
+
+/// The campaign block (docs/campaign.md), its defaults from the search block and the period.
+CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
+    const Reader c = top.child("campaign", campaign_keys);
+    CampaignSpec s;
+    if (c.has("goal")) s.goal = c.string("goal", true);
+    if (s.goal == "keep")
+        fail(sc.source, c.at("goal"), "goal \"keep\" is not built yet (issue 14); the goal is \"reshape\"");
+    if (s.goal != "reshape")
+        fail(sc.source, c.at("goal"), fmt::format("unknown goal \"{}\" (one of: reshape)", s.goal));
+    if (c.has("model")) s.model = c.string("model", true);
+    if (s.model != "cw")
+        fail(sc.source, c.at("model"),
+             fmt::format("unknown model \"{}\" for reshape (one of: cw; truth is not built yet)", s.model));
+    const Reader t = c.child("target", target_keys);
+    for (const char* k : {"A", "B"}) {
+        const double v = t.number(k);
+        if (v < 0.0 || v > max_position)
+            fail(sc.source, t.at(k), fmt::format("a size must be in [0, {}] m, got {}", max_position, v));
+        (k[0] == 'A' ? s.target.A : s.target.B) = v;
+    }
+    auto phase = [&](const char* k, double size) -> std::optional<double> {
+        if (!t.has(k)) return std::nullopt;
+        const double v = t.number(k);
+        if (std::abs(v) > 360.0) fail(sc.source, t.at(k), fmt::format("must be in [-360, 360] deg, got {}", v));
+        if (size == 0.0) fail(sc.source, t.at(k), "a phase of a zero amplitude means nothing");
+        return v * pi / 180.0;
+    };
+    s.target.phi = phase("phi_deg", s.target.A);
+    s.target.psi = phase("psi_deg", s.target.B);
+    if (c.has("max_exchanges")) {
+        const double v = c.number("max_exchanges");
+        if (!(v >= 1 && v <= max_campaign_exchanges) || std::floor(v) != v)
+            fail(sc.source, c.at("max_exchanges"),
+                 fmt::format("must be an integer in [1, {}], got {}", max_campaign_exchanges, v));
+        s.options.max_exchanges = static_cast<int>(v);
+    }
+    CampaignLimits& l = s.limits;
+    l.horizon = 2.0 * per;
+    if (c.has("horizon")) {
+        l.horizon = c.positive("horizon");
+        if (l.horizon > max_campaign_horizon_periods * per)
+            fail(sc.source, c.at("horizon"),
+                 fmt::format("{} s is {} periods, beyond the {} periods a reshape searches", l.horizon,
+                             l.horizon / per, max_campaign_horizon_periods));
+    }
+    if (c.has("min_gap")) {
+        l.min_gap = c.number("min_gap");
+        if (l.min_gap < 0.0 || l.min_gap >= l.horizon)
+            fail(sc.source, c.at("min_gap"),
+                 fmt::format("must be in [0, horizon = {} s), got {}", l.horizon, l.min_gap));
+    }
+    const Window ft = c.has("flight_time") ? c.window("flight_time")
+                                           : sc.search.flight_time.value_or(Window{0.0, per});
+    if (ft.lo < 0.0 || ft.lo >= l.horizon)
+        fail(sc.source, c.has("flight_time") ? c.at("flight_time") + "/0" : "/search/flight_time/0",
+             fmt::format("a flight time must be in [0, horizon = {} s), got {}", l.horizon, ft.lo));
+    l.flight_lo = ft.lo;
+    l.flight_hi = ft.hi;
+    if (c.has("max_throw_speed")) l.max_throw_speed = c.positive("max_throw_speed");
+    else if (sc.search.max_throw_speed) l.max_throw_speed = *sc.search.max_throw_speed;
+    if (c.has("tolerance")) {
+        s.options.tolerance = c.positive("tolerance");
+        if (s.options.tolerance > 1.0)
+            fail(sc.source, c.at("tolerance"), fmt::format("must be in (0, 1] m, got {}", s.options.tolerance));
+    }
+    if (c.has("isp")) {
+        s.isp = c.positive("isp");
+        if (s.isp > 1e5) fail(sc.source, c.at("isp"), fmt::format("must be in (0, 1e5] s, got {}", s.isp));
+    }
+    return s;
 }
 
 } // namespace
@@ -556,6 +634,7 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
             m.samples = count("samples", 1, static_cast<double>(monte_carlo_max_samples));
         if (er.has("seed")) m.seed = count("seed", 0, max_seed);
     }
+    if (top.has("campaign")) sc.campaign = read_campaign(top, sc, per);
     return sc;
 }
 

@@ -22,6 +22,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!(s.truth.rtol >= 1e-14 && s.truth.rtol <= 1e-6) || s.truth.revs < 1 ||
             !std::isfinite(s.orientation.raan_deg) || !std::isfinite(s.orientation.arg_latitude_deg))
             std::abort();
+        // and its campaign block a valid question: limits that validate() accepts (it throws
+        // std::invalid_argument, not InputError, which escapes as a finding), a finite target
+        if (s.campaign) {
+            massx::validate(s.campaign->limits);
+            const massx::ReshapeTarget& t = s.campaign->target;
+            if (!(t.A >= 0.0 && t.B >= 0.0 && std::isfinite(t.A) && std::isfinite(t.B)) ||
+                (t.phi && !std::isfinite(*t.phi)) || (t.psi && !std::isfinite(*t.psi)))
+                std::abort();
+        }
     } catch (const massx::InputError&) {
     }
     return 0;

@@ -81,6 +81,10 @@ struct TruthOptions {
     std::string oem; ///< --oem FILE: the bodies' inertial motion, CCSDS OEM 2.0 (KVN)
 };
 
+struct CampaignOptions {
+    CommonOptions common;
+};
+
 /// All the options of one invocation; `name` is the subcommand that was given.
 struct CommandOptions {
     std::string name;
@@ -90,10 +94,11 @@ struct CommandOptions {
     OptimizeOptions optimize;
     ErrorBudgetOptions error_budget;
     TruthOptions truth;
+    CampaignOptions campaign;
     [[nodiscard]] const CommonOptions& common() const;
 };
 
-/// Declares the five scenario subcommands on `app`, bound to `o` (which must outlive it).
+/// Declares the scenario subcommands (command_names()) on `app`, bound to `o` (which must outlive it).
 /// `threads_default` is --threads' default (the command line: the cores; the sweep: 1).
 void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default);
 
@@ -115,6 +120,9 @@ void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default);
 [[nodiscard]] Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc);
 
 [[nodiscard]] Outcome run_truth(const TruthOptions& o, const Scenario& sc);
+
+/// The scenario's campaign block (scenario.hpp, campaign.hpp); InputError without one.
+[[nodiscard]] Outcome run_campaign(const CampaignOptions& o, const Scenario& sc);
 
 /// The truth model of a scenario (its orbit orientation and truth block; gravity overrides
 /// truth.gravity when not empty). Throws InputError without orbit.inclination_deg or when the

@@ -16,7 +16,12 @@
 ///                 "throw_velocity_sigma" [3] m/s or "throw_velocity_covariance" [[3]×3] (m/s)²,
 ///                 "release_position_sigma" [3] m, "catch_offset_sigma" [3] m, "samples",
 ///                 "seed"} (error-budget)
+///   campaign     {"goal": "reshape", "model": "cw", "target": {"A", "B" m, "phi_deg",
+///                 "psi_deg"}, "max_exchanges", "min_gap" s, "max_throw_speed" m/s,
+///                 "flight_time": [lo, hi] s, "horizon" s, "tolerance" m, "isp" s} (campaign;
+///                 docs/campaign.md)
 
+#include "massx/campaign.hpp"
 #include "massx/error_budget.hpp"
 #include "massx/frames.hpp"
 #include "massx/truth.hpp"
@@ -57,6 +62,18 @@ struct OrbitOrientation {
     double raan_deg = 0.0, arg_latitude_deg = 0.0;
 };
 
+/// The scenario's `campaign` block, with its defaults filled in: flight_time from
+/// search.flight_time, else [0, one period]; max_throw_speed from search.max_throw_speed, else
+/// none; horizon two periods.
+struct CampaignSpec {
+    std::string goal = "reshape";
+    std::string model = "cw";
+    ReshapeTarget target;
+    CampaignLimits limits;
+    ReshapeOptions options;
+    double isp = 220.0; ///< s, of the thrusters the propellant equivalent assumes
+};
+
 /// The scenario's `truth` block: the force model and how the drift is measured.
 struct TruthSpec {
     std::string gravity = "j2"; ///< "two-body" | "j2"
@@ -83,6 +100,7 @@ struct Scenario {
     std::optional<double> orbit_mu;  ///< the orbit block's mu, when given
     OrbitOrientation orientation;
     TruthSpec truth;
+    std::optional<CampaignSpec> campaign;
     std::optional<double> epoch_utc; ///< the UTC of `epoch`, s since 2000-01-01T00:00:00 (OEM files)
 };
 

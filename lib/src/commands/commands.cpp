@@ -36,12 +36,14 @@ const CommonOptions& CommandOptions::common() const {
     if (name == "solve-drift-stop") return drift_stop.common;
     if (name == "optimize") return optimize.common;
     if (name == "truth") return truth.common;
+    if (name == "campaign") return campaign.common;
     return error_budget.common;
 }
 
 const std::vector<std::string>& command_names() {
     static const std::vector<std::string> names{"propagate", "exchange", "solve-drift-stop",
-                                                "optimize", "error-budget", "truth"};
+                                                "optimize", "error-budget", "truth",
+                                                "campaign"};
     return names;
 }
 
@@ -52,6 +54,7 @@ void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default) 
     commands::setup_optimize(app, o.optimize);
     commands::setup_error_budget(app, o.error_budget, threads_default);
     commands::setup_truth(app, o.truth);
+    commands::setup_campaign(app, o.campaign);
     for (const auto& n : command_names())
         app.get_subcommand(n)->final_callback([&o, n] { o.name = n; });
 }
@@ -76,6 +79,7 @@ Outcome run_command(const CommandOptions& o, const Scenario& sc) {
     if (o.name == "optimize") return run_optimize(o.optimize, sc);
     if (o.name == "error-budget") return run_error_budget(o.error_budget, sc);
     if (o.name == "truth") return run_truth(o.truth, sc);
+    if (o.name == "campaign") return run_campaign(o.campaign, sc);
     throw std::logic_error("run_command: no subcommand \"" + o.name + "\"");
 }
 

@@ -11,6 +11,7 @@ void setup_drift_stop(CLI::App& app, DriftStopCommandOptions& o);
 void setup_optimize(CLI::App& app, OptimizeOptions& o);
 void setup_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads_default);
 void setup_truth(CLI::App& app, TruthOptions& o);
+void setup_campaign(CLI::App& app, CampaignOptions& o);
 
 /// --name VALUE stored into an optional, checked finite.
 CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<double>& into,

@@ -1,0 +1,463 @@
+#include "massx/campaign.hpp"
+
+#include "massx/nlp.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <utility>
+
+namespace massx {
+
+namespace {
+
+/// The state at time t on the CW trajectory through `s` at time t0.
+State at(const State& s, double t0, double t, double w) { return propagate(s, t - t0, w); }
+
+} // namespace
+
+CampaignFlight fly_campaign(const ExchangeProblem& p, std::span<const ExchangeTimes> times) {
+    validate(p);
+    CampaignFlight f;
+    f.initial = thrower_constants(p) - catcher_constants(p);
+    f.final = f.initial;
+    // satellites' bare masses and states (with the payload for the holder) at time `now`
+    const double mass[2] = {p.thrower.mass, p.catcher.mass};
+    State s[2] = {p.thrower.state, p.catcher.state};
+    double now = p.epoch;
+    int holder = 0;
+    for (std::size_t i = 0; i < times.size(); ++i) {
+        const ExchangeTimes& t = times[i];
+        if (!std::isfinite(t.t_e) || !std::isfinite(t.t_m))
+            throw std::invalid_argument(fmt::format("fly_campaign: exchange {}: times must be finite, got "
+                                                    "t_e = {}, t_m = {}", i + 1, t.t_e, t.t_m));
+        if (!(t.t_m > t.t_e))
+            throw std::invalid_argument(fmt::format("fly_campaign: exchange {}: t_m = {} s is not after "
+                                                    "t_e = {} s", i + 1, t.t_m, t.t_e));
+        if (i > 0 && t.t_e < now)
+            throw std::invalid_argument(fmt::format("fly_campaign: exchange {}: t_e = {} s is before the "
+                                                    "previous catch at {} s", i + 1, t.t_e, now));
+        CampaignStep step;
+        step.from = holder;
+        step.to = 1 - holder;
+        step.problem.omega = p.omega;
+        step.problem.epoch = now;
+        step.problem.thrower = {mass[step.from], s[step.from]};
+        step.problem.catcher = {mass[step.to], s[step.to]};
+        step.problem.payload_mass = p.payload_mass;
+        try {
+            step.result = exchange(step.problem, t.t_e, t.t_m);
+        } catch (const InputError& e) {
+            // a satellite beyond where CW means anything after an earlier throw
+            f.ok = false;
+            f.reason = fmt::format("exchange {}: {}", i + 1, e.what());
+            return f;
+        }
+        if (!step.result.ok()) {
+            f.ok = false;
+            f.reason = fmt::format("exchange {} (t_e = {} s, t_m = {} s): {}", i + 1, t.t_e, t.t_m,
+                                   explain(step.result.thrown.status));
+            return f;
+        }
+        const ExchangeResult& r = step.result;
+        step.dv_from = r.thrower_after.tail<3>() - r.thrower_before.tail<3>();
+        step.dv_to = r.catcher_after.tail<3>() - r.catcher_before.tail<3>();
+        // both satellites at the catch
+        s[step.from] = at(r.thrower_after, t.t_e, t.t_m, p.omega);
+        s[step.to] = r.catcher_after;
+        now = t.t_m;
+        holder = step.to;
+        step.after = step.from == 0 ? r.relative : Constants(-r.relative);
+        f.final = step.after;
+        f.total_dv += r.thrown.dv.norm();
+        f.steps.push_back(std::move(step));
+    }
+    f.holder = holder;
+    return f;
+}
+
+std::vector<BodySample> campaign_trajectory(const ExchangeProblem& p, const CampaignFlight& f,
+                                            double step) {
+    if (!f.ok) throw std::invalid_argument("campaign_trajectory: the campaign was not flown");
+    const double w = p.omega;
+    const double end = (f.steps.empty() ? p.epoch : f.steps.back().result.t_m) + period(w);
+    if (!std::isfinite(step) || !(step > 0.0) ||
+        (end - p.epoch) / step + 2.0 > static_cast<double>(max_samples))
+        throw std::invalid_argument(fmt::format("campaign_trajectory: step must be positive and "
+                                                "give at most {} samples per body, got {} s",
+                                                max_samples, step));
+    // each satellite's state after each of its events: (time, state) from the epoch on
+    struct Piece {
+        double t;
+        State s;
+    };
+    std::vector<Piece> legs[2] = {{{p.epoch, p.thrower.state}}, {{p.epoch, p.catcher.state}}};
+    for (const CampaignStep& st : f.steps) {
+        legs[st.from].push_back({st.result.t_e, st.result.thrower_after});
+        legs[st.to].push_back({st.result.t_m, st.result.catcher_after});
+    }
+    const char* names[2] = {"thrower", "catcher"};
+    std::vector<BodySample> out;
+    for (int b = 0; b < 2; ++b)
+        for (std::size_t i = 0; i < legs[b].size(); ++i) {
+            const double to = i + 1 < legs[b].size() ? legs[b][i + 1].t : end;
+            for (const Sample& s : sample_trajectory(legs[b][i].s, legs[b][i].t, legs[b][i].t, to, step, w))
+                out.push_back({s.t, names[b], s.state});
+        }
+    for (const CampaignStep& st : f.steps)
+        for (const Sample& s : sample_trajectory(st.result.payload_release, st.result.t_e,
+                                                 st.result.t_e, st.result.t_m, step, w))
+            out.push_back({s.t, "payload", s.state});
+    auto state_at = [&](int b, double t) {
+        std::size_t i = 0;
+        while (i + 1 < legs[b].size() && legs[b][i + 1].t <= t) ++i;
+        return propagate(legs[b][i].s, t - legs[b][i].t, w);
+    };
+    for (double t = p.epoch;; t = std::min(t + step, end)) {
+        out.push_back({t, "relative", state_at(0, t) - state_at(1, t)});
+        if (t >= end) break;
+    }
+    return out;
+}
+
+double propellant_mass(double initial_mass, double dv, double isp) {
+    return initial_mass * -std::expm1(-dv / (standard_gravity * isp));
+}
+
+void validate(const CampaignLimits& lim) {
+    auto need = [](bool ok, const char* field, double v, const char* what) {
+        if (!ok) throw std::invalid_argument(fmt::format("campaign: {}: {}, got {}", field, what, v));
+    };
+    need(std::isfinite(lim.min_gap) && lim.min_gap >= 0.0, "min_gap", lim.min_gap,
+         "must be a finite number of seconds >= 0");
+    need(std::isfinite(lim.horizon) && lim.horizon > 0.0, "horizon", lim.horizon,
+         "must be a positive finite number of seconds");
+    need(std::isfinite(lim.flight_lo) && lim.flight_lo >= 0.0, "flight_time.lo", lim.flight_lo,
+         "must be a finite number of seconds >= 0");
+    need(std::isfinite(lim.flight_hi) && lim.flight_hi > lim.flight_lo, "flight_time.hi",
+         lim.flight_hi, "must be finite and above flight_time.lo");
+    need(lim.flight_lo < lim.horizon, "flight_time.lo", lim.flight_lo,
+         "must be shorter than the horizon");
+    need(!std::isnan(lim.max_throw_speed) && lim.max_throw_speed > 0.0, "max_throw_speed",
+         lim.max_throw_speed, "must be positive");
+}
+
+std::vector<double> target_residuals(const ReshapeTarget& t, const Constants& c) {
+    std::vector<double> r{c[0]};
+    auto pair = [&r](double a, std::optional<double> phase, double x, double y, bool sin_first) {
+        if (a == 0.0) {
+            r.push_back(x);
+            r.push_back(y);
+        } else if (phase) {
+            // in-plane: (C2, C3) = A (cos φ, sin φ); out of plane: (C5, C6) = B (sin ψ, cos ψ)
+            r.push_back(x - a * (sin_first ? std::sin(*phase) : std::cos(*phase)));
+            r.push_back(y - a * (sin_first ? std::cos(*phase) : std::sin(*phase)));
+        } else {
+            r.push_back(std::hypot(x, y) - a);
+        }
+    };
+    pair(t.A, t.phi, c[1], c[2], false);
+    pair(t.B, t.psi, c[4], c[5], true);
+    return r;
+}
+
+bool CampaignCheck::meets(double tolerance, double time_slack) const {
+    return flown && residual <= tolerance && gap_short <= time_slack && flight_out <= time_slack &&
+           horizon_out <= time_slack && speed_excess == 0.0;
+}
+
+CampaignCheck check_campaign(const ExchangeProblem& p, const CampaignFlight& f,
+                             const CampaignLimits& lim, const ReshapeTarget* target) {
+    CampaignCheck c;
+    c.flown = f.ok;
+    if (target)
+        for (double r : target_residuals(*target, f.final)) c.residual = std::max(c.residual, std::abs(r));
+    const double end = p.epoch + lim.horizon;
+    double prev_catch = p.epoch;
+    for (std::size_t i = 0; i < f.steps.size(); ++i) {
+        const ExchangeResult& r = f.steps[i].result;
+        if (i > 0) c.gap_short = std::max(c.gap_short, lim.min_gap - (r.t_e - prev_catch));
+        const double tau = r.t_m - r.t_e;
+        c.flight_out = std::max({c.flight_out, lim.flight_lo - tau, tau - lim.flight_hi});
+        c.horizon_out = std::max({c.horizon_out, p.epoch - r.t_e, r.t_m - end});
+        // the speed limit to 1e-9 relative: SLSQP's inequality tolerance
+        const double excess = r.thrown.dv.norm() - lim.max_throw_speed;
+        if (excess > 1e-9 * lim.max_throw_speed) c.speed_excess = std::max(c.speed_excess, excess);
+        prev_catch = r.t_m;
+    }
+    return c;
+}
+
+namespace {
+
+/// Shortest flight the search tries, rad of the reference orbit: shorter throws cost
+/// (distance / flight) and are never the cheapest.
+constexpr double min_search_flight = 1e-6;
+
+/// Finite-difference step, rad of the reference orbit (about 1 ms in LEO): with central
+/// differences the gradient is good to about 1e-9 relative, which is what SLSQP needs.
+constexpr double fd_step = 1e-6;
+
+/// Penalty of a point where a throw does not exist (a singular flight), scaled units.
+constexpr double penalty = 1e3;
+
+/// The program of k exchanges over x = ω × (first throw − epoch, flight 1, gap 2, flight 2, ...):
+///   f    = Σ|δv_i| / (ω L),
+///   eq   = target residuals / L,
+///   ineq = {Σx − ω horizon} and, with a speed limit, {|δv_i| / v − 1},
+/// with the flights and gaps bounded by their windows. L: the problem's length scale.
+/// `closest`: instead f = Σ (target residual / L)² and no equality, for the closest sequence
+/// within the limits when none meets the target.
+class ReshapeProgram final : public NlpProblem {
+  public:
+    ReshapeProgram(const ExchangeProblem& p, const ReshapeTarget& t, const CampaignLimits& lim,
+                   int k, double tolerance, bool closest)
+        : p_(p), t_(t), lim_(lim), k_(k), closest_(closest),
+          n_targets_(target_residuals(t, Constants::Zero()).size()), n_eq_(closest ? 0 : n_targets_),
+          speed_(std::isfinite(lim.max_throw_speed)),
+          scale_(std::max({length_scale(p), t.A, t.B, 1.0})), tol_(tolerance) {
+        const double w = p.omega;
+        lo_.assign(dim(), 0.0);
+        hi_.assign(dim(), w * lim.horizon);
+        for (int i = 0; i < k; ++i) {
+            lo_[2 * i + 1] = std::max(w * lim.flight_lo, min_search_flight);
+            hi_[2 * i + 1] = std::min(w * lim.flight_hi, w * lim.horizon);
+            if (i > 0) lo_[2 * i] = w * lim.min_gap;
+        }
+    }
+
+    [[nodiscard]] std::size_t dim() const override { return 2 * static_cast<std::size_t>(k_); }
+    [[nodiscard]] NlpBounds bounds() const override { return {lo_, hi_}; }
+    [[nodiscard]] std::size_t n_eq() const override { return n_eq_; }
+    [[nodiscard]] std::size_t n_ineq() const override { return 1 + (speed_ ? k_ : 0); }
+    [[nodiscard]] std::vector<double> tolerances() const override {
+        // a tenth of the target tolerance, so that the verification has a margin
+        std::vector<double> t(n_eq_, 0.1 * tol_ / scale_);
+        t.push_back(1e-12);
+        for (int i = 0; speed_ && i < k_; ++i) t.push_back(1e-10);
+        return t;
+    }
+
+    [[nodiscard]] std::vector<ExchangeTimes> times(const double* x) const {
+        std::vector<ExchangeTimes> out(static_cast<std::size_t>(k_));
+        double acc = 0.0;
+        for (int i = 0; i < k_; ++i) {
+            acc += x[2 * i];
+            out[static_cast<std::size_t>(i)].t_e = p_.epoch + acc / p_.omega;
+            acc += x[2 * i + 1];
+            out[static_cast<std::size_t>(i)].t_m = p_.epoch + acc / p_.omega;
+        }
+        return out;
+    }
+
+    [[nodiscard]] Fitness fitness(const double* x, bool with_gradient) const override {
+        Fitness fit = values(x);
+        if (!with_gradient) return fit;
+        const std::size_t n = dim(), m_eq = n_eq_, m_in = n_ineq();
+        fit.grad_f.assign(n, 0.0);
+        fit.grad_eq.assign(m_eq * n, 0.0);
+        fit.grad_ineq.assign(m_in * n, 0.0);
+        if (failed_) return fit; // a penalty: no slope to follow
+        std::vector<double> y(x, x + n);
+        for (std::size_t j = 0; j < n; ++j) {
+            // central differences, one-sided at a bound
+            const double up = std::min(x[j] + fd_step, hi_[j]), down = std::max(x[j] - fd_step, lo_[j]);
+            y[j] = up;
+            const Fitness a = values(y.data());
+            const bool fa = failed_;
+            y[j] = down;
+            const Fitness b = values(y.data());
+            const bool fb = failed_;
+            y[j] = x[j];
+            if (fa || fb || !(up > down)) continue;
+            const double h = up - down;
+            fit.grad_f[j] = (a.f - b.f) / h;
+            for (std::size_t i = 0; i < m_eq; ++i) fit.grad_eq[i * n + j] = (a.eq[i] - b.eq[i]) / h;
+            for (std::size_t i = 0; i < m_in; ++i) fit.grad_ineq[i * n + j] = (a.ineq[i] - b.ineq[i]) / h;
+        }
+        failed_ = false;
+        return fit;
+    }
+
+  private:
+    [[nodiscard]] Fitness values(const double* x) const {
+        Fitness fit;
+        const std::vector<ExchangeTimes> ts = times(x);
+        CampaignFlight f;
+        failed_ = false;
+        f = fly_campaign(p_, ts);
+        double sum = 0.0;
+        for (std::size_t j = 0; j < dim(); ++j) sum += x[j];
+        if (!f.ok) {
+            failed_ = true;
+            fit.f = penalty;
+            fit.eq.assign(n_eq_, penalty);
+            fit.ineq.assign(n_ineq(), penalty);
+            fit.ineq[0] = sum - p_.omega * lim_.horizon;
+            return fit;
+        }
+        fit.f = closest_ ? 0.0 : f.total_dv / (p_.omega * scale_);
+        for (double r : target_residuals(t_, f.final)) {
+            if (closest_) fit.f += (r / scale_) * (r / scale_);
+            else fit.eq.push_back(r / scale_);
+        }
+        fit.ineq.push_back(sum - p_.omega * lim_.horizon);
+        if (speed_)
+            for (const CampaignStep& s : f.steps)
+                fit.ineq.push_back(s.result.thrown.dv.norm() / lim_.max_throw_speed - 1.0);
+        return fit;
+    }
+
+    const ExchangeProblem& p_;
+    const ReshapeTarget& t_;
+    const CampaignLimits& lim_;
+    int k_;
+    bool closest_;
+    std::size_t n_targets_, n_eq_;
+    bool speed_;
+    double scale_, tol_;
+    std::vector<double> lo_, hi_;
+    mutable bool failed_ = false;
+};
+
+std::size_t binomial(std::size_t n, std::size_t k) {
+    double r = 1.0;
+    for (std::size_t i = 1; i <= k; ++i) r = r * static_cast<double>(n - k + i) / static_cast<double>(i);
+    return static_cast<std::size_t>(std::llround(r));
+}
+
+/// Start points on the simplex Σ durations ≤ ω horizon: every composition (n_0, ..., n_2k) of N
+/// into 2k + 1 parts (the last is the time left after the last catch) gives the durations
+/// lo_j + free (n_j + ½) / (N + k + ½), each clamped to its upper bound, with the largest N that
+/// gives at most max_starts points.
+std::vector<std::vector<double>> grid_starts(const NlpBounds& b, double total, std::size_t max_starts) {
+    const std::size_t n = b.lower.size(), parts = n + 1;
+    double base = 0.0;
+    for (double l : b.lower) base += l;
+    const double free = total - base;
+    if (!(free > 0.0)) return {};
+    std::size_t N = 0;
+    while (binomial(N + 1 + parts - 1, parts - 1) <= max_starts) ++N;
+    std::vector<std::vector<double>> out;
+    std::vector<std::size_t> c(parts, 0);
+    const double denom = static_cast<double>(N) + 0.5 * static_cast<double>(parts);
+    // lexicographic enumeration of the compositions of N into `parts` parts
+    std::function<void(std::size_t, std::size_t)> rec = [&](std::size_t j, std::size_t left) {
+        if (j + 1 == parts) {
+            c[j] = left;
+            std::vector<double> x(n);
+            for (std::size_t i = 0; i < n; ++i)
+                x[i] = std::min(b.lower[i] + free * (static_cast<double>(c[i]) + 0.5) / denom, b.upper[i]);
+            out.push_back(std::move(x));
+            return;
+        }
+        for (std::size_t v = 0; v <= left; ++v) {
+            c[j] = v;
+            rec(j + 1, left - v);
+        }
+    };
+    rec(0, N);
+    return out;
+}
+
+/// The same sequence: as many exchanges, every time within 1e-4 rad of the reference orbit.
+bool same_sequence(const ReshapeCandidate& a, const ReshapeCandidate& b, double omega) {
+    if (a.times.size() != b.times.size()) return false;
+    const double tol = 1e-4 / omega;
+    for (std::size_t i = 0; i < a.times.size(); ++i)
+        if (std::abs(a.times[i].t_e - b.times[i].t_e) > tol || std::abs(a.times[i].t_m - b.times[i].t_m) > tol)
+            return false;
+    return true;
+}
+
+/// Orders candidates: those that meet first, cheapest first; then the closest to the target.
+bool better(const ReshapeCandidate& a, const ReshapeCandidate& b) {
+    if (a.meets != b.meets) return a.meets;
+    if (a.meets) return a.flight.total_dv < b.flight.total_dv;
+    const bool la = a.check.meets(INFINITY, campaign_time_slack), lb = b.check.meets(INFINITY, campaign_time_slack);
+    if (la != lb) return la; // within the limits, missing only the target
+    if (a.check.residual != b.check.residual) return a.check.residual < b.check.residual;
+    return a.flight.total_dv < b.flight.total_dv;
+}
+
+} // namespace
+
+ReshapeResult reshape(const ExchangeProblem& p, const ReshapeTarget& target, const CampaignLimits& lim,
+                      const ReshapeOptions& o) {
+    validate(p);
+    validate(lim);
+    auto bad = [](const char* what, double v) {
+        throw std::invalid_argument(fmt::format("reshape: {}, got {}", what, v));
+    };
+    if (!(std::isfinite(target.A) && target.A >= 0.0)) bad("target A must be finite and >= 0 m", target.A);
+    if (!(std::isfinite(target.B) && target.B >= 0.0)) bad("target B must be finite and >= 0 m", target.B);
+    if (target.phi && !std::isfinite(*target.phi)) bad("target phi must be finite", *target.phi);
+    if (target.psi && !std::isfinite(*target.psi)) bad("target psi must be finite", *target.psi);
+    if (o.max_exchanges < 0 || o.max_exchanges > max_campaign_exchanges)
+        bad("max_exchanges must be in [0, 4]", o.max_exchanges);
+    if (!(o.tolerance > 0.0 && std::isfinite(o.tolerance))) bad("tolerance must be positive", o.tolerance);
+    if (o.max_starts < 1) bad("max_starts must be at least 1", static_cast<double>(o.max_starts));
+
+    ReshapeResult res;
+    std::vector<ReshapeCandidate> all;
+    auto add = [&](std::vector<ExchangeTimes> ts) {
+        ReshapeCandidate c;
+        c.times = std::move(ts);
+        c.flight = fly_campaign(p, c.times);
+        c.check = check_campaign(p, c.flight, lim, &target);
+        c.meets = c.check.meets(o.tolerance, campaign_time_slack);
+        all.push_back(std::move(c));
+    };
+    add({}); // no exchange: the orbit may already be the target
+    const std::size_t n_eq = target_residuals(target, Constants::Zero()).size();
+    // every start of every number of exchanges polished; `closest`: the program without the
+    // target as a constraint, for the closest sequence within the limits
+    auto search = [&](bool closest) {
+        for (int k = 1; k <= o.max_exchanges; ++k) {
+            if (2 * static_cast<std::size_t>(k) < n_eq && !closest) {
+                res.notes.push_back(fmt::format("{} exchange{}: not tried, {} free times for {} conditions",
+                                                k, k == 1 ? "" : "s", 2 * k, n_eq));
+                continue;
+            }
+            const ReshapeProgram prog(p, target, lim, k, o.tolerance, closest);
+            const auto starts = grid_starts(prog.bounds(), p.omega * lim.horizon, o.max_starts);
+            if (starts.empty() && !closest)
+                res.notes.push_back(fmt::format("{} exchanges: the gaps and shortest flights do not "
+                                                "fit in the horizon", k));
+            res.starts += starts.size();
+            for (const auto& x0 : starts) {
+                const NlpResult r = solve_local(prog, x0);
+                ++res.local_solves;
+                res.evaluations += static_cast<std::size_t>(r.evaluations);
+                add(prog.times(r.x.data()));
+            }
+        }
+    };
+    search(false);
+    if (std::none_of(all.begin(), all.end(), [](const ReshapeCandidate& c) { return c.meets; }))
+        search(true);
+    std::stable_sort(all.begin(), all.end(), better);
+    res.best = all.front();
+    res.found = res.best.meets;
+    if (res.found) {
+        for (std::size_t i = 1; i < all.size() && res.runner_ups.size() < o.max_runner_ups; ++i) {
+            if (!all[i].meets) break;
+            bool seen = same_sequence(all[i], res.best, p.omega);
+            for (const auto& r : res.runner_ups) seen = seen || same_sequence(all[i], r, p.omega);
+            if (!seen) res.runner_ups.push_back(all[i]);
+        }
+    } else {
+        res.reason = fmt::format(
+            "no sequence of at most {} exchange{} reaches the target within the limits; the closest "
+            "found misses it by {:.6g} m",
+            o.max_exchanges, o.max_exchanges == 1 ? "" : "s", res.best.check.residual);
+        if (!res.best.check.meets(INFINITY, campaign_time_slack))
+            res.reason += " and breaks a limit";
+    }
+    return res;
+}
+
+} // namespace massx

@@ -1,6 +1,7 @@
 // Benchmarks of the library on the paper's scenarios (scripts/bench.sh runs them with
 // repetitions and reports medians; docs/performance.md records the figures).
 
+#include "massx/campaign.hpp"
 #include "massx/drift_stop.hpp"
 #include "massx/error_budget.hpp"
 #include "massx/optimize.hpp"
@@ -38,6 +39,22 @@ void run_optimize(benchmark::State& state, Objective o, double flight_lo) {
         benchmark::DoNotOptimize(r);
     }
     // residual and exchange evaluations of one search (issue 16 reports them before and after)
+    state.counters["evaluations"] = static_cast<double>(evaluations);
+}
+
+/// configs/campaign-reshape.json: paper-3 to A = B = 100 m, no drift, two exchanges (issue 14).
+void BM_campaign_reshape_two_exchanges(benchmark::State& state) {
+    CampaignLimits lim;
+    lim.min_gap = 60;
+    lim.flight_hi = period(p3.omega);
+    lim.horizon = 2 * period(p3.omega);
+    std::size_t evaluations = 0;
+    for (auto _ : state) {
+        ReshapeResult r = reshape(p3, ReshapeTarget{100, 100, {}, {}}, lim);
+        if (!r.found) throw std::runtime_error("reshape: not found");
+        evaluations = r.evaluations;
+        benchmark::DoNotOptimize(r);
+    }
     state.counters["evaluations"] = static_cast<double>(evaluations);
 }
 
@@ -127,4 +144,5 @@ BENCHMARK(BM_monte_carlo_1_thread)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_truth_fly_plan_10_revs)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_truth_fly_plan_no_drift)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_truth_retarget)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_campaign_reshape_two_exchanges)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

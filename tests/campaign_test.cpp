@@ -325,8 +325,8 @@ class Brute final : public NlpProblem {
 };
 
 /// The cheapest two-exchange sequence the brute force finds meeting the target to 1e-6 m and
-/// the limits, or +∞: every ordered 4-tuple of a 16-point grid of [epoch, epoch + horizon] that
-/// keeps the flights and the gap, ranked by Σ|δv| + ω Σ|condition| (m/s), the best 40 polished.
+/// the limits, or +∞: every ordered 4-tuple of a 16-point grid of [epoch, epoch + horizon] (ends included) that
+/// keeps the flights and the gap, ranked by Σ|δv| + ω Σ|condition| (m/s), the best 60 polished.
 double brute_force(const ExchangeProblem& p, const ReshapeTarget& t, const CampaignLimits& l) {
     const int n = 16;
     const double w = p.omega, h = w * l.horizon;
@@ -339,9 +339,8 @@ double brute_force(const ExchangeProblem& p, const ReshapeTarget& t, const Campa
         for (int j = i + 1; j < n; ++j)
             for (int k = j; k < n; ++k)
                 for (int q = k + 1; q < n; ++q) {
-                    const std::array<double, 4> y{h * (i + 0.5) / n, h * (j + 0.5) / n,
-                                                  h * (k + 0.5) / n,
-                                                  h * (q + 0.5) / n};
+                    const std::array<double, 4> y{h * i / (n - 1), h * j / (n - 1),
+                                                  h * k / (n - 1), h * q / (n - 1)};
                     if (y[2] - y[1] < w * l.min_gap || y[2] >= y[3]) continue;
                     if (y[1] - y[0] > w * l.flight_hi || y[3] - y[2] > w * l.flight_hi) continue;
                     if (y[1] - y[0] < w * l.flight_lo || y[3] - y[2] < w * l.flight_lo) continue;
@@ -356,7 +355,7 @@ double brute_force(const ExchangeProblem& p, const ReshapeTarget& t, const Campa
     std::sort(pts.begin(), pts.end(), [](const Pt& a, const Pt& b) { return a.merit < b.merit; });
     const Brute prog(p, t, l);
     double best = INFINITY;
-    for (std::size_t s = 0; s < pts.size() && s < 40; ++s) {
+    for (std::size_t s = 0; s < pts.size() && s < 60; ++s) {
         const NlpResult r = solve_local(prog, {pts[s].y.begin(), pts[s].y.end()});
         const std::vector<double> ts = prog.times(r.x.data());
         const Eval e = evaluate(p, ts);
@@ -370,6 +369,23 @@ double brute_force(const ExchangeProblem& p, const ReshapeTarget& t, const Campa
         if (ok) best = std::min(best, e.total);
     }
     return best;
+}
+
+TEST(Reshape, PaperThreeAgainstTheIssueAndTheBruteForce) {
+    // the issue: "reachable with about 1.5 m/s of total throw speed"; and no cheaper sequence
+    // than the brute force's
+    const ExchangeProblem p = paper3();
+    CampaignLimits l = paper_limits(p);
+    l.min_gap = 60; // configs/campaign-reshape.json
+    const ReshapeTarget t{100, 100, {}, {}};
+    const ReshapeResult r = reshape(p, t, l);
+    ASSERT_TRUE(r.found) << r.reason;
+    EXPECT_NEAR(r.best.flight.total_dv, 1.5, 0.05);
+    const double bf = brute_force(p, t, l);
+    ASSERT_TRUE(std::isfinite(bf));
+    EXPECT_LE(r.best.flight.total_dv, bf * (1 + 1e-6));
+    std::printf("paper-3, min_gap 60 s: reshape %.9f m/s, brute force %.9f m/s\n",
+                r.best.flight.total_dv, bf);
 }
 
 TEST(Reshape, NeverWorseThanBruteForce) {

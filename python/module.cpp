@@ -613,8 +613,18 @@ te, tm: absolute s, or plan as for error_budget; gravity: "two-body" or "j2"; re
 correct the plan; revs: revolutions of the drift fit (default 10); oem: a CCSDS OEM file to
 write. Needs orbit.inclination_deg. Returns the CLI's JSON report: the miss at t_m (m, the
 scenario's frame), the drift per revolution (m/rev). trajectory as for exchange.)");
-    // massx campaign (not in the library yet): when it lands, bind it here as the others, a
-    // Words{"campaign"} with its options, and add it to massx.pyi and to the tests' COMMANDS.
+    m.def(
+        "campaign",
+        [](const py::object& sc, const py::object& trajectory) {
+            return run(scenario_of(sc), Words{"campaign"}, trajectory);
+        },
+        py::arg("scenario"), py::kw_only(), py::arg("trajectory") = none,
+        R"(massx campaign: a sequence of exchanges, the scenario's campaign block (docs/campaign.md).
+
+Goal "reshape": the cheapest sequence (sum of |dv|, m/s) reaching the target A, B (m) with no
+drift. Returns the CLI's JSON report: the sequence (who throws, t_e, t_m in s, dv in m/s, the
+orbit after), total_dv, final, violations, propellant_equivalent (kg), runner_ups.
+trajectory as for exchange (thrower, catcher, payload, relative).)");
     m.def("sweep", &sweep, py::arg("grid"), py::kw_only(), py::arg("jobs") = none, py::arg("shard") = none,
           py::arg("resume") = false, py::arg("out") = none,
           R"(massx sweep: a grid of scenarios through one subcommand, one row per point.

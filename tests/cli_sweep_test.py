@@ -51,7 +51,8 @@ COMMANDS = [["propagate"], ["exchange"], ["solve-drift-stop"], ["solve-drift-sto
             ["optimize", "closest"], ["optimize", "min-dv"], ["optimize", "min-time"],
             ["error-budget", "--samples", "2000"], ["error-budget", "--plan", "drift-stop", "--samples", "2000"],
             ["error-budget", "--plan", "min-dv", "--samples", "2000"],
-            ["truth", "--plan", "drift-stop", "--retarget"], ["truth", "--gravity", "two-body"]]
+            ["truth", "--plan", "drift-stop", "--retarget"], ["truth", "--gravity", "two-body"],
+            ["campaign"]]
 STATUS = {0: "ok", 1: "no_solution", 2: "error"}
 
 configs = [c for c in sorted(glob.glob(os.path.join(CONFIGS, "*.json")))

@@ -201,7 +201,8 @@ CommandOptions parse_command(const std::vector<std::string>& words, const std::s
              "\"format\"; trajectories come from the subcommand itself)");
     // every point answers in JSON
     o.propagate.common.json = o.exchange.common.json = o.drift_stop.common.json =
-        o.optimize.common.json = o.error_budget.common.json = o.truth.common.json = true;
+        o.optimize.common.json = o.error_budget.common.json = o.truth.common.json =
+            o.campaign.common.json = true;
     return o;
 }
 
@@ -347,6 +348,11 @@ const std::vector<std::pair<std::string, std::string>>& result_columns(const std
         {"retarget_drift_per_rev", "/retarget/drift_per_rev"},
         {"min_distance", "/safety/min_distance/distance"},
         {"min_radial_cross_track", "/safety/passive/min_radial_cross_track/distance"}};
+    static const std::vector<std::pair<std::string, std::string>> campaign{
+        {"met", "/met"}, {"total_dv", "/total_dv"}, {"final_A", "/final/A"}, {"final_B", "/final/B"},
+        {"final_drift_per_rev", "/final/drift_per_rev"}, {"t_e_1", "/sequence/0/t_e"},
+        {"t_m_1", "/sequence/0/t_m"}, {"t_e_2", "/sequence/1/t_e"}, {"t_m_2", "/sequence/1/t_m"}};
+    if (sub == "campaign") return campaign;
     if (sub == "truth") return truth;
     if (sub == "optimize") return optimize;
     if (sub == "solve-drift-stop") return drift_stop;

@@ -51,8 +51,7 @@ def error_line(stderr):
 
 FUNCTIONS = {"propagate": massx.propagate, "exchange": massx.exchange,
              "solve-drift-stop": massx.solve_drift_stop, "optimize": massx.optimize,
-             "error-budget": massx.error_budget, "truth": massx.truth}
-# campaign: add it here (and in FUNCTIONS) when the subcommand lands.
+             "error-budget": massx.error_budget, "truth": massx.truth, "campaign": massx.campaign}
 
 
 def call_from_words(words, scenario):
@@ -94,7 +93,8 @@ COMMANDS = [["propagate"], ["propagate", "--body", "catcher", "--step", "100"],
             ["error-budget", "--plan", "min-dv", "--samples", "2000", "--seed", "7"],
             ["truth", "--plan", "drift-stop", "--retarget"], ["truth", "--gravity", "two-body"],
             ["exchange", "--safety-revs", "2.5"], ["solve-drift-stop", "--roots", "2", "--safety-revs", "3"],
-            ["optimize", "min-dv", "--safety-revs", "1"], ["truth", "--plan", "min-dv", "--safety-revs", "4"]]
+            ["optimize", "min-dv", "--safety-revs", "1"], ["truth", "--plan", "min-dv", "--safety-revs", "4"],
+            ["campaign"]]
 
 
 @pytest.mark.parametrize("config", SCENARIOS, ids=os.path.basename)
@@ -118,7 +118,7 @@ def test_function_is_the_cli(config, words):
 
 
 def test_every_subcommand_is_compared():
-    """cli_sweep_test.py's subcommands, all here (campaign: not yet in the CLI)."""
+    """cli_sweep_test.py's subcommands, all here."""
     assert {w[0] for w in COMMANDS} == set(FUNCTIONS)
     help_text = cli("--help").stdout
     for name in FUNCTIONS:

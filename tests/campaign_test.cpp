@@ -222,6 +222,41 @@ TEST(Reshape, PaperThreeToOneHundredMetres) {
                 r.evaluations, r.runner_ups.size());
 }
 
+TEST(Reshape, WithPhasesInThreeExchanges) {
+    // A, B, both phases and no drift: five conditions, so two exchanges (four times) are not
+    // tried and three are needed
+    const ExchangeProblem p = paper3();
+    CampaignLimits lim = paper_limits(p);
+    lim.min_gap = 60;
+    const ReshapeTarget t{100, 100, 30 * pi / 180, -45 * pi / 180};
+    ReshapeOptions o;
+    o.max_exchanges = 3;
+    const ReshapeResult r = reshape(p, t, lim, o);
+    ASSERT_TRUE(r.found) << r.reason;
+    ASSERT_EQ(r.best.times.size(), 3u);
+    ASSERT_EQ(r.notes.size(), 2u);
+    expect_meets(p, r.best, t, lim, 1e-6);
+    const Constants& C = r.best.flight.final;
+    EXPECT_NEAR(C[4], 100 * std::sin(-45 * pi / 180), 1e-6);
+    EXPECT_NEAR(C[5], 100 * std::cos(-45 * pi / 180), 1e-6);
+    EXPECT_LE(replay(p, r.best.flight), 1e-9);
+    EXPECT_EQ(r.best.flight.holder, 1); // three throws: the catcher holds the payload
+    for (const auto& c : r.runner_ups) expect_meets(p, c, t, lim, 1e-6);
+}
+
+TEST(Reshape, AlreadyThereNeedsNoExchange) {
+    // the paper's thrower with its drift removed by hand: with the catcher at rest at the
+    // origin, C1 = 0 is ẋ + 2ωz = 0 (eq. 1: ẋ + 2ωz is constant, and the mean of ẋ is −3 times it)
+    ExchangeProblem q = test::paper3();
+    q.thrower.state[3] = -2 * q.omega * q.thrower.state[2];
+    const Shape s = shape(thrower_constants(q) - catcher_constants(q));
+    ASSERT_NEAR((thrower_constants(q) - catcher_constants(q))[0], 0.0, 1e-12);
+    const ReshapeResult r = reshape(q, ReshapeTarget{s.A, s.B, {}, {}}, paper_limits(q));
+    ASSERT_TRUE(r.found);
+    EXPECT_TRUE(r.best.times.empty());
+    EXPECT_EQ(r.best.flight.total_dv, 0.0);
+}
+
 // ---- brute force, written here: its own physics (solve_throw, CW propagation and the momentum
 // bookkeeping of this file) and its own search (absolute times on a grid, the best polished)
 

@@ -34,5 +34,6 @@ for cfg in "$configs"/paper-*.json; do
     fails=$((fails + 1))
   fi
 done
+same "campaign campaign-reshape.json" "$massx" campaign "$configs/campaign-reshape.json" --json
 echo "$passes passed, $fails failed"
 test "$fails" -eq 0

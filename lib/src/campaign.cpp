@@ -436,7 +436,8 @@ ReshapeResult reshape(const ExchangeProblem& p, const ReshapeTarget& target, con
             }
         }
     };
-    search(false);
+    // no exchange costs nothing: when the orbit is already the target, nothing is cheaper
+    if (!all.front().meets) search(false);
     if (std::none_of(all.begin(), all.end(), [](const ReshapeCandidate& c) { return c.meets; }))
         search(true);
     std::stable_sort(all.begin(), all.end(), better);

@@ -155,8 +155,8 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
         "{}: campaign {} ({}), target A = {} m, B = {} m{}{}, no drift (tolerance {:g} m)\n"
         "  before: {}\n",
         sc.name, cs.goal, cs.model, cs.target.A, cs.target.B,
-        cs.target.phi ? fmt::format(", phi = {} deg", *cs.target.phi * 180.0 / pi) : "",
-        cs.target.psi ? fmt::format(", psi = {} deg", *cs.target.psi * 180.0 / pi) : "", tol,
+        cs.target.phi ? fmt::format(", phi = {:.6g} deg", *cs.target.phi * 180.0 / pi) : "",
+        cs.target.psi ? fmt::format(", psi = {:.6g} deg", *cs.target.psi * 180.0 / pi) : "", tol,
         orbit_text(f.initial));
     if (f.steps.empty()) text += "  no exchange\n";
     else

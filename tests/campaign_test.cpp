@@ -244,6 +244,24 @@ TEST(Reshape, WithPhasesInThreeExchanges) {
     for (const auto& c : r.runner_ups) expect_meets(p, c, t, lim, 1e-6);
 }
 
+TEST(Reshape, FlightWindowShorterThanTheHorizon) {
+    // 20 periods of horizon, flights of at most one period, up to four exchanges: the grid's
+    // starts must lie inside the flight window, not on its edge (a flight of exactly one
+    // period is singular: every start there once stopped at once, and nothing was found)
+    const ExchangeProblem p = paper3();
+    CampaignLimits lim = paper_limits(p);
+    lim.horizon = 20 * period(p.omega);
+    lim.min_gap = 60;
+    const ReshapeTarget t{100, 100, 30 * pi / 180, -45 * pi / 180};
+    ReshapeOptions o;
+    o.max_exchanges = 4;
+    const ReshapeResult r = reshape(p, t, lim, o);
+    ASSERT_TRUE(r.found) << r.reason;
+    expect_meets(p, r.best, t, lim, 1e-6);
+    EXPECT_LE(replay(p, r.best.flight), 1e-9);
+    EXPECT_GT(r.evaluations, 20 * r.local_solves); // the solves ran
+}
+
 TEST(Reshape, AlreadyThereNeedsNoExchange) {
     // the paper's thrower with its drift removed by hand: with the catcher at rest at the
     // origin, C1 = 0 is ẋ + 2ωz = 0 (eq. 1: ẋ + 2ωz is constant, and the mean of ẋ is −3 times it)

@@ -330,8 +330,8 @@ std::size_t binomial(std::size_t n, std::size_t k) {
 
 /// Start points on the simplex Σ durations ≤ ω horizon: every composition (n_0, ..., n_2k) of N
 /// into 2k + 1 parts (the last is the time left after the last catch) gives the durations
-/// lo_j + free (n_j + ½) / (N + k + ½), each clamped to its upper bound, with the largest N that
-/// gives at most max_starts points.
+/// lo_j + free (n_j + ½) / (N + k + ½), with the largest N that gives at most max_starts points.
+/// A duration beyond its upper bound takes instead lo_j + (hi_j − lo_j)(n_j + ½)/(N + 1).
 std::vector<std::vector<double>> grid_starts(const NlpBounds& b, double total, std::size_t max_starts) {
     const std::size_t n = b.lower.size(), parts = n + 1;
     double base = 0.0;
@@ -348,8 +348,16 @@ std::vector<std::vector<double>> grid_starts(const NlpBounds& b, double total, s
         if (j + 1 == parts) {
             c[j] = left;
             std::vector<double> x(n);
-            for (std::size_t i = 0; i < n; ++i)
-                x[i] = std::min(b.lower[i] + free * (static_cast<double>(c[i]) + 0.5) / denom, b.upper[i]);
+            for (std::size_t i = 0; i < n; ++i) {
+                const double f = (static_cast<double>(c[i]) + 0.5) / denom;
+                x[i] = b.lower[i] + free * f;
+                // beyond its upper bound (a flight window shorter than the horizon): the same
+                // grid position inside its own window, never on its edge (a flight of exactly
+                // one period is singular)
+                if (x[i] > b.upper[i])
+                    x[i] = b.lower[i] + (b.upper[i] - b.lower[i]) * (static_cast<double>(c[i]) + 0.5) /
+                                            (static_cast<double>(N) + 1.0);
+            }
             out.push_back(std::move(x));
             return;
         }

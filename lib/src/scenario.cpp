@@ -301,7 +301,7 @@ CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
     l.horizon = 2.0 * per;
     if (c.has("horizon")) {
         l.horizon = c.positive("horizon");
-        if (l.horizon > max_campaign_horizon_periods * per)
+        if (l.horizon > max_campaign_horizon_periods * per * (1.0 + 1e-12)) // 20 periods, rounded
             fail(sc.source, c.at("horizon"),
                  fmt::format("{} s is {} periods, beyond the {} periods a reshape searches", l.horizon,
                              l.horizon / per, max_campaign_horizon_periods));

@@ -222,26 +222,39 @@ TEST(Reshape, PaperThreeToOneHundredMetres) {
                 r.evaluations, r.runner_ups.size());
 }
 
+/// The phased target on paper-3: A = B = 100 m, φ = 30°, ψ = −45°.
+const ReshapeTarget phased{100, 100, 30 * pi / 180, -45 * pi / 180};
+
+/// paper_limits with min_gap 60 s (configs/campaign-reshape.json) over `periods` periods.
+CampaignLimits phased_limits(const ExchangeProblem& p, double periods) {
+    CampaignLimits lim = paper_limits(p);
+    lim.min_gap = 60;
+    lim.horizon = periods * period(p.omega);
+    return lim;
+}
+
+ReshapeOptions exchanges(int k) {
+    ReshapeOptions o;
+    o.max_exchanges = k;
+    return o;
+}
+
 TEST(Reshape, WithPhasesInThreeExchanges) {
     // A, B, both phases and no drift: five conditions, so two exchanges (four times) are not
     // tried and three are needed
     const ExchangeProblem p = paper3();
-    CampaignLimits lim = paper_limits(p);
-    lim.min_gap = 60;
-    const ReshapeTarget t{100, 100, 30 * pi / 180, -45 * pi / 180};
-    ReshapeOptions o;
-    o.max_exchanges = 3;
-    const ReshapeResult r = reshape(p, t, lim, o);
+    const CampaignLimits lim = phased_limits(p, 2);
+    const ReshapeResult r = reshape(p, phased, lim, exchanges(3));
     ASSERT_TRUE(r.found) << r.reason;
     ASSERT_EQ(r.best.times.size(), 3u);
     ASSERT_EQ(r.notes.size(), 2u);
-    expect_meets(p, r.best, t, lim, 1e-6);
+    expect_meets(p, r.best, phased, lim, 1e-6);
     const Constants& C = r.best.flight.final;
     EXPECT_NEAR(C[4], 100 * std::sin(-45 * pi / 180), 1e-6);
     EXPECT_NEAR(C[5], 100 * std::cos(-45 * pi / 180), 1e-6);
     EXPECT_LE(replay(p, r.best.flight), 1e-9);
     EXPECT_EQ(r.best.flight.holder, 1); // three throws: the catcher holds the payload
-    for (const auto& c : r.runner_ups) expect_meets(p, c, t, lim, 1e-6);
+    for (const auto& c : r.runner_ups) expect_meets(p, c, phased, lim, 1e-6);
 }
 
 TEST(Reshape, FlightWindowShorterThanTheHorizon) {
@@ -249,15 +262,10 @@ TEST(Reshape, FlightWindowShorterThanTheHorizon) {
     // starts must lie inside the flight window, not on its edge (a flight of exactly one
     // period is singular: every start there once stopped at once, and nothing was found)
     const ExchangeProblem p = paper3();
-    CampaignLimits lim = paper_limits(p);
-    lim.horizon = 20 * period(p.omega);
-    lim.min_gap = 60;
-    const ReshapeTarget t{100, 100, 30 * pi / 180, -45 * pi / 180};
-    ReshapeOptions o;
-    o.max_exchanges = 4;
-    const ReshapeResult r = reshape(p, t, lim, o);
+    const CampaignLimits lim = phased_limits(p, 20);
+    const ReshapeResult r = reshape(p, phased, lim, exchanges(4));
     ASSERT_TRUE(r.found) << r.reason;
-    expect_meets(p, r.best, t, lim, 1e-6);
+    expect_meets(p, r.best, phased, lim, 1e-6);
     EXPECT_LE(replay(p, r.best.flight), 1e-9);
     EXPECT_GT(r.evaluations, 20 * r.local_solves); // the solves ran
 }

@@ -58,6 +58,11 @@ def read(path):
             m = re.search(r"t_e = ([-0-9.eE+]+) s, catch t_m = ([-0-9.eE+]+) s", line)
             if m:
                 meta["t_e"], meta["t_m"] = float(m.group(1)), float(m.group(2))
+            # a campaign's events: "X throws at T s, Y catches at T s; ..."
+            ev = re.findall(r"(\w+) throws at ([-0-9.eE+]+) s, (\w+) catches at ([-0-9.eE+]+) s", line)
+            if ev:
+                meta["campaign"] = [(a, float(te), b, float(tm)) for a, te, b, tm in ev]
+                meta["t_e"], meta["t_m"] = meta["campaign"][0][1], meta["campaign"][0][3]
     body = [l for l in lines if not l.startswith("#")]
     for r in csv.DictReader(body):
         rows.append({"t": float(r["t"]), "body": r["body"],
@@ -188,6 +193,35 @@ def plot_relative(path, out, title):
     finish(fig, axes, frame, out)
 
 
+def plot_campaign(path, out, title):
+    """A campaign's relative orbit (thrower - catcher), piece by piece: during each flight
+    (thin, dashed) and after each catch (the last piece: one period after the final catch)."""
+    meta, rows = read(path)
+    if "campaign" not in meta:
+        sys.exit(f"{path}: not a massx campaign trajectory (no 'throws at ... catches at' events)")
+    frame = meta["frame"]
+    ev = meta["campaign"]
+    fig, *axes = views(title or f"{meta.get('scenario', '')}: the relative orbit through the campaign")
+    cmap = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
+    t_end = max(r["t"] for r in rows if r["body"] == "relative")
+    first = series(rows, "relative", t_max=ev[0][1])
+    if len(first[0]) > 1:
+        draw(axes, frame, first, color="grey", lw=1.5, label="before the first throw")
+    for k, (a, te, b, tm) in enumerate(ev):
+        c = cmap[k % len(cmap)]
+        draw(axes, frame, series(rows, "relative", t_min=te, t_max=tm), color=c, lw=1, ls="--",
+             label=f"exchange {k + 1}: flight, {a} to {b}")
+        nxt = ev[k + 1][1] if k + 1 < len(ev) else t_end
+        last = k + 1 == len(ev)
+        draw(axes, frame, series(rows, "relative", t_min=tm, t_max=nxt), color=c, lw=2.5 if last else 1.5,
+             label=f"after exchange {k + 1}" + (" (one period: the final orbit)" if last else ""))
+        at = lambda t: min((r for r in rows if r["body"] == "relative"), key=lambda r: abs(r["t"] - t))["p"]
+        mark(axes, frame, at(te), color=c, marker="^", s=40, zorder=5, label=f"throw {k + 1}, t = {te:.0f} s")
+        mark(axes, frame, at(tm), color=c, marker="o", s=40, zorder=5, label=f"catch {k + 1}, t = {tm:.0f} s")
+    mark(axes, frame, (0, 0, 0), color="black", marker="s", s=30, label="catcher", zorder=5)
+    finish(fig, axes, frame, out)
+
+
 def plot_compare(out, specs, title):
     fig, *axes = views(title or "relative trajectories after the exchange")
     frame = "paper"
@@ -291,7 +325,7 @@ def plot_sweep(path, out, x, y, z, title):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("kind", choices=["exchange", "relative", "compare", "sweep"])
+    ap.add_argument("kind", choices=["exchange", "relative", "compare", "sweep", "campaign"])
     ap.add_argument("args", nargs="+")
     ap.add_argument("--title", default=None)
     ap.add_argument("--x", help="sweep: JSON pointer on the horizontal axis")
@@ -309,7 +343,8 @@ def main():
     else:
         if len(a.args) != 2:
             ap.error(f"{a.kind} TRAJ.csv OUT.png")
-        (plot_exchange if a.kind == "exchange" else plot_relative)(a.args[0], a.args[1], a.title)
+        {"exchange": plot_exchange, "relative": plot_relative, "campaign": plot_campaign}[a.kind](
+            a.args[0], a.args[1], a.title)
 
 
 if __name__ == "__main__":

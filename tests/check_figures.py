@@ -25,10 +25,14 @@ with tempfile.TemporaryDirectory() as d:
     gap = max(abs(a - b) for a, b in zip(at_tm["payload"], at_tm["catcher"]))
     assert gap < 1e-6, f"payload misses the catcher at t_m by {gap} m"
     assert {r[1] for r in rows} == {"thrower", "payload", "catcher", "relative"}
-    cases = {"exchange": [traj], "relative": [traj], "compare": None}
+    camp = os.path.join(d, "campaign.csv")
+    subprocess.run([massx, "campaign", os.path.join(root, "configs/campaign-reshape.json"), "--trajectory", camp],
+                   check=True, stdout=subprocess.DEVNULL)
+    cases = {"exchange": [traj], "relative": [traj], "compare": None, "campaign": None}
     for kind in cases:
         png = os.path.join(d, kind + ".png")
-        args = [py, plot, kind, traj, png] if kind != "compare" else [py, plot, kind, png, traj + "=a", traj + "=b"]
+        args = ([py, plot, kind, png, traj + "=a", traj + "=b"] if kind == "compare" else
+                [py, plot, kind, camp, png] if kind == "campaign" else [py, plot, kind, traj, png])
         subprocess.run(args, check=True)
         data = open(png, "rb").read()
         assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{kind}: not a PNG"

@@ -98,6 +98,10 @@ TEST(truth, two_body_against_keplers_equation) {
     // 3.6e-4, 1e-14: 3.2e-5, 3e-15: 7.2e-6, 1e-15: 1.9e-6) and stops at 1.5e-6 m (3e-16): the
     // rounding floor of double-precision positions of 7e6 m (ulp 1e-9 m) and velocities over the
     // steps, which the along-track error integrates. The 1e-6 m that issue 12 asks is below it.
+    // The same RKF78 on 80-bit long double states (a scratch program, not in massx) gives 3.0e-5
+    // (1e-14), 8.5e-6 (3e-15), 2.7e-6 (1e-15) and 8.3e-7 m (3e-16): at 1e-15 the error is still
+    // truncation, and only a tolerance that double precision cannot honour reaches 1e-6 m. Exact
+    // time steps (t + h representable) do not help in double: 2.1e-6 m at 1e-15.
     TruthModel fine = model(false, 1e-15);
     const double err_fine = (fly(fine, {x0}, 0.0, 10 * T)[0].head<3>() - want.head<3>()).norm();
     EXPECT_LT(err_fine, 5e-6) << err_fine;

@@ -88,6 +88,36 @@ TEST(error_budget, linear_bounds_agree_with_exact_in_the_small_error_limit) {
     }
 }
 
+TEST(error_budget, timing_bounds_far_below_a_nanosecond_are_found) {
+    // a fuzz finding: with a capture radius of 1.4e-101 m the timing root (6e-101 s) was closer
+    // to ε = 0 than the scan's 1e-9 root tolerance, taken for the excluded end and lost; the
+    // bound came out as the whole window (5706 s) after a million-step scan. The throw is at
+    // t = 0, so ε is not absorbed into the time; the fuzz case lands exactly (both bodies at
+    // the origin, a nominal miss of 0), the random ones to ~1e-13 m, so R = 1e-9 m there.
+    ExchangeProblem p;
+    p.omega = 0.0011112056732177735;
+    p.thrower.mass = p.catcher.mass = 20.0;
+    p.payload_mass = 1.0;
+    p.thrower.state << 0, 0, 0, 0, 0.10999999999967258, 0.11;
+    p.catcher.state.setZero();
+    std::mt19937 rng(test::seed + 3);
+    for (int i = 0; i < 20; ++i) {
+        if (i > 0) {
+            p = test::random_problem(rng);
+            p.epoch = 0.0;
+        }
+        for (const double R : {1e-9, 1e-30, 1.4287342391028437e-101}) {
+            if (i > 0 && R < 1e-9) continue;
+            const double tm = i == 0 ? 5711.977131347656 : 2.0 / p.omega;
+            const ErrorBudget b = error_budget(p, 0.0, tm, R);
+            // the random throws' nominal miss (roundoff, ~1e-12 m) shifts their bound by ~1e-3 of R
+            const double tol = i == 0 ? 1e-6 : 1e-2;
+            EXPECT_NEAR(b.timing.max_late / b.timing.max_error_linear, 1.0, tol) << "R " << R << " " << test::describe(p);
+            EXPECT_NEAR(b.timing.max_early / b.timing.max_error_linear, 1.0, tol) << "R " << R << " " << test::describe(p);
+        }
+    }
+}
+
 TEST(error_budget, paper_section42_coefficients) {
     // At the paper's printed u the coefficients as defined by its own formulas; the printed
     // A values (1.0013, 2.3825, 0.8932) are those with 9u in place of 9u² (docs/errata.md).

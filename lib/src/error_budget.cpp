@@ -81,13 +81,18 @@ double exact_timing_bound(const ExchangeProblem& p, double t_e, double t_m, cons
     // timing_near_steps such steps, then (if the miss is still inside, which needs a miss that
     // stops growing) the rest of the window in at most timing_far_steps
     const double near = std::min(cap, timing_near_steps * h);
-    auto roots = find_roots(f, RootWindow{0.0, near, false}, h, 1);
+    // The scan runs in units of the step, x = ε / h: roots are told apart from the excluded end
+    // ε = 0 and from each other to 1e-9 in x (roots.hpp, root_tolerance), not 1e-9 s, so a bound
+    // far below a nanosecond (a capture radius of 1e-30 m) is found, not taken for the end and
+    // lost (a fuzz finding: the bound came out as the whole window, after a million-step scan).
+    auto g = [&](double x) { return f(x * h); };
+    auto roots = find_roots(g, RootWindow{0.0, near / h, false}, 1.0, 1);
     if (roots.empty() && near < cap)
-        roots = find_roots(f, RootWindow{near, cap, false},
-                           std::max(h, (cap - near) / timing_far_steps), 1);
+        roots = find_roots(g, RootWindow{near / h, cap / h, false},
+                           std::max(1.0, (cap - near) / (h * timing_far_steps)), 1);
     if (roots.empty()) return cap;
     // the captured side of the crossing (a root a hair outside would overstate the bound)
-    double x = roots.front();
+    double x = roots.front() * h;
     for (int i = 0; i < timing_root_nudges && f(x) > 0.0 && x > 0.0; ++i)
         x = std::nextafter(x, 0.0);
     return f(x) > 0.0 ? 0.0 : x;

@@ -227,7 +227,7 @@ class ReshapeProgram final : public NlpProblem {
         for (int i = 0; i < k; ++i) {
             lo_[2 * i + 1] = std::max(w * lim.flight_lo, min_search_flight);
             hi_[2 * i + 1] = std::min(w * lim.flight_hi, w * lim.horizon);
-            if (i > 0) lo_[2 * i] = w * lim.min_gap;
+            if (i > 0) lo_[2 * static_cast<std::size_t>(i)] = w * lim.min_gap;
         }
     }
 
@@ -247,7 +247,7 @@ class ReshapeProgram final : public NlpProblem {
         std::vector<ExchangeTimes> out(static_cast<std::size_t>(k_));
         double acc = 0.0;
         for (int i = 0; i < k_; ++i) {
-            acc += x[2 * i];
+            acc += x[2 * static_cast<std::ptrdiff_t>(i)];
             out[static_cast<std::size_t>(i)].t_e = p_.epoch + acc / p_.omega;
             acc += x[2 * i + 1];
             out[static_cast<std::size_t>(i)].t_m = p_.epoch + acc / p_.omega;

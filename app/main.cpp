@@ -123,6 +123,7 @@ int main(int argc, char** argv) try {
     try {
         if (*app.get_subcommand("sweep")) return run_sweep_cli(sweep);
         const massx::Scenario sc = massx::load_scenario(opts.common().scenario);
+        opts.campaign.progress = ::isatty(STDERR_FILENO) != 0; // a long keep says how far it is
         const massx::Outcome out = massx::run_command(opts, sc);
         if (!out.text.empty()) print(out.text);
         else if (!out.json.is_null()) print(out.json.dump(2) + "\n");

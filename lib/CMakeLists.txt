@@ -14,6 +14,7 @@ add_library(massx_core
   src/optimize.cpp
   src/error_budget.cpp
   src/campaign.cpp
+  src/keep.cpp
   src/scenario.cpp
   src/report.cpp
   src/commands/commands.cpp

@@ -257,67 +257,125 @@ std::string problem_path(const ProblemError& e, Frame frame, std::string_view om
 }
 
 
-constexpr std::array<std::string_view, 10> campaign_keys{
+constexpr std::array<std::string_view, 13> campaign_keys{
     "goal", "model", "target", "max_exchanges", "min_gap", "max_throw_speed", "flight_time",
-    "horizon", "tolerance", "isp"};
+    "horizon", "tolerance", "isp", "box", "duration", "drift_revs"};
 constexpr std::array<std::string_view, 4> target_keys{"A", "B", "phi_deg", "psi_deg"};
+constexpr std::array<std::string_view, 3> box_keys{"along_track", "cross_track", "radial"};
+
+/// The keep goal's own keys (docs/campaign.md); the shared limits are read by read_campaign.
+KeepOptions read_keep(const Reader& c, const Scenario& sc) {
+    for (const char* k : {"target", "horizon", "tolerance"})
+        if (c.has(k)) fail(sc.source, c.at(k), "is a key of the goal \"reshape\", not of \"keep\"");
+    KeepOptions k;
+    const Reader b = c.child("box", box_keys);
+    for (const auto& [key, into] : {std::pair{"along_track", &k.box.along_track},
+                                    std::pair{"cross_track", &k.box.cross_track},
+                                    std::pair{"radial", &k.box.radial}}) {
+        const json& v = b.need(key);
+        if (v.is_number()) {
+            const double l = b.positive(key);
+            *into = {-l, l};
+        } else {
+            const Window w = b.window(key);
+            *into = {w.lo, w.hi};
+        }
+        if (into->hi - into->lo > 2.0 * max_position)
+            fail(sc.source, b.at(key), fmt::format("a box wider than {} m is not a formation", 2.0 * max_position));
+    }
+    k.duration = c.positive("duration");
+    if (k.duration > max_keep_duration)
+        fail(sc.source, c.at("duration"),
+             fmt::format("{} s is {:.6g} days, beyond the {} days a keep simulates", k.duration, k.duration / 86400.0,
+                         max_keep_duration / 86400.0));
+    if (c.has("drift_revs")) {
+        const double v = c.number("drift_revs");
+        if (!(v >= 1 && v <= max_truth_revs) || std::floor(v) != v)
+            fail(sc.source, c.at("drift_revs"), fmt::format("must be an integer in [1, {}], got {}", max_truth_revs, v));
+        k.drift_revs = static_cast<int>(v);
+    }
+    if (c.has("max_exchanges")) {
+        const double v = c.number("max_exchanges");
+        if (!(v >= 1 && v <= max_keep_exchanges) || std::floor(v) != v)
+            fail(sc.source, c.at("max_exchanges"),
+                 fmt::format("must be an integer in [1, {}], got {}", max_keep_exchanges, v));
+        k.max_exchanges = static_cast<std::size_t>(v);
+    }
+    return k;
+}
 
 /// The campaign block (docs/campaign.md), its defaults from the search block and the period.
 CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
     const Reader c = top.child("campaign", campaign_keys);
     CampaignSpec s;
     if (c.has("goal")) s.goal = c.string("goal", true);
-    if (s.goal == "keep")
-        fail(sc.source, c.at("goal"), "goal \"keep\" is not built yet (issue 14); the goal is \"reshape\"");
-    if (s.goal != "reshape")
-        fail(sc.source, c.at("goal"), fmt::format("unknown goal \"{}\" (one of: reshape)", s.goal));
+    if (s.goal != "reshape" && s.goal != "keep")
+        fail(sc.source, c.at("goal"), fmt::format("unknown goal \"{}\" (one of: reshape, keep)", s.goal));
+    const bool keep = s.goal == "keep";
+    s.model = keep ? "truth" : "cw";
     if (c.has("model")) s.model = c.string("model", true);
-    if (s.model != "cw")
+    if (!keep && s.model != "cw")
         fail(sc.source, c.at("model"),
              fmt::format("unknown model \"{}\" for reshape (one of: cw; truth is not built yet)", s.model));
-    const Reader t = c.child("target", target_keys);
-    for (const char* k : {"A", "B"}) {
-        const double v = t.number(k);
-        if (v < 0.0 || v > max_position)
-            fail(sc.source, t.at(k), fmt::format("a size must be in [0, {}] m, got {}", max_position, v));
-        (k[0] == 'A' ? s.target.A : s.target.B) = v;
-    }
-    auto phase = [&](const char* k, double size) -> std::optional<double> {
-        if (!t.has(k)) return std::nullopt;
-        const double v = t.number(k);
-        if (std::abs(v) > 360.0) fail(sc.source, t.at(k), fmt::format("must be in [-360, 360] deg, got {}", v));
-        if (size == 0.0) fail(sc.source, t.at(k), "a phase of a zero amplitude means nothing");
-        return v * pi / 180.0;
-    };
-    s.target.phi = phase("phi_deg", s.target.A);
-    s.target.psi = phase("psi_deg", s.target.B);
-    if (c.has("max_exchanges")) {
-        const double v = c.number("max_exchanges");
-        if (!(v >= 1 && v <= max_campaign_exchanges) || std::floor(v) != v)
-            fail(sc.source, c.at("max_exchanges"),
-                 fmt::format("must be an integer in [1, {}], got {}", max_campaign_exchanges, v));
-        s.options.max_exchanges = static_cast<int>(v);
+    if (keep && s.model != "truth")
+        fail(sc.source, c.at("model"),
+             fmt::format("model \"{}\" for keep: a keep is flown in the truth model (one of: truth)", s.model));
+    if (keep) {
+        if (!sc.orientation.inclination_deg)
+            fail(sc.source, "/orbit/inclination_deg",
+                 "required by the goal keep (it is flown in the truth model; the reference orbit's inclination, deg)");
+        s.keep = read_keep(c, sc);
+    } else {
+        for (const char* k : {"box", "duration", "drift_revs"})
+            if (c.has(k)) fail(sc.source, c.at(k), "is a key of the goal \"keep\", not of \"reshape\"");
+        }
+    if (!keep) {
+        const Reader t = c.child("target", target_keys);
+        for (const char* k : {"A", "B"}) {
+            const double v = t.number(k);
+            if (v < 0.0 || v > max_position)
+                fail(sc.source, t.at(k), fmt::format("a size must be in [0, {}] m, got {}", max_position, v));
+            (k[0] == 'A' ? s.target.A : s.target.B) = v;
+        }
+        auto phase = [&](const char* k, double size) -> std::optional<double> {
+            if (!t.has(k)) return std::nullopt;
+            const double v = t.number(k);
+            if (std::abs(v) > 360.0) fail(sc.source, t.at(k), fmt::format("must be in [-360, 360] deg, got {}", v));
+            if (size == 0.0) fail(sc.source, t.at(k), "a phase of a zero amplitude means nothing");
+            return v * pi / 180.0;
+        };
+        s.target.phi = phase("phi_deg", s.target.A);
+        s.target.psi = phase("psi_deg", s.target.B);
+        if (c.has("max_exchanges")) {
+            const double v = c.number("max_exchanges");
+            if (!(v >= 1 && v <= max_campaign_exchanges) || std::floor(v) != v)
+                fail(sc.source, c.at("max_exchanges"),
+                     fmt::format("must be an integer in [1, {}], got {}", max_campaign_exchanges, v));
+            s.options.max_exchanges = static_cast<int>(v);
+        }
     }
     CampaignLimits& l = s.limits;
-    l.horizon = 2.0 * per;
-    if (c.has("horizon")) {
+    // a keep's exchanges lie in its duration; a reshape's in its horizon
+    l.horizon = keep ? s.keep->duration : 2.0 * per;
+    if (!keep && c.has("horizon")) {
         l.horizon = c.positive("horizon");
         if (l.horizon > max_campaign_horizon_periods * per * (1.0 + 1e-12)) // 20 periods, rounded
             fail(sc.source, c.at("horizon"),
                  fmt::format("{} s is {} periods, beyond the {} periods a reshape searches", l.horizon,
                              l.horizon / per, max_campaign_horizon_periods));
     }
+    const char* span = keep ? "duration" : "horizon";
     if (c.has("min_gap")) {
         l.min_gap = c.number("min_gap");
         if (l.min_gap < 0.0 || l.min_gap >= l.horizon)
             fail(sc.source, c.at("min_gap"),
-                 fmt::format("must be in [0, horizon = {} s), got {}", l.horizon, l.min_gap));
+                 fmt::format("must be in [0, {} = {} s), got {}", span, l.horizon, l.min_gap));
     }
     const Window ft = c.has("flight_time") ? c.window("flight_time")
                                            : sc.search.flight_time.value_or(Window{0.0, per});
     if (ft.lo < 0.0 || ft.lo >= l.horizon)
         fail(sc.source, c.has("flight_time") ? c.at("flight_time") + "/0" : "/search/flight_time/0",
-             fmt::format("a flight time must be in [0, horizon = {} s), got {}", l.horizon, ft.lo));
+             fmt::format("a flight time must be in [0, {} = {} s), got {}", span, l.horizon, ft.lo));
     l.flight_lo = ft.lo;
     l.flight_hi = ft.hi;
     if (c.has("max_throw_speed")) l.max_throw_speed = c.positive("max_throw_speed");
@@ -330,6 +388,13 @@ CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
     if (c.has("isp")) {
         s.isp = c.positive("isp");
         if (s.isp > 1e5) fail(sc.source, c.at("isp"), fmt::format("must be in (0, 1e5] s, got {}", s.isp));
+    }
+    if (keep) {
+        KeepOptions& k = *s.keep;
+        k.min_gap = l.min_gap;
+        k.flight_lo = l.flight_lo;
+        k.flight_hi = l.flight_hi;
+        k.max_throw_speed = l.max_throw_speed;
     }
     return s;
 }

@@ -84,6 +84,7 @@ struct TruthOptions {
 
 struct CampaignOptions {
     CommonOptions common;
+    bool progress = false; ///< a keep's progress on standard error (the command line, at a terminal)
 };
 
 /// All the options of one invocation; `name` is the subcommand that was given.

@@ -22,7 +22,7 @@
 ///                 "flight_time": [lo, hi] s, "horizon" s, "tolerance" m, "isp" s} (campaign;
 ///                 docs/campaign.md)
 
-#include "massx/campaign.hpp"
+#include "massx/keep.hpp"
 #include "massx/error_budget.hpp"
 #include "massx/frames.hpp"
 #include "massx/truth.hpp"
@@ -73,6 +73,7 @@ struct CampaignSpec {
     ReshapeTarget target;
     CampaignLimits limits;
     ReshapeOptions options;
+    std::optional<KeepOptions> keep; ///< the goal keep's box, duration and limits
     double isp = 220.0; ///< s, of the thrusters the propellant equivalent assumes
 };
 

@@ -4,7 +4,9 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace massx {
 
@@ -79,6 +81,154 @@ std::string orbit_text(const Constants& c) {
     return fmt::format("A = {:.6f} m, B = {:.6f} m, drift = {:.3e} m/rev", s.A, s.B, s.drift_per_rev);
 }
 
+json propellant_json(double isp, double dv0, double m0, double dv1, double m1) {
+    const double p0 = propellant_mass(m0, dv0, isp), p1 = propellant_mass(m1, dv1, isp);
+    return {{"isp", isp},
+            {"thrower", {{"dv", dv0}, {"mass", m0}, {"propellant", p0}}},
+            {"catcher", {{"dv", dv1}, {"mass", m1}, {"propellant", p1}}},
+            {"total", p0 + p1}};
+}
+
+std::string propellant_text(const json& pj) {
+    return fmt::format("  propellant equivalent (Isp {} s): thrower {:.6f} kg for {:.6f} m/s, catcher "
+                       "{:.6f} kg for {:.6f} m/s, total {:.6f} kg\n",
+                       pj["isp"].get<double>(), pj["thrower"]["propellant"].get<double>(),
+                       pj["thrower"]["dv"].get<double>(), pj["catcher"]["propellant"].get<double>(),
+                       pj["catcher"]["dv"].get<double>(), pj["total"].get<double>());
+}
+
+json warnings_json(const std::vector<Warning>& ws) {
+    json a = json::array();
+    for (const Warning& w : ws)
+        a.push_back({{"quantity", w.quantity}, {"value", w.value}, {"threshold", w.threshold}, {"message", w.message}});
+    return a;
+}
+
+/// The goal keep: the formation held in its box in the truth model (keep.hpp).
+Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpec& cs) {
+    const KeepOptions& k = *cs.keep;
+    const TruthModel m = truth_model(sc);
+    KeepProgress progress;
+    if (o.progress)
+        progress = [&, last = std::chrono::steady_clock::now()](double done, std::size_t n) mutable {
+            const auto now = std::chrono::steady_clock::now();
+            if (now - last < std::chrono::milliseconds(200) && done < k.duration) return;
+            last = now;
+            fmt::print(stderr, "\rmassx campaign: keep, day {:.1f} of {:.1f}, {} exchange{}   ", done / 86400.0,
+                       k.duration / 86400.0, n, n == 1 ? "" : "s");
+            if (done >= k.duration) fmt::print(stderr, "\n");
+        };
+    KeepResult r;
+    try {
+        r = keep(m, sc.problem, k, progress);
+    } catch (const InputError& e) {
+        throw InputError(sc.source + ": " + e.what());
+    }
+    const double T = period(m.reference.omega());
+    if (!o.common.trajectory.empty()) {
+        std::string csv = fmt::format(
+            "# massx campaign keep trajectory of scenario {}: the thrower's position about the catcher in the "
+            "catcher's own frame (truth, {} gravity{}), m; box along_track [{}, {}], cross_track [{}, {}], "
+            "radial [{}, {}]\n# events:",
+            sc.name, m.j2 ? "two-body + J2" : "two-body", m.drag ? " + drag" : "", k.box.along_track.lo,
+            k.box.along_track.hi, k.box.cross_track.lo, k.box.cross_track.hi, k.box.radial.lo, k.box.radial.hi);
+        for (const KeepExchange& x : r.exchanges)
+            csv += fmt::format(" {} throws at {:.17g} s, {} catches at {:.17g} s;", satellite(x.from), x.t_e,
+                               satellite(x.to), x.t_m);
+        csv += "\nt,along_track,cross_track,radial\n";
+        for (const KeepSample& s : r.samples)
+            csv += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t, s.rho[0], s.rho[1], s.rho[2]);
+        write_file_atomically(o.common.trajectory, csv);
+    }
+    Outcome out;
+    out.warnings = sc.warnings;
+    const double m0 = sc.problem.thrower.mass + sc.problem.payload_mass, m1 = sc.problem.catcher.mass;
+    const json pj = propellant_json(cs.isp, r.satellite_dv[0], m0, r.satellite_dv[1], m1);
+    auto axis = [](const BoxAxis& a) { return json::array({a.lo, a.hi}); };
+    json j{{"scenario", sc.name}, {"frame", "catcher's local frame (along_track, cross_track, radial)"},
+           {"warnings", warnings_json(out.warnings)}};
+    j["goal"] = "keep";
+    j["model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"drag", m.drag.has_value()}, {"rtol", m.rtol}};
+    j["box"] = {{"along_track", axis(k.box.along_track)}, {"cross_track", axis(k.box.cross_track)},
+                {"radial", axis(k.box.radial)}};
+    j["duration"] = k.duration;
+    j["limits"] = {{"min_gap", k.min_gap}, {"flight_time", json::array({k.flight_lo, k.flight_hi})},
+                   {"drift_revs", k.drift_revs}};
+    if (std::isfinite(k.max_throw_speed)) j["limits"]["max_throw_speed"] = k.max_throw_speed;
+    j["met"] = r.held;
+    if (!r.held) j["reason"] = r.reason;
+    json seq = json::array();
+    for (const KeepExchange& x : r.exchanges) {
+        const Shape sh = shape(x.after);
+        json cj = json::array();
+        for (int i = 0; i < 6; ++i) cj.push_back(x.after[i]);
+        seq.push_back({{"from", satellite(x.from)}, {"to", satellite(x.to)}, {"planned_at", x.planned_at},
+                       {"exit_at", x.exit_at}, {"t_e", x.t_e}, {"t_m", x.t_m}, {"flight_time", x.t_m - x.t_e},
+                       {"dv", vec(x.dv)}, {"dv_norm", x.dv.norm()}, {"dv_inertial", vec(x.dv_inertial)},
+                       {"dv_cw", vec(x.dv_cw)}, {"dv_from", vec(x.dv_from)}, {"dv_to", vec(x.dv_to)},
+                       {"miss_norm", x.miss_norm}, {"candidate", x.candidate}, {"box_excess", x.excess},
+                       {"after", {{"C", cj}, {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", x.drift_per_rev}}}});
+    }
+    j["sequence"] = seq;
+    j["total_dv"] = r.total_dv;
+    {
+        const State rel = relative_state(r.final0, r.final1);
+        const Constants c = constants_from_state(rel, 0.0, m.reference.omega());
+        const Shape sh = shape(c);
+        json cj = json::array();
+        for (int i = 0; i < 6; ++i) cj.push_back(c[i]);
+        j["final"] = {{"t", sc.problem.epoch + k.duration}, {"position", vec(rel.head<3>())}, {"C", cj},
+                      {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", sh.drift_per_rev},
+                      {"holder", satellite(r.holder)}};
+    }
+    json viol = json::array();
+    for (const KeepViolation& v : r.violations)
+        viol.push_back({{"t_start", v.t_start}, {"t_end", v.t_end}, {"worst", v.worst}, {"axis", v.axis}});
+    j["violations"] = viol;
+    j["propellant_equivalent"] = pj;
+    j["search"] = {{"plans", r.plans}, {"retargets", r.retargets}, {"samples", r.samples.size()},
+                   {"samples_per_rev", keep_samples_per_rev}};
+
+    std::string text = fmt::format(
+        "{}: campaign keep (truth, {} gravity{}), {:.2f} days ({:.1f} revolutions)\n"
+        "  box (thrower about the catcher, catcher's frame): along-track [{}, {}] m, cross-track [{}, {}] m, "
+        "radial [{}, {}] m\n",
+        sc.name, m.j2 ? "two-body + J2" : "two-body", m.drag ? " + drag" : "", k.duration / 86400.0, k.duration / T,
+        k.box.along_track.lo, k.box.along_track.hi, k.box.cross_track.lo, k.box.cross_track.hi, k.box.radial.lo,
+        k.box.radial.hi);
+    text += r.held ? fmt::format("  HELD: no violation in {} samples; {} exchange{}, total throw speed {:.6f} m/s\n",
+                                 r.samples.size(), r.exchanges.size(), r.exchanges.size() == 1 ? "" : "s", r.total_dv)
+                   : fmt::format("  NOT HELD: {}; {} violation{}, {} exchange{}, total throw speed {:.6f} m/s\n",
+                                 r.reason, r.violations.size(), r.violations.size() == 1 ? "" : "s",
+                                 r.exchanges.size(), r.exchanges.size() == 1 ? "" : "s", r.total_dv);
+    text += fmt::format("  satellites' own velocity changes: thrower {:.6f} m/s, catcher {:.6f} m/s\n",
+                        r.satellite_dv[0], r.satellite_dv[1]);
+    text += propellant_text(pj);
+    if (!r.exchanges.empty())
+        text += fmt::format("  {:>3} {:<18} {:>10} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9}\n", "#", "throws",
+                            "t_e [d]", "t_m [d]", "flight[s]", "|dv| [m/s]", "miss [m]", "drift[m/r]", "A [m]",
+                            "B [m]");
+    for (std::size_t i = 0; i < r.exchanges.size(); ++i) {
+        const KeepExchange& x = r.exchanges[i];
+        text += fmt::format("  {:>3} {:<18} {:>10.4f} {:>10.4f} {:>9.1f} {:>10.6f} {:>10.2e} {:>10.2e} {:>9.2f} {:>9.2f}\n",
+                            i + 1, fmt::format("{} -> {}", satellite(x.from), satellite(x.to)), x.t_e / 86400.0,
+                            x.t_m / 86400.0, x.t_m - x.t_e, x.dv.norm(), x.miss_norm, x.drift_per_rev, x.A, x.B);
+    }
+    for (const KeepViolation& v : r.violations)
+        text += fmt::format("  violation: {:.1f} s to {:.1f} s, {} by up to {:.3f} m\n", v.t_start, v.t_end, v.axis,
+                            v.worst);
+    text += fmt::format("  search: {} exchanges planned, {} CW optima retargeted in truth; box checked at {} "
+                        "samples per revolution\n",
+                        r.plans, r.retargets, keep_samples_per_rev);
+    if (!r.held) {
+        out.answered = false;
+        out.reason = r.reason;
+    }
+    if (o.common.format() == Format::json) out.json = std::move(j);
+    else out.text = std::move(text);
+    return out;
+}
+
 } // namespace
 
 Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
@@ -87,6 +237,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
                                      "limits; docs/campaign.md)");
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const CampaignSpec& cs = *sc.campaign;
+    if (cs.keep) return run_keep(o, sc, cs);
     const ReshapeResult r = reshape(sc.problem, cs.target, cs.limits, cs.options);
     const CampaignFlight& f = r.best.flight;
     const double tol = cs.options.tolerance;
@@ -114,13 +265,10 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     out.warnings = sc.warnings;
     const auto [dv0, dv1] = satellite_dv(f);
     const double m0 = sc.problem.thrower.mass + sc.problem.payload_mass, m1 = sc.problem.catcher.mass;
-    const double prop0 = propellant_mass(m0, dv0, cs.isp), prop1 = propellant_mass(m1, dv1, cs.isp);
+    const json pj = propellant_json(cs.isp, dv0, m0, dv1, m1);
 
     json j{{"scenario", sc.name}, {"frame", std::string(frame_name(sc.frame))},
-           {"warnings", json::array()}};
-    for (const Warning& w : out.warnings)
-        j["warnings"].push_back({{"quantity", w.quantity}, {"value", w.value}, {"threshold", w.threshold},
-                                 {"message", w.message}});
+           {"warnings", warnings_json(out.warnings)}};
     j["goal"] = cs.goal;
     j["model"] = cs.model;
     json target{{"A", cs.target.A}, {"B", cs.target.B}, {"drift_per_rev", 0.0}, {"tolerance", tol}};
@@ -138,10 +286,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     j["total_dv"] = f.total_dv;
     j["final"] = orbit_json(f.final);
     j["violations"] = violations_json(r.best.check, tol);
-    j["propellant_equivalent"] = {{"isp", cs.isp},
-                                  {"thrower", {{"dv", dv0}, {"mass", m0}, {"propellant", prop0}}},
-                                  {"catcher", {{"dv", dv1}, {"mass", m1}, {"propellant", prop1}}},
-                                  {"total", prop0 + prop1}};
+    j["propellant_equivalent"] = pj;
     json runners = json::array();
     for (const ReshapeCandidate& c : r.runner_ups)
         runners.push_back({{"total_dv", c.flight.total_dv}, {"sequence", sequence_json(sc, c.flight)}});
@@ -175,9 +320,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     text += fmt::format("  total throw speed {:.6f} m/s; goal {}\n", f.total_dv,
                         r.found ? fmt::format("met (largest residual {:.2e} m)", r.best.check.residual)
                                 : "NOT met: " + r.reason);
-    text += fmt::format("  propellant equivalent (Isp {} s): thrower {:.6f} kg for {:.6f} m/s, catcher "
-                        "{:.6f} kg for {:.6f} m/s, total {:.6f} kg\n",
-                        cs.isp, prop0, dv0, prop1, dv1, prop0 + prop1);
+    text += propellant_text(pj);
     for (const ReshapeCandidate& c : r.runner_ups) {
         std::string times;
         for (const ExchangeTimes& t : c.times) times += fmt::format(" [{:.1f}, {:.1f}]", t.t_e, t.t_m);

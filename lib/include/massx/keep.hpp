@@ -1,0 +1,145 @@
+#pragma once
+/// Station keeping by mass exchange (issue 14's goal "keep"): two satellites flown in the truth
+/// model (two-body + J2, optional drag) for days to weeks, the payload thrown back and forth
+/// whenever their relative motion would leave a box.
+///
+/// The box bounds satellite 0's position relative to satellite 1 (relative_state of truth.hpp:
+/// satellite 1's own local frame, x along-track, y cross-track along its orbit normal, z radial
+/// along its position; rectilinear), m.
+///
+/// The loop. The relative motion is sampled keep_samples_per_rev times per revolution of the
+/// scenario's reference orbit. At every revolution boundary t the coming keep_lookahead_revs
+/// revolutions are flown; when a sample leaves the box, an exchange is planned at t:
+///  1. the CW problem at t: a circular Kepler reference through the catching satellite (the one
+///     without the payload) at t, radius |r|, its orbit plane and argument of latitude; both
+///     satellites' states mapped into it (inertial_to_cw);
+///  2. the cheapest drift-stopping throw in CW: optimize(min-dv) with t_e in one revolution from
+///     max(t, last catch + min_gap), the flight window and the throw-speed limit;
+///  3. each CW optimum in turn, cheapest first (at most keep_max_candidates): retargeted in
+///     truth (truth.hpp's retarget: it hits the catcher to retarget_miss_tol and stops the truth
+///     drift over drift_revs revolutions), then flown with the box checked from t to
+///     keep_lookahead_revs after the catch. The first that keeps the box is flown; when none
+///     does, the one leaving it least.
+/// The satellite that caught the payload throws it next time; masses and ballistic coefficients
+/// follow the payload (c_d A of the satellite over its mass, plus the payload's mass while it
+/// holds it). Violations are the samples outside the box, merged into intervals.
+///
+/// Units: kg, m, m/s, s. Absolute times, like the problem's epoch.
+
+#include "massx/campaign.hpp"
+#include "massx/optimize.hpp"
+#include "massx/truth.hpp"
+
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace massx {
+
+/// Samples of the relative motion per revolution of the reference orbit: the box is checked at
+/// these; a peak between two samples is underestimated by at most A (1 − cos(π/80)) = 7.7e-4 A
+/// for an ellipse of size A.
+inline constexpr int keep_samples_per_rev = 80;
+
+/// Revolutions flown ahead of every check, and after every planned catch.
+inline constexpr int keep_lookahead_revs = 3;
+
+/// CW optima tried in truth per planned exchange, at most.
+inline constexpr std::size_t keep_max_candidates = 4;
+
+/// Longest keep, s (100 days: a 30-day keep at 500 km takes well under a second).
+inline constexpr double max_keep_duration = 100.0 * 86400.0;
+
+/// Most exchanges a keep makes (the scenario's max_exchanges, default this).
+inline constexpr std::size_t max_keep_exchanges = 10000;
+
+/// One axis of the box, m: lo < hi.
+struct BoxAxis {
+    double lo = 0.0, hi = 0.0;
+};
+
+struct KeepBox {
+    BoxAxis along_track, cross_track, radial;
+    /// How far a relative position (x along-track, y cross-track, z radial) lies outside, m (0
+    /// inside), and on which axis ("along_track", "cross_track" or "radial"; "" inside).
+    [[nodiscard]] double excess(const Vec3& rho, const char** axis = nullptr) const;
+};
+
+struct KeepOptions {
+    KeepBox box;
+    double duration = 0.0;  ///< s, from the problem's epoch, in (0, max_keep_duration]
+    double min_gap = 0.0;   ///< s, shortest time from a catch to the next throw
+    double flight_lo = 0.0, flight_hi = 0.0; ///< s, every flight time t_m − t_e
+    double max_throw_speed = std::numeric_limits<double>::infinity(); ///< m/s
+    int drift_revs = 10;    ///< revolutions the truth drift after each catch is measured over
+    std::size_t max_exchanges = max_keep_exchanges; ///< the keep fails when it needs more
+};
+
+/// Throws std::invalid_argument naming the field on an empty box axis, a non-positive or too
+/// long duration, a negative gap or an empty flight window.
+void validate(const KeepOptions& o);
+
+/// One exchange of a keep, as flown.
+struct KeepExchange {
+    int from = 0, to = 1;      ///< throwing and catching satellite (0: the problem's thrower)
+    double planned_at = 0.0;   ///< s: the check that saw the exit coming
+    double exit_at = 0.0;      ///< s: the first sample outside the box without this exchange
+    double t_e = 0.0, t_m = 0.0;
+    Vec3 dv = Vec3::Zero();          ///< throw velocity, local reference axes at t_e (paper frame)
+    Vec3 dv_inertial = Vec3::Zero(); ///< the same, inertial
+    Vec3 dv_cw = Vec3::Zero();       ///< the CW plan's, before retargeting
+    Vec3 dv_from = Vec3::Zero(), dv_to = Vec3::Zero(); ///< the satellites' velocity changes, inertial
+    double miss_norm = 0.0;      ///< truth, after retargeting, m
+    double drift_per_rev = 0.0;  ///< truth, over drift_revs after the catch, m/rev
+    std::string retarget_status; ///< "ok" or why the retargeting did not converge
+    Constants after = Constants::Zero(); ///< relative orbit (satellite 0 − 1) at the catch, CW
+                                         ///< constants in satellite 1's frame at rate q.omega
+    double A = 0.0, B = 0.0;
+    std::size_t candidate = 0;   ///< which CW optimum was flown (0: the cheapest)
+    double excess = 0.0;         ///< how far its check left the box, m (0: kept)
+};
+
+/// A sample of the relative motion: satellite 0 about satellite 1, m.
+struct KeepSample {
+    double t = 0.0;
+    Vec3 rho = Vec3::Zero(); ///< x along-track, y cross-track, z radial
+};
+
+/// A stretch of time outside the box.
+struct KeepViolation {
+    double t_start = 0.0, t_end = 0.0; ///< first and last sample outside, s
+    double worst = 0.0;                 ///< largest excess, m
+    std::string axis;                   ///< of the largest excess
+};
+
+struct KeepResult {
+    bool held = true;   ///< no violation and every exchange retargeted
+    std::string reason; ///< when not held: the first thing that went wrong, one line
+    std::vector<KeepExchange> exchanges;
+    std::vector<KeepViolation> violations;
+    std::vector<KeepSample> samples; ///< every sample, time-ordered (at an event: after it)
+    Inertial final0 = Inertial::Zero(), final1 = Inertial::Zero(); ///< at the end, inertial
+    int holder = 0;                  ///< who holds the payload at the end
+    double total_dv = 0.0;           ///< Σ|δv_i| of the throws, m/s
+    double satellite_dv[2] = {0.0, 0.0}; ///< Σ|Δv| of each satellite's velocity changes, m/s
+    std::size_t plans = 0;           ///< exchanges planned (CW searches)
+    std::size_t retargets = 0;       ///< candidates retargeted in truth
+};
+
+/// Called after each revolution simulated and each exchange: (time simulated, s; exchanges).
+using KeepProgress = std::function<void(double, std::size_t)>;
+
+/// Keeps the formation of p (states in the CW frame of m.reference at p.epoch) in the box for
+/// o.duration in the truth model m. m.drag's thrower and catcher are satellites 0 and 1.
+/// Throws InputError when the initial position is outside the box, std::invalid_argument on
+/// invalid options.
+[[nodiscard]] KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o,
+                              const KeepProgress& progress = {});
+
+/// The circular Kepler reference through a body's inertial state at t: radius |r|, the plane of
+/// r × v, argument of latitude of r, epoch t; mu of the model.
+[[nodiscard]] ReferenceOrbit reference_through(const Inertial& x, double t, double mu);
+
+} // namespace massx

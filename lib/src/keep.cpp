@@ -1,0 +1,310 @@
+#include "massx/keep.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+namespace massx {
+
+double KeepBox::excess(const Vec3& rho, const char** axis) const {
+    double worst = 0.0;
+    const char* which = "";
+    auto check = [&](const BoxAxis& a, double v, const char* name) {
+        const double e = std::max(a.lo - v, v - a.hi);
+        if (e > worst) {
+            worst = e;
+            which = name;
+        }
+    };
+    check(along_track, rho[0], "along_track");
+    check(cross_track, rho[1], "cross_track");
+    check(radial, rho[2], "radial");
+    if (axis) *axis = which;
+    return worst;
+}
+
+void validate(const KeepOptions& o) {
+    for (const auto& [a, name] : {std::pair{&o.box.along_track, "box.along_track"},
+                                  std::pair{&o.box.cross_track, "box.cross_track"},
+                                  std::pair{&o.box.radial, "box.radial"}})
+        if (!std::isfinite(a->lo) || !std::isfinite(a->hi) || !(a->lo < a->hi))
+            throw std::invalid_argument(fmt::format("{}: needs finite limits lo < hi, got [{}, {}]", name, a->lo, a->hi));
+    if (!(o.duration > 0.0) || !(o.duration <= max_keep_duration))
+        throw std::invalid_argument(fmt::format("duration: must be in (0, {}] s, got {}", max_keep_duration, o.duration));
+    if (!(o.min_gap >= 0.0) || !std::isfinite(o.min_gap))
+        throw std::invalid_argument(fmt::format("min_gap: must be finite and >= 0, got {}", o.min_gap));
+    if (!(o.flight_lo >= 0.0) || !(o.flight_hi > o.flight_lo) || !std::isfinite(o.flight_hi))
+        throw std::invalid_argument(
+            fmt::format("flight_time: needs 0 <= lo < hi, finite, got [{}, {}]", o.flight_lo, o.flight_hi));
+    if (!(o.max_throw_speed > 0.0))
+        throw std::invalid_argument(fmt::format("max_throw_speed: must be positive, got {}", o.max_throw_speed));
+    if (o.drift_revs < 1 || o.drift_revs > max_truth_revs)
+        throw std::invalid_argument(fmt::format("drift_revs: must be in [1, {}], got {}", max_truth_revs, o.drift_revs));
+}
+
+ReferenceOrbit reference_through(const Inertial& x, double t, double mu) {
+    const Vec3 r = x.head<3>(), v = x.tail<3>();
+    const Vec3 h = r.cross(v).normalized();
+    ReferenceOrbit ref;
+    ref.mu = mu;
+    ref.radius = r.norm();
+    // e_n = (sin Ω sin i, −cos Ω sin i, cos i) (truth.hpp)
+    ref.inclination = std::acos(std::clamp(h[2], -1.0, 1.0));
+    ref.raan = std::atan2(h[0], -h[1]);
+    const double cO = std::cos(ref.raan), sO = std::sin(ref.raan);
+    const double ci = std::cos(ref.inclination), si = std::sin(ref.inclination);
+    const Vec3 P(cO, sO, 0.0), Q(-sO * ci, cO * ci, si);
+    ref.arg_latitude = std::atan2(r.dot(Q), r.dot(P));
+    ref.epoch = t;
+    return ref;
+}
+
+namespace {
+
+/// The two satellites in truth: inertial states and who holds the payload (−1: in flight).
+struct Pair {
+    std::array<Inertial, 2> x;
+    int holder = 0;
+};
+
+/// The pair at one sample time, and satellite 0's position about satellite 1.
+struct Node {
+    double t = 0.0;
+    Pair s;
+    Vec3 rho = Vec3::Zero();
+};
+
+class Keeper {
+  public:
+    Keeper(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o)
+        : m_(m), p_(p), o_(o), T_(period(m.reference.omega())), dt_(T_ / keep_samples_per_rev),
+          end_(p.epoch + o.duration) {
+        mass_ = {p.thrower.mass, p.catcher.mass};
+        if (m.drag) cda_ = {m.drag->thrower.cd * m.drag->thrower.area, m.drag->catcher.cd * m.drag->catcher.area};
+    }
+
+    KeepResult run(const KeepProgress& progress) {
+        KeepResult r;
+        const ReferenceOrbit& ref = m_.reference;
+        Pair s;
+        s.x = {cw_to_inertial(ref, p_.epoch, p_.thrower.state), cw_to_inertial(ref, p_.epoch, p_.catcher.state)};
+        const char* axis = nullptr;
+        const Vec3 rho0 = relative(s);
+        if (o_.box.excess(rho0, &axis) > 0.0)
+            throw InputError(fmt::format("/campaign/box/{}: the initial relative position ({:.3f}, {:.3f}, {:.3f}) m "
+                                         "(along-track, cross-track, radial) is outside the box",
+                                         axis, rho0[0], rho0[1], rho0[2]));
+        double t = p_.epoch, last_catch = -std::numeric_limits<double>::infinity();
+        r.samples.push_back({t, rho0});
+        std::vector<Node> ahead; // the nodes after t, flown without an exchange
+        while (t < end_) {
+            const double horizon = std::min(end_, t + keep_lookahead_revs * T_);
+            if (ahead.empty()) coast(s, t, horizon, ahead);
+            else if (ahead.back().t < horizon) coast(ahead.back().s, ahead.back().t, horizon, ahead);
+            const auto exit = std::find_if(ahead.begin(), ahead.end(),
+                                           [&](const Node& k) { return o_.box.excess(k.rho) > 0.0; });
+            if (exit != ahead.end() && plan(r, s, t, exit->t, last_catch, ahead)) {
+                last_catch = t = r.exchanges.back().t_m;
+            } else {
+                // nothing to do (or nothing possible): one revolution on
+                const auto k = std::min<std::size_t>(keep_samples_per_rev, ahead.size());
+                for (std::size_t i = 0; i < k; ++i) r.samples.push_back({ahead[i].t, ahead[i].rho});
+                s = ahead[k - 1].s;
+                t = ahead[k - 1].t;
+                ahead.erase(ahead.begin(), ahead.begin() + static_cast<std::ptrdiff_t>(k));
+            }
+            if (progress) progress(t - p_.epoch, r.exchanges.size());
+        }
+        r.final0 = s.x[0];
+        r.final1 = s.x[1];
+        r.holder = s.holder;
+        // violations: runs of samples outside the box
+        bool open = false;
+        for (const KeepSample& k : r.samples) {
+            const char* ax = "";
+            const double e = o_.box.excess(k.rho, &ax);
+            if (e <= 0.0) {
+                open = false;
+                continue;
+            }
+            if (!open) r.violations.push_back({k.t, k.t, e, ax});
+            open = true;
+            KeepViolation& v = r.violations.back();
+            v.t_end = k.t;
+            if (e > v.worst) v.worst = e, v.axis = ax;
+        }
+        if (!r.violations.empty() && r.held) {
+            const KeepViolation& v = r.violations.front();
+            fail(r, fmt::format("the relative motion leaves the box at t = {:.1f} s ({} by {:.3f} m)", v.t_start,
+                                v.axis, v.worst));
+        }
+        for (const KeepExchange& x : r.exchanges) {
+            r.total_dv += x.dv.norm();
+            r.satellite_dv[x.from] += x.dv_from.norm();
+            r.satellite_dv[x.to] += x.dv_to.norm();
+        }
+        return r;
+    }
+
+  private:
+    /// c_d A / m of satellite k, with the payload when it holds it.
+    [[nodiscard]] double bc(int k, int holder) const {
+        if (!m_.drag) return 0.0;
+        const auto i = static_cast<std::size_t>(k);
+        return cda_[i] / (mass_[i] + (k == holder ? p_.payload_mass : 0.0));
+    }
+
+    [[nodiscard]] static Vec3 relative(const Pair& s) { return relative_state(s.x[0], s.x[1]).head<3>(); }
+
+    /// Flies the pair from t0 to t1 (no event between), appending a node at every t0 + k·dt
+    /// before t1 and at t1; returns the pair at t1.
+    Pair coast(Pair s, double t0, double t1, std::vector<Node>& out) const {
+        const std::vector<double> bcs{bc(0, s.holder), bc(1, s.holder)};
+        double t = t0;
+        for (std::size_t k = 1; t < t1; ++k) {
+            const double tk = std::min(t1, t0 + dt_ * static_cast<double>(k));
+            const auto y = fly(m_, {s.x[0], s.x[1]}, t, tk, bcs);
+            s.x = {y[0], y[1]};
+            t = tk;
+            out.push_back({t, s, relative(s)});
+        }
+        return s;
+    }
+
+    void fail(KeepResult& r, const std::string& why) const {
+        if (r.held) r.reason = why;
+        r.held = false;
+    }
+
+    /// One candidate exchange flown from t: the nodes to its catch and after it.
+    struct Flown {
+        KeepExchange x;
+        std::vector<Node> flight, after; ///< (t, t_m] and (t_m, t_m + lookahead]
+    };
+
+    [[nodiscard]] Flown fly_exchange(const TruthModel& mm, const ExchangeProblem& q, const Pair& s, double t,
+                                     const Retarget& rt) const {
+        Flown f;
+        const int h = s.holder, c = 1 - h;
+        const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
+        KeepExchange& x = f.x;
+        x.from = h;
+        x.to = c;
+        x.t_e = rt.t_e;
+        x.t_m = rt.t_m;
+        x.dv = rt.dv;
+        const Mat3 ee = reference_axes(mm.reference, rt.t_e);
+        x.dv_inertial = rt.dv[2] * ee.col(0) + rt.dv[0] * ee.col(1) + rt.dv[1] * ee.col(2);
+        x.miss_norm = rt.miss_norm;
+        x.drift_per_rev = rt.drift_per_rev;
+        x.retarget_status = rt.status;
+        Pair a = s;
+        if (rt.t_e > t) a = coast(s, t, rt.t_e, f.flight);
+        // the throw: the holder recoils, the payload flies alone (truth.hpp's bookkeeping)
+        x.dv_from = -(q.payload_mass / q.thrower.mass) * x.dv_inertial;
+        a.x[hi].tail<3>() += x.dv_from;
+        a.holder = -1;
+        a = coast(a, rt.t_e, rt.t_m, f.flight);
+        // the catch as the truth model flies it (the retargeted plan's own flight)
+        const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, 0);
+        x.dv_to = fl.catcher_after.tail<3>() - a.x[ci].tail<3>();
+        Pair b;
+        b.holder = c;
+        b.x[hi] = fl.thrower_after;
+        b.x[ci] = fl.catcher_after;
+        f.flight.back().s = b;
+        x.after = constants_from_state(relative_state(b.x[0], b.x[1]), 0.0, q.omega);
+        const Shape sh = shape(x.after);
+        x.A = sh.A;
+        x.B = sh.B;
+        (void)coast(b, rt.t_m, std::max(rt.t_m, std::min(end_, rt.t_m + keep_lookahead_revs * T_)), f.after);
+        for (const auto* v : {&f.flight, &f.after})
+            for (const Node& k : *v) x.excess = std::max(x.excess, o_.box.excess(k.rho));
+        return f;
+    }
+
+    /// Plans, retargets and flies an exchange at t (the pair s there). On success appends it and
+    /// its samples to r, leaves s at its catch and `ahead` after it, and returns true; else
+    /// returns false (r.reason says why).
+    bool plan(KeepResult& r, Pair& s, double t, double exit_at, double last_catch, std::vector<Node>& ahead) {
+        const int h = s.holder, c = 1 - h;
+        const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
+        if (r.exchanges.size() >= o_.max_exchanges) {
+            fail(r, fmt::format("at t = {:.1f} s a keep would need more than max_exchanges = {} exchanges", t,
+                                o_.max_exchanges));
+            return false;
+        }
+        ++r.plans;
+        const ReferenceOrbit local = reference_through(s.x[ci], t, m_.reference.mu);
+        ExchangeProblem q;
+        q.omega = local.omega();
+        q.epoch = t;
+        q.thrower = {mass_[hi], inertial_to_cw(local, t, s.x[hi])};
+        q.catcher = {mass_[ci], inertial_to_cw(local, t, s.x[ci])};
+        q.payload_mass = p_.payload_mass;
+        TruthModel mm = m_;
+        mm.reference = local;
+        if (m_.drag && h == 1) std::swap(mm.drag->thrower, mm.drag->catcher);
+        SearchWindow w;
+        w.te_lo = std::max(t, last_catch + o_.min_gap);
+        w.te_hi = w.te_lo + T_;
+        w.flight_lo = o_.flight_lo;
+        w.flight_hi = o_.flight_hi;
+        if (std::isfinite(o_.max_throw_speed)) w.max_throw_speed = o_.max_throw_speed;
+        const OptimizeResult opt = optimize(q, Objective::min_dv, w);
+        if (opt.status != OptimizeStatus::ok || opt.optima.empty()) {
+            fail(r, fmt::format("at t = {:.1f} s no drift-stopping throw exists in CW ({}: {})", t,
+                                to_string(opt.status), opt.reason));
+            return false;
+        }
+        std::optional<Flown> best;
+        const std::size_t n = std::min(keep_max_candidates, opt.optima.size());
+        std::string why;
+        for (std::size_t i = 0; i < n; ++i) {
+            const ExchangeResult& e = opt.optima[i].exchange;
+            ++r.retargets;
+            const Retarget rt = retarget(mm, q, e.t_e, e.t_m, e.thrown.dv, o_.drift_revs);
+            if (!rt.ok()) {
+                why = fmt::format("candidate {} at t_e = {:.1f} s: {}", i + 1, e.t_e, rt.reason);
+                continue;
+            }
+            Flown f = fly_exchange(mm, q, s, t, rt);
+            f.x.planned_at = t;
+            f.x.exit_at = exit_at;
+            f.x.dv_cw = e.thrown.dv;
+            f.x.candidate = i;
+            if (!best || f.x.excess < best->x.excess) best = std::move(f);
+            if (best->x.excess <= 0.0) break;
+        }
+        if (!best) {
+            fail(r, fmt::format("at t = {:.1f} s no CW optimum could be retargeted in truth ({})", t, why));
+            return false;
+        }
+        for (const Node& k : best->flight) r.samples.push_back({k.t, k.rho});
+        s = best->flight.back().s;
+        ahead = std::move(best->after);
+        r.exchanges.push_back(best->x);
+        return true;
+    }
+
+    const TruthModel& m_;
+    const ExchangeProblem& p_;
+    const KeepOptions& o_;
+    double T_, dt_, end_;
+    std::array<double, 2> mass_{}, cda_{};
+};
+
+} // namespace
+
+KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o, const KeepProgress& progress) {
+    validate(o);
+    validate(p);
+    Keeper k(m, p, o);
+    return k.run(progress);
+}
+
+} // namespace massx

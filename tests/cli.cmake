@@ -108,3 +108,13 @@ massx_cli(campaign.unreachable 1 "goal NOT met: no sequence of at most 2 exchang
 massx_cli(campaign.unreachable_json 1 "\"met\": false,.*\"reason\": \"no sequence.*\"violations\": \\[.*\"constraint\""
           campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_unreachable.json --json)
 massx_cli(campaign.no_block 2 "/campaign: required by campaign" campaign ${CFG}/paper-3.json)
+# the goal keep: the bundled 30 days, its JSON and trajectory, a box that cannot be held
+set(KEEP ${CFG}/campaign-keep.json)
+massx_cli(campaign.keep_text 0 "HELD: no violation in [0-9]+ samples; [0-9]+ exchanges, total throw speed.*propellant equivalent.*thrower -> catcher"
+          campaign ${KEEP})
+massx_cli(campaign.keep_json 0 "\"goal\": \"keep\",.*\"met\": true,.*\"sequence\": \\[.*\"dv_inertial\".*\"violations\": \\[\\],.*\"propellant_equivalent\""
+          campaign ${KEEP} --json)
+add_test(NAME cli.campaign.keep_trajectory COMMAND ${CMAKE_COMMAND} -E env bash -c
+         "out=$(mktemp -u).csv && '${MASSX_BIN}' campaign '${KEEP}' --trajectory \"$out\" > /dev/null && grep -q '^t,along_track,cross_track,radial$' \"$out\" && grep -q 'throws at' \"$out\" && test $(wc -l < \"$out\") -gt 30000 && rm -f \"$out\"")
+massx_cli(campaign.keep_not_held 1 "NOT HELD: the relative motion leaves the box at t = .*along_track by.*violation"
+          campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_keep_small_box.json)

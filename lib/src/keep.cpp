@@ -272,6 +272,18 @@ class Keeper {
                 why = fmt::format("candidate {} at t_e = {:.1f} s: {}", i + 1, e.t_e, rt.reason);
                 continue;
             }
+            // the retargeting moves t_m and δv: the limits hold for the plan that is flown
+            const double tau = rt.t_m - rt.t_e;
+            if (tau < o_.flight_lo - 1e-9 || tau > o_.flight_hi + 1e-9) {
+                why = fmt::format("candidate {}: retargeted, its flight time {:.3f} s leaves [{}, {}] s", i + 1, tau,
+                                  o_.flight_lo, o_.flight_hi);
+                continue;
+            }
+            if (rt.dv.norm() > o_.max_throw_speed) {
+                why = fmt::format("candidate {}: retargeted, its throw speed {:.6f} m/s exceeds {} m/s", i + 1,
+                                  rt.dv.norm(), o_.max_throw_speed);
+                continue;
+            }
             Flown f = fly_exchange(mm, q, s, t, rt);
             f.x.planned_at = t;
             f.x.exit_at = exit_at;

@@ -24,7 +24,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             std::abort();
         // and its campaign block a valid question: limits that validate() accepts (it throws
         // std::invalid_argument, not InputError, which escapes as a finding), a finite target
-        if (s.campaign) {
+        if (s.campaign && s.campaign->keep) {
+            massx::validate(*s.campaign->keep); // the goal keep: box, duration, limits
+        } else if (s.campaign) {
             massx::validate(s.campaign->limits);
             const massx::ReshapeTarget& t = s.campaign->target;
             if (!(t.A >= 0.0 && t.B >= 0.0 && std::isfinite(t.A) && std::isfinite(t.B)) ||

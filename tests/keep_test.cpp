@@ -1,0 +1,279 @@
+// The goal keep (keep.hpp) against a replay that shares no code with it: the reported exchanges
+// applied, in inertial space, to an integration of the test's own (RKF78 at 1e-13, its own
+// two-body + J2 gravity, its own drag and two-band atmosphere, its own momentum bookkeeping and
+// local frame), with the box checked at 200 samples per revolution.
+
+#include "massx/commands.hpp"
+#include "massx/keep.hpp"
+#include "massx/scenario.hpp"
+
+#include <boost/numeric/odeint.hpp>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <string>
+
+// GCC 12 warns, falsely, that odeint's RKF78 temporaries "may be used uninitialized".
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+using namespace massx;
+
+namespace {
+
+constexpr double MU = 3.986004418e14, RE = 6378136.3, J2 = 1.0826266835e-3, WE = 7.292115e-5;
+
+/// Vallado's exponential atmosphere in the two bands a 500 km orbit crosses (table 8-4).
+double density(double h) {
+    const double km = h / 1000.0;
+    if (km < 450.0 || km >= 600.0) throw std::runtime_error("keep_test: altitude outside the test's bands");
+    return km < 500.0 ? 1.585e-12 * std::exp(-(km - 450.0) / 60.828) : 6.967e-13 * std::exp(-(km - 500.0) / 63.822);
+}
+
+/// Acceleration: −μ r/r³, J2 from its potential's gradient written out, cannonball drag.
+Vec3 accel(const Vec3& r, const Vec3& v, double bc) {
+    const double rn = r.norm(), z2 = r[2] * r[2] / (rn * rn);
+    const double f = 1.5 * J2 * MU * RE * RE / std::pow(rn, 5);
+    Vec3 a = -MU / std::pow(rn, 3) * r;
+    a[0] += -f * r[0] * (1 - 5 * z2);
+    a[1] += -f * r[1] * (1 - 5 * z2);
+    a[2] += -f * r[2] * (3 - 5 * z2);
+    const Vec3 vr = v - Vec3(-WE * r[1], WE * r[0], 0.0);
+    return a - 0.5 * density(rn - RE) * bc * vr.norm() * vr;
+}
+
+using Y = std::array<double, 18>; // satellite 0, satellite 1, payload
+
+struct Replay {
+    std::array<double, 3> bc{}; ///< c_d A / m per body (0: not flying)
+    void operator()(const Y& y, Y& d, double) const {
+        for (std::size_t b = 0; b < 3; ++b) {
+            const std::size_t o = 6 * b;
+            const Vec3 r(y[o], y[o + 1], y[o + 2]), v(y[o + 3], y[o + 4], y[o + 5]);
+            const Vec3 a = r.norm() > 1.0 ? accel(r, v, bc[b]) : Vec3::Zero();
+            for (std::size_t i = 0; i < 3; ++i) {
+                d[o + i] = y[o + 3 + i];
+                d[o + 3 + i] = a[static_cast<Eigen::Index>(i)];
+            }
+        }
+    }
+};
+
+Vec3 pos(const Y& y, std::size_t b) { return {y[6 * b], y[6 * b + 1], y[6 * b + 2]}; }
+Vec3 vel(const Y& y, std::size_t b) { return {y[6 * b + 3], y[6 * b + 4], y[6 * b + 5]}; }
+void set_vel(Y& y, std::size_t b, const Vec3& v) {
+    for (std::size_t i = 0; i < 3; ++i) y[6 * b + 3 + i] = v[static_cast<Eigen::Index>(i)];
+}
+
+/// Satellite 0 about satellite 1 in satellite 1's frame: along-track, cross-track, radial.
+Vec3 local(const Y& y) {
+    const Vec3 r1 = pos(y, 1), er = r1.normalized(), en = r1.cross(vel(y, 1)).normalized(), et = en.cross(er);
+    const Vec3 rho = pos(y, 0) - r1;
+    return {rho.dot(et), rho.dot(en), rho.dot(er)};
+}
+
+double excess(const KeepBox& b, const Vec3& x) {
+    return std::max({b.along_track.lo - x[0], x[0] - b.along_track.hi, b.cross_track.lo - x[1],
+                     x[1] - b.cross_track.hi, b.radial.lo - x[2], x[2] - b.radial.hi, 0.0});
+}
+
+struct ReplayResult {
+    double worst_excess = 0.0; ///< m, over the test's samples
+    double worst_miss = 0.0;   ///< m, payload − catcher at each catch
+    double worst_at_catch = 0.0; ///< m, the test's relative position at each catch against the library's sample
+    double worst_dv_to = 0.0;  ///< m/s, the catcher's velocity change against the library's
+    double worst_dv_from = 0.0; ///< m/s, the thrower's recoil against −(m/M) δv
+    std::size_t samples = 0;
+};
+
+/// Replays r's exchanges from the problem's initial inertial states over the whole duration.
+ReplayResult replay(const Scenario& sc, const TruthModel& m, const KeepResult& r) {
+    const ExchangeProblem& p = sc.problem;
+    const KeepOptions& k = *sc.campaign->keep;
+    const DragModel& dm = *m.drag;
+    const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
+    const std::array<double, 2> cda{dm.thrower.cd * dm.thrower.area, dm.catcher.cd * dm.catcher.area};
+    const double mp = p.payload_mass, cda_p = dm.payload.cd * dm.payload.area;
+    Y y{};
+    const Inertial x0 = cw_to_inertial(m.reference, p.epoch, p.thrower.state);
+    const Inertial x1 = cw_to_inertial(m.reference, p.epoch, p.catcher.state);
+    for (std::size_t i = 0; i < 6; ++i) {
+        y[i] = x0[static_cast<Eigen::Index>(i)];
+        y[6 + i] = x1[static_cast<Eigen::Index>(i)];
+    }
+    const double T = 2 * pi * std::sqrt(std::pow(m.reference.radius, 3) / MU), step = T / 200;
+    namespace odeint = boost::numeric::odeint;
+    ReplayResult out;
+    int holder = 0;
+    Replay sys;
+    auto set_bc = [&](bool flying) {
+        for (std::size_t s = 0; s < 2; ++s)
+            sys.bc[s] = cda[s] / (mass[s] + (static_cast<int>(s) == holder && !flying ? mp : 0.0));
+        sys.bc[2] = flying ? cda_p / mp : 0.0;
+    };
+    set_bc(false);
+    double t = p.epoch;
+    auto fly_to = [&](double t1) {
+        while (t < t1) {
+            const double tk = std::min(t1, t + step);
+            auto st = odeint::make_controlled(1e-13 * 7e6, 1e-13, odeint::runge_kutta_fehlberg78<Y>());
+            odeint::integrate_adaptive(st, sys, y, t, tk, tk - t);
+            t = tk;
+            out.worst_excess = std::max(out.worst_excess, excess(k.box, local(y)));
+            ++out.samples;
+        }
+    };
+    auto sample_at = [&](double when) {
+        for (const KeepSample& s : r.samples)
+            if (s.t == when) return s.rho;
+        ADD_FAILURE() << "no library sample at " << when;
+        return Vec3(Vec3::Zero());
+    };
+    for (const KeepExchange& x : r.exchanges) {
+        EXPECT_EQ(x.from, holder) << "the holder of the payload throws it";
+        EXPECT_EQ(x.to, 1 - holder);
+        fly_to(x.t_e);
+        const auto h = static_cast<std::size_t>(holder), c = 1 - h;
+        // the throw: the payload leaves with the holder's velocity plus δv, the holder recoils
+        const Vec3 vh = vel(y, h);
+        for (std::size_t i = 0; i < 6; ++i) y[12 + i] = y[6 * h + i];
+        set_vel(y, 2, vh + x.dv_inertial);
+        const Vec3 recoil = -(mp / mass[h]) * x.dv_inertial;
+        out.worst_dv_from = std::max(out.worst_dv_from, (x.dv_from - recoil).norm());
+        set_vel(y, h, vh + recoil);
+        set_bc(true);
+        fly_to(x.t_m);
+        // the catch: inelastic, momentum conserved
+        out.worst_miss = std::max(out.worst_miss, (pos(y, 2) - pos(y, c)).norm());
+        // (the library's sample at the catch is taken in the catcher's frame just before it)
+        out.worst_at_catch = std::max(out.worst_at_catch, (local(y) - sample_at(x.t_m)).norm());
+        const Vec3 vc = vel(y, c), vc1 = (mass[c] * vc + mp * vel(y, 2)) / (mass[c] + mp);
+        out.worst_dv_to = std::max(out.worst_dv_to, (x.dv_to - (vc1 - vc)).norm());
+        set_vel(y, c, vc1);
+        for (std::size_t i = 12; i < 18; ++i) y[i] = 0.0;
+        holder = 1 - holder;
+        set_bc(false);
+    }
+    fly_to(p.epoch + k.duration);
+    return out;
+}
+
+Scenario bundled() { return load_scenario(std::string(MASSX_SOURCE_DIR) + "/configs/campaign-keep.json"); }
+
+} // namespace
+
+TEST(keep, thirty_days_replayed_in_an_independent_truth_propagation) {
+    const Scenario sc = bundled();
+    const TruthModel m = truth_model(sc);
+    ASSERT_TRUE(sc.campaign && sc.campaign->keep);
+    const KeepResult r = keep(m, sc.problem, *sc.campaign->keep);
+    EXPECT_TRUE(r.held) << r.reason;
+    EXPECT_TRUE(r.violations.empty());
+    ASSERT_GE(r.exchanges.size(), 5u) << "30 days of differential drag need exchanges";
+    const ReplayResult rp = replay(sc, m, r);
+    // the box: the test's 200 samples per revolution against the library's 80 (a peak between
+    // two of them is at most 7.7e-4 A = 0.04 m higher for A = 50 m)
+    EXPECT_LE(rp.worst_excess, 0.0) << rp.worst_excess << " m outside, " << rp.samples << " samples";
+    // Two double-precision integrations of the same formation drift apart: the relative
+    // position, a difference of two 6.9e6 m vectors, differs by 3e-7 m after one revolution
+    // and 1e-5 m after 15 (the first day of this keep, no exchange yet, measured with this
+    // replay), and the differences grow to 2e-3 m by the last catch (day 28.4; the replay's
+    // own tolerance, 1e-13 or 1e-14, and the library's, 1e-12 to 1e-14, change no digit of
+    // it: rounding, and the band edge of the atmosphere at 500 km that the orbit crosses twice
+    // a revolution, placed differently by the two step sequences). 1e-6 m over 30 days is
+    // below that floor; the capture radius is 1 m.
+    EXPECT_LT(rp.worst_miss, 5e-3) << "the retargeted throws hit in the replay too";
+    EXPECT_LT(rp.worst_at_catch, 5e-3) << "the relative position at each catch";
+    EXPECT_LT(rp.worst_dv_from, 1e-12) << "the thrower recoils by -(m/M) dv";
+    EXPECT_LT(rp.worst_dv_to, 1e-6) << "the catcher's velocity change conserves momentum";
+    std::cout << "keep: " << r.exchanges.size() << " exchanges, total throw speed " << r.total_dv
+              << " m/s; replay: worst excess " << rp.worst_excess << " m, miss " << rp.worst_miss
+              << " m, at the catches " << rp.worst_at_catch << " m, dv_to " << rp.worst_dv_to << " m/s\n";
+}
+
+TEST(keep, every_exchange_stops_the_truth_drift_and_respects_the_limits) {
+    const Scenario sc = bundled();
+    const KeepOptions& k = *sc.campaign->keep;
+    const KeepResult r = keep(truth_model(sc), sc.problem, k);
+    double last_catch = -1e300;
+    for (const KeepExchange& x : r.exchanges) {
+        EXPECT_EQ(x.retarget_status, "ok");
+        EXPECT_LT(std::abs(x.drift_per_rev), retarget_drift_tol);
+        EXPECT_LT(x.miss_norm, retarget_miss_tol);
+        EXPECT_GE(x.t_e, last_catch + k.min_gap - 1e-9);
+        EXPECT_GE(x.t_m - x.t_e, k.flight_lo - 1e-9);
+        EXPECT_LE(x.t_m - x.t_e, k.flight_hi + 1e-9);
+        EXPECT_LE(x.dv.norm(), k.max_throw_speed * (1 + 1e-9));
+        EXPECT_GE(x.t_e, x.planned_at);
+        EXPECT_NEAR(x.dv.norm(), x.dv_inertial.norm(), 1e-12);
+        last_catch = x.t_m;
+    }
+    double sum = 0.0;
+    for (const KeepExchange& x : r.exchanges) sum += x.dv.norm();
+    EXPECT_NEAR(r.total_dv, sum, 1e-12);
+}
+
+TEST(keep, a_box_no_exchange_can_hold_is_an_answer) {
+    Scenario sc = bundled();
+    KeepOptions k = *sc.campaign->keep;
+    k.duration = 3 * 86400.0;
+    k.box.along_track = {-105.0, 105.0}; // the ellipse alone spans ±100 m along-track
+    const KeepResult r = keep(truth_model(sc), sc.problem, k);
+    EXPECT_FALSE(r.held);
+    // the limits hold even for exchanges made in a hurry (the retargeting moves t_m)
+    for (const KeepExchange& x : r.exchanges) {
+        EXPECT_GE(x.t_m - x.t_e, k.flight_lo - 1e-9);
+        EXPECT_LE(x.t_m - x.t_e, k.flight_hi + 1e-9);
+        EXPECT_LE(x.dv.norm(), k.max_throw_speed);
+    }
+    EXPECT_FALSE(r.reason.empty());
+    ASSERT_FALSE(r.violations.empty());
+    for (const KeepViolation& v : r.violations) {
+        EXPECT_GT(v.worst, 0.0);
+        EXPECT_LE(v.t_start, v.t_end);
+    }
+}
+
+TEST(keep, without_drag_or_exits_nothing_is_thrown) {
+    Scenario sc = bundled();
+    TruthModel m = truth_model(sc);
+    m.drag.reset();
+    KeepOptions k = *sc.campaign->keep;
+    k.duration = 86400.0;
+    k.box.along_track = {-5000.0, 5000.0};
+    const KeepResult r = keep(m, sc.problem, k);
+    EXPECT_TRUE(r.held) << r.reason;
+    EXPECT_TRUE(r.exchanges.empty());
+    EXPECT_EQ(r.total_dv, 0.0);
+    // a sample every 1/80 revolution from the epoch to the end
+    const double T = period(m.reference.omega());
+    EXPECT_NEAR(static_cast<double>(r.samples.size()), std::ceil(86400.0 / T * keep_samples_per_rev) + 1, 2.0);
+}
+
+TEST(keep, invalid_options_name_the_field) {
+    const Scenario sc = bundled();
+    KeepOptions k = *sc.campaign->keep;
+    auto throws = [&](KeepOptions o, const std::string& field) {
+        try {
+            (void)keep(truth_model(sc), sc.problem, o);
+            ADD_FAILURE() << field << ": no exception";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+        }
+    };
+    KeepOptions o = k;
+    o.box.radial = {5.0, -5.0};
+    throws(o, "box.radial");
+    o = k;
+    o.duration = max_keep_duration * 2;
+    throws(o, "duration");
+    o = k;
+    o.min_gap = -1.0;
+    throws(o, "min_gap");
+    o = k;
+    o.flight_hi = o.flight_lo;
+    throws(o, "flight_time");
+    o = k;
+    o.box.along_track = {-400.0, 50.0}; // the initial along-track position is 100 m
+    throws(o, "/campaign/box/along_track");
+}

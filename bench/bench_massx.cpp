@@ -2,6 +2,9 @@
 // repetitions and reports medians; docs/performance.md records the figures).
 
 #include "massx/campaign.hpp"
+#include "massx/commands.hpp"
+#include "massx/keep.hpp"
+#include "massx/scenario.hpp"
 #include "massx/drift_stop.hpp"
 #include "massx/error_budget.hpp"
 #include "massx/optimize.hpp"
@@ -11,6 +14,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 using namespace massx;
 
@@ -133,6 +137,21 @@ void BM_truth_retarget(benchmark::State& state) {
     }
 }
 
+/// configs/campaign-keep.json: 30 days at 500 km in two-body + J2 + drag, the box held by
+/// exchanges planned in CW and retargeted in truth (issue 14, the goal keep).
+void BM_campaign_keep_30_days(benchmark::State& state) {
+    const Scenario sc = load_scenario(std::string(MASSX_SOURCE_DIR) + "/configs/campaign-keep.json");
+    const TruthModel m = truth_model(sc);
+    std::size_t exchanges = 0;
+    for (auto _ : state) {
+        KeepResult r = keep(m, sc.problem, *sc.campaign->keep);
+        if (!r.held) throw std::runtime_error("keep: not held");
+        exchanges = r.exchanges.size();
+        benchmark::DoNotOptimize(r);
+    }
+    state.counters["exchanges"] = static_cast<double>(exchanges);
+}
+
 } // namespace
 
 BENCHMARK(BM_optimize_closest)->Unit(benchmark::kMicrosecond);
@@ -145,4 +164,5 @@ BENCHMARK(BM_truth_fly_plan_10_revs)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_truth_fly_plan_no_drift)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_truth_retarget)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_campaign_reshape_two_exchanges)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_campaign_keep_30_days)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -4,6 +4,9 @@
   plot.py exchange TRAJ.csv OUT.png [--title T]  bodies during the exchange (Figs. 3, 5, 7-10)
   plot.py relative TRAJ.csv OUT.png [--title T]  relative trajectory afterwards (Figs. 4, 6)
   plot.py compare OUT.png TRAJ.csv[=LABEL] ...    relative orbits with projections (Fig. 11)
+  plot.py keep TRAJ.csv OUT.png [--title T]      a campaign keep: the three components of the
+                                                  relative position against time, the box and
+                                                  the exchanges marked
   plot.py sweep ROWS.jsonl OUT.png --x POINTER [--y POINTER] --z RESULT [--title T]
                                                   a result of a sweep: a colour map over two
                                                   axes, a line over one
@@ -222,6 +225,47 @@ def plot_campaign(path, out, title):
     finish(fig, axes, frame, out)
 
 
+def plot_keep(path, out, title):
+    """A keep (massx campaign with goal keep, --trajectory): along-track, cross-track and radial
+    separation against time in days, the box's limits dashed, every throw marked."""
+    with open(path) as f:
+        lines = f.readlines()
+    head = "".join(l for l in lines if l.startswith("#"))
+    if "campaign keep trajectory" not in head:
+        sys.exit(f"{path}: not a massx campaign keep trajectory")
+    scenario = re.search(r"of scenario (\S+?):", head)
+    box = {k: (float(a), float(b)) for k, a, b in
+           re.findall(r"(along_track|cross_track|radial) \[([-0-9.eE+]+), ([-0-9.eE+]+)\]", head)}
+    ev = [(a, float(te), b, float(tm)) for a, te, b, tm in
+          re.findall(r"(\w+) throws at ([-0-9.eE+]+) s, (\w+) catches at ([-0-9.eE+]+) s", head)]
+    rows = list(csv.DictReader(l for l in lines if not l.startswith("#")))
+    if not rows or len(box) != 3:
+        sys.exit(f"{path}: not a massx campaign keep trajectory")
+    days = [float(r["t"]) / 86400.0 for r in rows]
+    fig, axes = plt.subplots(3, 1, figsize=SIZE, sharex=True, gridspec_kw={"height_ratios": [2, 1, 1]})
+    names = {"along_track": "along-track", "cross_track": "cross-track", "radial": "radial"}
+    for ax, key in zip(axes, ["along_track", "cross_track", "radial"]):
+        ax.plot(days, [float(r[key]) for r in rows], color="tab:purple", lw=0.6)
+        lo, hi = box[key]
+        for v in (lo, hi):
+            ax.axhline(v, color="tab:red", ls="--", lw=1.2)
+        ax.set_ylabel(f"{names[key]} [m]")
+        ax.set_ylim(lo - 0.15 * (hi - lo), hi + 0.15 * (hi - lo))
+        for k, (a, te, b, tm) in enumerate(ev):
+            ax.axvline(te / 86400.0, color="tab:blue" if a == "thrower" else "tab:green", lw=0.8, alpha=0.7)
+        ax.grid(True, alpha=0.3)
+    axes[0].plot([], [], color="tab:red", ls="--", label="box")
+    axes[0].plot([], [], color="tab:blue", label="throw: thrower to catcher")
+    axes[0].plot([], [], color="tab:green", label="throw: catcher to thrower")
+    axes[0].legend(loc="upper right", fontsize=8, ncol=3)
+    axes[-1].set_xlabel("time [days]")
+    name = scenario.group(1) if scenario else ""
+    fig.suptitle(textwrap.fill(title or f"{name}: the thrower about the catcher (catcher's frame), "
+                               f"{len(ev)} exchanges", 80), fontsize=11)
+    fig.tight_layout()
+    save(fig, out)
+
+
 def plot_compare(out, specs, title):
     fig, *axes = views(title or "relative trajectories after the exchange")
     frame = "paper"
@@ -325,7 +369,7 @@ def plot_sweep(path, out, x, y, z, title):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("kind", choices=["exchange", "relative", "compare", "sweep", "campaign"])
+    ap.add_argument("kind", choices=["exchange", "relative", "compare", "sweep", "campaign", "keep"])
     ap.add_argument("args", nargs="+")
     ap.add_argument("--title", default=None)
     ap.add_argument("--x", help="sweep: JSON pointer on the horizontal axis")
@@ -343,7 +387,7 @@ def main():
     else:
         if len(a.args) != 2:
             ap.error(f"{a.kind} TRAJ.csv OUT.png")
-        {"exchange": plot_exchange, "relative": plot_relative, "campaign": plot_campaign}[a.kind](
+        {"exchange": plot_exchange, "relative": plot_relative, "campaign": plot_campaign, "keep": plot_keep}[a.kind](
             a.args[0], a.args[1], a.title)
 
 

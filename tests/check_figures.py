@@ -28,11 +28,15 @@ with tempfile.TemporaryDirectory() as d:
     camp = os.path.join(d, "campaign.csv")
     subprocess.run([massx, "campaign", os.path.join(root, "configs/campaign-reshape.json"), "--trajectory", camp],
                    check=True, stdout=subprocess.DEVNULL)
-    cases = {"exchange": [traj], "relative": [traj], "compare": None, "campaign": None}
+    keep = os.path.join(d, "keep.csv")
+    subprocess.run([massx, "campaign", os.path.join(root, "configs/campaign-keep.json"), "--trajectory", keep],
+                   check=True, stdout=subprocess.DEVNULL)
+    cases = {"exchange": [traj], "relative": [traj], "compare": None, "campaign": None, "keep": None}
     for kind in cases:
         png = os.path.join(d, kind + ".png")
         args = ([py, plot, kind, png, traj + "=a", traj + "=b"] if kind == "compare" else
-                [py, plot, kind, camp, png] if kind == "campaign" else [py, plot, kind, traj, png])
+                [py, plot, kind, camp, png] if kind == "campaign" else
+                [py, plot, kind, keep, png] if kind == "keep" else [py, plot, kind, traj, png])
         subprocess.run(args, check=True)
         data = open(png, "rb").read()
         assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{kind}: not a PNG"
@@ -64,4 +68,4 @@ with tempfile.TemporaryDirectory() as d:
         w, h = struct.unpack(">II", data[16:24])
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and (w, h) == (1200, 900), f"{kind}: {w} x {h}"
         print(f"{kind}: {w} x {h}, {len(data)} bytes")
-print("6 passed, 0 failed")
+print("7 passed, 0 failed")

@@ -42,6 +42,8 @@ void validate(const KeepOptions& o) {
             fmt::format("flight_time: needs 0 <= lo < hi, finite, got [{}, {}]", o.flight_lo, o.flight_hi));
     if (!(o.max_throw_speed > 0.0))
         throw std::invalid_argument(fmt::format("max_throw_speed: must be positive, got {}", o.max_throw_speed));
+    if (o.objective == Objective::min_time)
+        throw std::invalid_argument("objective: a keep plans min-dv or closest exchanges, not min-time");
     if (o.drift_revs < 1 || o.drift_revs > max_truth_revs)
         throw std::invalid_argument(fmt::format("drift_revs: must be in [1, {}], got {}", max_truth_revs, o.drift_revs));
 }
@@ -255,7 +257,7 @@ class Keeper {
         w.flight_lo = o_.flight_lo;
         w.flight_hi = o_.flight_hi;
         if (std::isfinite(o_.max_throw_speed)) w.max_throw_speed = o_.max_throw_speed;
-        const OptimizeResult opt = optimize(q, Objective::min_dv, w);
+        const OptimizeResult opt = optimize(q, o_.objective, w);
         if (opt.status != OptimizeStatus::ok || opt.optima.empty()) {
             fail(r, fmt::format("at t = {:.1f} s no drift-stopping throw exists in CW ({}: {})", t,
                                 to_string(opt.status), opt.reason));

@@ -257,9 +257,9 @@ std::string problem_path(const ProblemError& e, Frame frame, std::string_view om
 }
 
 
-constexpr std::array<std::string_view, 13> campaign_keys{
+constexpr std::array<std::string_view, 14> campaign_keys{
     "goal", "model", "target", "max_exchanges", "min_gap", "max_throw_speed", "flight_time",
-    "horizon", "tolerance", "isp", "box", "duration", "drift_revs"};
+    "horizon", "tolerance", "isp", "box", "duration", "drift_revs", "objective"};
 constexpr std::array<std::string_view, 4> target_keys{"A", "B", "phi_deg", "psi_deg"};
 constexpr std::array<std::string_view, 3> box_keys{"along_track", "cross_track", "radial"};
 
@@ -294,6 +294,13 @@ KeepOptions read_keep(const Reader& c, const Scenario& sc) {
             fail(sc.source, c.at("drift_revs"), fmt::format("must be an integer in [1, {}], got {}", max_truth_revs, v));
         k.drift_revs = static_cast<int>(v);
     }
+    if (c.has("objective")) {
+        const std::string ob = c.string("objective", true);
+        if (ob != "min-dv" && ob != "closest")
+            fail(sc.source, c.at("objective"),
+                 fmt::format("unknown objective \"{}\" for keep (one of: min-dv, closest)", ob));
+        k.objective = ob == "closest" ? Objective::closest : Objective::min_dv;
+    }
     if (c.has("max_exchanges")) {
         const double v = c.number("max_exchanges");
         if (!(v >= 1 && v <= max_keep_exchanges) || std::floor(v) != v)
@@ -326,7 +333,7 @@ CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
                  "required by the goal keep (it is flown in the truth model; the reference orbit's inclination, deg)");
         s.keep = read_keep(c, sc);
     } else {
-        for (const char* k : {"box", "duration", "drift_revs"})
+        for (const char* k : {"box", "duration", "drift_revs", "objective"})
             if (c.has(k)) fail(sc.source, c.at(k), "is a key of the goal \"keep\", not of \"reshape\"");
         }
     if (!keep) {

@@ -271,9 +271,15 @@ def test_states_are_propagates(config):
         assert np.array_equal(x[:, :3], s["position"]) and np.array_equal(x[:, 3:], s["velocity"])
 
 
+def omega_of(d):
+    """The scenario's mean motion: given, or sqrt(mu / r^3) of its radius (Earth's mu by default)."""
+    o = d["orbit"]
+    return o["mean_motion"] if "mean_motion" in o else np.sqrt(o.get("mu", 3.986004418e14) / o["radius"] ** 3)
+
+
 def throw_dv_numpy(d, te, tm):
     """Eq. (8) by another route: expm STM, numpy's solve; paper frame, dict scenario."""
-    w = d["orbit"]["mean_motion"]
+    w = omega_of(d)
     f = system_matrix(w)
     t0 = d.get("epoch", 0)
     xt = np.array(d["thrower"]["position"] + d["thrower"]["velocity"], float)
@@ -312,7 +318,7 @@ def test_drift_stop_dvx_over_payload_mass(config):
     masses = np.array([[0.25, 1.0], [2.0, 7.5]])
     v = massx.drift_stop_dvx(sc, masses)
     assert v.shape == masses.shape
-    w = d["orbit"]["mean_motion"]
+    w = omega_of(d)
     c = d.get("catcher", {})
     mt, mc = d["thrower"]["mass"], c.get("mass", d["thrower"]["mass"])
     c1 = lambda pos, vel: vel[0] / w + 2 * pos[2]  # eq. (4), C1 = x'/w + 2 z

@@ -13,8 +13,9 @@
 ///  1. the CW problem at t: a circular Kepler reference through the catching satellite (the one
 ///     without the payload) at t, radius |r|, its orbit plane and argument of latitude; both
 ///     satellites' states mapped into it (inertial_to_cw);
-///  2. the cheapest drift-stopping throw in CW: optimize(min-dv) with t_e in one revolution from
-///     max(t, last catch + min_gap), the flight window and the throw-speed limit;
+///  2. the drift-stopping throws in CW: optimize (min-dv: the cheapest; or closest: the size of
+///     the relative orbit kept) with t_e in one revolution from max(t, last catch + min_gap), the
+///     flight window and the throw-speed limit;
 ///  3. each CW optimum in turn, cheapest first (at most keep_max_candidates): retargeted in
 ///     truth (truth.hpp's retarget: it hits the catcher to retarget_miss_tol and stops the truth
 ///     drift over drift_revs revolutions), then flown with the box checked from t to
@@ -74,6 +75,9 @@ struct KeepOptions {
     double flight_lo = 0.0, flight_hi = 0.0; ///< s, every flight time t_m − t_e
     double max_throw_speed = std::numeric_limits<double>::infinity(); ///< m/s
     int drift_revs = 10;    ///< revolutions the truth drift after each catch is measured over
+    /// How each exchange is chosen among the drift-stopping throws: min_dv (the cheapest throw,
+    /// the default) or closest (the relative orbit's size kept as it is at the planning time).
+    Objective objective = Objective::min_dv;
     std::size_t max_exchanges = max_keep_exchanges; ///< the keep fails when it needs more
 };
 

@@ -19,8 +19,11 @@
 ///                 "seed"} (error-budget)
 ///   campaign     {"goal": "reshape", "model": "cw", "target": {"A", "B" m, "phi_deg",
 ///                 "psi_deg"}, "max_exchanges", "min_gap" s, "max_throw_speed" m/s,
-///                 "flight_time": [lo, hi] s, "horizon" s, "tolerance" m, "isp" s} (campaign;
-///                 docs/campaign.md)
+///                 "flight_time": [lo, hi] s, "horizon" s, "tolerance" m, "isp" s}, or
+///                 {"goal": "keep", "model": "truth", "box": {"along_track", "cross_track",
+///                 "radial": L or [lo, hi] m}, "duration" s, "objective", "drift_revs",
+///                 "max_exchanges", "min_gap", "max_throw_speed", "flight_time", "isp"}
+///                 (campaign; docs/campaign.md)
 
 #include "massx/keep.hpp"
 #include "massx/error_budget.hpp"

@@ -152,8 +152,8 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
     j["box"] = {{"along_track", axis(k.box.along_track)}, {"cross_track", axis(k.box.cross_track)},
                 {"radial", axis(k.box.radial)}};
     j["duration"] = k.duration;
-    j["limits"] = {{"min_gap", k.min_gap}, {"flight_time", json::array({k.flight_lo, k.flight_hi})},
-                   {"drift_revs", k.drift_revs}};
+    j["limits"] = {{"max_exchanges", k.max_exchanges}, {"min_gap", k.min_gap}, {"flight_time", json::array({k.flight_lo, k.flight_hi})},
+                   {"drift_revs", k.drift_revs}, {"objective", std::string(to_string(k.objective))}};
     if (std::isfinite(k.max_throw_speed)) j["limits"]["max_throw_speed"] = k.max_throw_speed;
     j["met"] = r.held;
     if (!r.held) j["reason"] = r.reason;

@@ -108,6 +108,11 @@ massx_cli(campaign.unreachable 1 "goal NOT met: no sequence of at most 2 exchang
 massx_cli(campaign.unreachable_json 1 "\"met\": false,.*\"reason\": \"no sequence.*\"violations\": \\[.*\"constraint\""
           campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_unreachable.json --json)
 massx_cli(campaign.no_block 2 "/campaign: required by campaign" campaign ${CFG}/paper-3.json)
+# a reshape flown in truth: the CW sequence retargeted exchange by exchange
+massx_cli(campaign.reshape_truth 0 "in truth .two-body \\+ J2 gravity., each throw retargeted.*2 catcher -> thrower t_e 3428.275 s, t_m 4355.5.*in truth: total throw speed 1.50.*final A = 101.3.*B = 98.1"
+          campaign ${CFG}/campaign-reshape-iss.json)
+massx_cli(campaign.reshape_truth_json 0 "\"sequence\": \\[.*\"miss_norm\".*\"cw\": {.*\"truth_model\": {.*\"ok\": true"
+          campaign ${CFG}/campaign-reshape-iss.json --json)
 # the goal keep: the bundled 30 days, its JSON and trajectory, a box that cannot be held
 set(KEEP ${CFG}/campaign-keep.json)
 massx_cli(campaign.keep_text 0 "HELD: no violation in [0-9]+ samples; [0-9]+ exchanges, total throw speed.*propellant equivalent.*thrower -> catcher"

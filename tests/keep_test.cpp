@@ -38,6 +38,7 @@ Vec3 accel(const Vec3& r, const Vec3& v, double bc) {
     a[0] += -f * r[0] * (1 - 5 * z2);
     a[1] += -f * r[1] * (1 - 5 * z2);
     a[2] += -f * r[2] * (3 - 5 * z2);
+    if (bc == 0.0) return a;
     const Vec3 vr = v - Vec3(-WE * r[1], WE * r[0], 0.0);
     return a - 0.5 * density(rn - RE) * bc * vr.norm() * vr;
 }
@@ -78,22 +79,47 @@ double excess(const KeepBox& b, const Vec3& x) {
 }
 
 struct ReplayResult {
-    double worst_excess = 0.0; ///< m, over the test's samples
+    double worst_excess = 0.0; ///< m, over the test's samples (with a box)
     double worst_miss = 0.0;   ///< m, payload − catcher at each catch
-    double worst_at_catch = 0.0; ///< m, the test's relative position at each catch against the library's sample
+    std::vector<double> misses;    ///< payload − catcher at each catch, m
+    std::vector<Vec3> at_catch;    ///< the test's relative position just before each catch
+    std::vector<State> after_catch; ///< the test's relative state just after each catch
     double worst_dv_to = 0.0;  ///< m/s, the catcher's velocity change against the library's
     double worst_dv_from = 0.0; ///< m/s, the thrower's recoil against −(m/M) δv
     std::size_t samples = 0;
 };
 
-/// Replays r's exchanges from the problem's initial inertial states over the whole duration.
-ReplayResult replay(const Scenario& sc, const TruthModel& m, const KeepResult& r) {
+/// One exchange to replay: who throws, when, and the throw in inertial axes; the library's
+/// velocity changes of the two satellites, to compare.
+struct Event {
+    int from = 0;
+    double t_e = 0.0, t_m = 0.0;
+    Vec3 dv_inertial = Vec3::Zero(), dv_from = Vec3::Zero(), dv_to = Vec3::Zero();
+    bool compare_dv = false;
+};
+
+/// Satellite 0 about 1 in 1's frame, rectilinear, with 1's rate |h|/r² (the test's own).
+State relative(const Y& y) {
+    const Vec3 r1 = pos(y, 1), v1 = vel(y, 1), h = r1.cross(v1);
+    const Vec3 er = r1.normalized(), en = h.normalized(), et = en.cross(er);
+    const Vec3 rho = pos(y, 0) - r1, w = vel(y, 0) - v1 - h.norm() / r1.squaredNorm() * en.cross(rho);
+    State s;
+    s << rho.dot(et), rho.dot(en), rho.dot(er), w.dot(et), w.dot(en), w.dot(er);
+    return s;
+}
+
+/// Replays the events from the problem's initial inertial states to t_end.
+ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<Event>& events, double t_end,
+                    const KeepBox* box) {
     const ExchangeProblem& p = sc.problem;
-    const KeepOptions& k = *sc.campaign->keep;
-    const DragModel& dm = *m.drag;
     const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
-    const std::array<double, 2> cda{dm.thrower.cd * dm.thrower.area, dm.catcher.cd * dm.catcher.area};
-    const double mp = p.payload_mass, cda_p = dm.payload.cd * dm.payload.area;
+    std::array<double, 2> cda{};
+    double cda_p = 0.0;
+    if (m.drag) {
+        cda = {m.drag->thrower.cd * m.drag->thrower.area, m.drag->catcher.cd * m.drag->catcher.area};
+        cda_p = m.drag->payload.cd * m.drag->payload.area;
+    }
+    const double mp = p.payload_mass;
     Y y{};
     const Inertial x0 = cw_to_inertial(m.reference, p.epoch, p.thrower.state);
     const Inertial x1 = cw_to_inertial(m.reference, p.epoch, p.catcher.state);
@@ -119,19 +145,12 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const KeepResult& r
             auto st = odeint::make_controlled(1e-13 * 7e6, 1e-13, odeint::runge_kutta_fehlberg78<Y>());
             odeint::integrate_adaptive(st, sys, y, t, tk, tk - t);
             t = tk;
-            out.worst_excess = std::max(out.worst_excess, excess(k.box, local(y)));
+            if (box) out.worst_excess = std::max(out.worst_excess, excess(*box, local(y)));
             ++out.samples;
         }
     };
-    auto sample_at = [&](double when) {
-        for (const KeepSample& s : r.samples)
-            if (s.t == when) return s.rho;
-        ADD_FAILURE() << "no library sample at " << when;
-        return Vec3(Vec3::Zero());
-    };
-    for (const KeepExchange& x : r.exchanges) {
+    for (const Event& x : events) {
         EXPECT_EQ(x.from, holder) << "the holder of the payload throws it";
-        EXPECT_EQ(x.to, 1 - holder);
         fly_to(x.t_e);
         const auto h = static_cast<std::size_t>(holder), c = 1 - h;
         // the throw: the payload leaves with the holder's velocity plus δv, the holder recoils
@@ -139,23 +158,38 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const KeepResult& r
         for (std::size_t i = 0; i < 6; ++i) y[12 + i] = y[6 * h + i];
         set_vel(y, 2, vh + x.dv_inertial);
         const Vec3 recoil = -(mp / mass[h]) * x.dv_inertial;
-        out.worst_dv_from = std::max(out.worst_dv_from, (x.dv_from - recoil).norm());
+        if (x.compare_dv) out.worst_dv_from = std::max(out.worst_dv_from, (x.dv_from - recoil).norm());
         set_vel(y, h, vh + recoil);
         set_bc(true);
         fly_to(x.t_m);
         // the catch: inelastic, momentum conserved
         out.worst_miss = std::max(out.worst_miss, (pos(y, 2) - pos(y, c)).norm());
-        // (the library's sample at the catch is taken in the catcher's frame just before it)
-        out.worst_at_catch = std::max(out.worst_at_catch, (local(y) - sample_at(x.t_m)).norm());
+        out.misses.push_back((pos(y, 2) - pos(y, c)).norm());
+        out.at_catch.push_back(local(y));
         const Vec3 vc = vel(y, c), vc1 = (mass[c] * vc + mp * vel(y, 2)) / (mass[c] + mp);
-        out.worst_dv_to = std::max(out.worst_dv_to, (x.dv_to - (vc1 - vc)).norm());
+        if (x.compare_dv) out.worst_dv_to = std::max(out.worst_dv_to, (x.dv_to - (vc1 - vc)).norm());
         set_vel(y, c, vc1);
         for (std::size_t i = 12; i < 18; ++i) y[i] = 0.0;
         holder = 1 - holder;
         set_bc(false);
+        out.after_catch.push_back(relative(y));
     }
-    fly_to(p.epoch + k.duration);
+    fly_to(t_end);
     return out;
+}
+
+std::vector<Event> events_of(const KeepResult& r) {
+    std::vector<Event> ev;
+    for (const KeepExchange& x : r.exchanges) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial, x.dv_from, x.dv_to, true});
+    return ev;
+}
+
+/// The library's relative position at a time it sampled.
+Vec3 sample_at(const KeepResult& r, double when) {
+    for (const KeepSample& s : r.samples)
+        if (s.t == when) return s.rho;
+    ADD_FAILURE() << "no library sample at " << when;
+    return Vec3::Zero();
 }
 
 Scenario bundled() { return load_scenario(std::string(MASSX_SOURCE_DIR) + "/configs/campaign-keep.json"); }
@@ -170,7 +204,11 @@ TEST(keep, thirty_days_replayed_in_an_independent_truth_propagation) {
     EXPECT_TRUE(r.held) << r.reason;
     EXPECT_TRUE(r.violations.empty());
     ASSERT_GE(r.exchanges.size(), 5u) << "30 days of differential drag need exchanges";
-    const ReplayResult rp = replay(sc, m, r);
+    const ReplayResult rp = replay(sc, m, events_of(r), sc.problem.epoch + sc.campaign->keep->duration,
+                                   &sc.campaign->keep->box);
+    double worst_at_catch = 0.0;
+    for (std::size_t i = 0; i < r.exchanges.size(); ++i)
+        worst_at_catch = std::max(worst_at_catch, (rp.at_catch[i] - sample_at(r, r.exchanges[i].t_m)).norm());
     // the box: the test's 200 samples per revolution against the library's 80 (a peak between
     // two of them is at most 7.7e-4 A = 0.04 m higher for A = 50 m)
     EXPECT_LE(rp.worst_excess, 0.0) << rp.worst_excess << " m outside, " << rp.samples << " samples";
@@ -183,12 +221,12 @@ TEST(keep, thirty_days_replayed_in_an_independent_truth_propagation) {
     // a revolution, placed differently by the two step sequences). 1e-6 m over 30 days is
     // below that floor; the capture radius is 1 m.
     EXPECT_LT(rp.worst_miss, 5e-3) << "the retargeted throws hit in the replay too";
-    EXPECT_LT(rp.worst_at_catch, 5e-3) << "the relative position at each catch";
+    EXPECT_LT(worst_at_catch, 5e-3) << "the relative position at each catch";
     EXPECT_LT(rp.worst_dv_from, 1e-12) << "the thrower recoils by -(m/M) dv";
     EXPECT_LT(rp.worst_dv_to, 1e-6) << "the catcher's velocity change conserves momentum";
     std::cout << "keep: " << r.exchanges.size() << " exchanges, total throw speed " << r.total_dv
               << " m/s; replay: worst excess " << rp.worst_excess << " m, miss " << rp.worst_miss
-              << " m, at the catches " << rp.worst_at_catch << " m, dv_to " << rp.worst_dv_to << " m/s\n";
+              << " m, at the catches " << worst_at_catch << " m, dv_to " << rp.worst_dv_to << " m/s\n";
 }
 
 TEST(keep, every_exchange_stops_the_truth_drift_and_respects_the_limits) {
@@ -276,4 +314,40 @@ TEST(keep, invalid_options_name_the_field) {
     o = k;
     o.box.along_track = {-400.0, 50.0}; // the initial along-track position is 100 m
     throws(o, "/campaign/box/along_track");
+}
+
+TEST(keep, a_reshape_flown_in_truth_replays_to_a_micrometre) {
+    // configs/campaign-reshape-iss.json: the two-exchange reshape of paper-3, flown in two-body
+    // + J2 at i = 51.6 deg, each throw retargeted (the last also to stop the drift)
+    const Scenario sc = load_scenario(std::string(MASSX_SOURCE_DIR) + "/configs/campaign-reshape-iss.json");
+    const CampaignSpec& cs = *sc.campaign;
+    ASSERT_EQ(cs.model, "truth");
+    const ReshapeResult rs = reshape(sc.problem, cs.target, cs.limits, cs.options);
+    ASSERT_TRUE(rs.found) << rs.reason;
+    const TruthModel m = truth_model(sc);
+    const TruthCampaign tc = fly_campaign_in_truth(m, sc.problem, rs.best.flight, cs.drift_revs);
+    ASSERT_TRUE(tc.ok) << tc.reason;
+    ASSERT_EQ(tc.steps.size(), 2u);
+    std::vector<Event> ev;
+    for (const TruthCampaignStep& x : tc.steps) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial, {}, {}, false});
+    const ReplayResult rp = replay(sc, m, ev, tc.steps.back().t_m, nullptr);
+    for (std::size_t i = 0; i < tc.steps.size(); ++i) {
+        const TruthCampaignStep& x = tc.steps[i];
+        // the throw misses by what the library says it misses by (below 1e-4 m, the retargeting's aim)
+        EXPECT_NEAR(rp.misses[i], x.retarget.miss_norm, 1e-7) << "exchange " << i + 1;
+        EXPECT_LT((rp.after_catch[i].head<3>() - x.relative_after.head<3>()).norm(), 1e-6) << "exchange " << i + 1;
+        EXPECT_LT((rp.after_catch[i].tail<3>() - x.relative_after.tail<3>()).norm(), 1e-9) << "exchange " << i + 1;
+        EXPECT_LT(x.retarget.miss_norm, retarget_miss_tol);
+        // the earlier catches keep the plan's time; the last one moves to stop the drift
+        if (i + 1 < tc.steps.size()) EXPECT_EQ(x.t_m, x.t_m_cw);
+        EXPECT_EQ(x.t_e, rs.best.flight.steps[i].result.t_e);
+    }
+    EXPECT_LT(std::abs(tc.steps.back().drift_per_rev), retarget_drift_tol);
+    // the truth orbit is near the CW target, not on it: CW's own error at this size and height
+    EXPECT_NEAR(tc.steps.back().A, cs.target.A, 3.0);
+    EXPECT_NEAR(tc.steps.back().B, cs.target.B, 3.0);
+    std::cout << "reshape in truth: miss " << rp.worst_miss << " m; after the catches: "
+              << (rp.after_catch[0].head<3>() - tc.steps[0].relative_after.head<3>()).norm() << ", "
+              << (rp.after_catch[1].head<3>() - tc.steps[1].relative_after.head<3>()).norm() << " m; final A "
+              << tc.steps.back().A << " m, B " << tc.steps.back().B << " m\n";
 }

@@ -314,6 +314,72 @@ class Keeper {
 
 } // namespace
 
+TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& p, const CampaignFlight& f,
+                                    int drift_revs) {
+    if (drift_revs < 1 || drift_revs > max_truth_revs)
+        throw std::invalid_argument(fmt::format("drift_revs: must be in [1, {}], got {}", max_truth_revs, drift_revs));
+    if (!f.ok) throw std::invalid_argument("fly_campaign_in_truth: the CW campaign was not flown: " + f.reason);
+    validate(p);
+    const ReferenceOrbit& ref = m.reference;
+    TruthCampaign out;
+    std::array<Inertial, 2> x{cw_to_inertial(ref, p.epoch, p.thrower.state), cw_to_inertial(ref, p.epoch, p.catcher.state)};
+    const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
+    int holder = 0;
+    double t = p.epoch;
+    for (std::size_t i = 0; i < f.steps.size(); ++i) {
+        const CampaignStep& st = f.steps[i];
+        const int h = holder, c = 1 - h;
+        const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
+        if (st.from != h)
+            throw std::invalid_argument("fly_campaign_in_truth: exchange thrown by a satellite without the payload");
+        ExchangeProblem q;
+        q.omega = ref.omega();
+        q.epoch = t;
+        q.thrower = {mass[hi], inertial_to_cw(ref, t, x[hi])};
+        q.catcher = {mass[ci], inertial_to_cw(ref, t, x[ci])};
+        q.payload_mass = p.payload_mass;
+        TruthModel mm = m;
+        if (m.drag && h == 1) std::swap(mm.drag->thrower, mm.drag->catcher);
+        const bool last = i + 1 == f.steps.size();
+        const ExchangeResult& e = st.result;
+        TruthCampaignStep s;
+        s.from = h;
+        s.to = c;
+        s.dv_cw = e.thrown.dv;
+        s.t_m_cw = e.t_m;
+        // revs 0: the hit only (the drift of an intermediate orbit is the plan's to keep)
+        s.retarget = retarget(mm, q, e.t_e, e.t_m, e.thrown.dv, last ? drift_revs : 0);
+        if (!s.retarget.ok()) {
+            out.ok = false;
+            out.reason = fmt::format("exchange {} (t_e = {:.3f} s) cannot be retargeted in truth: {}", i + 1, e.t_e,
+                                     s.retarget.reason);
+            break;
+        }
+        const Retarget& rt = s.retarget;
+        s.t_e = rt.t_e;
+        s.t_m = rt.t_m;
+        s.dv = rt.dv;
+        const Mat3 ee = reference_axes(ref, rt.t_e);
+        s.dv_inertial = rt.dv[2] * ee.col(0) + rt.dv[0] * ee.col(1) + rt.dv[1] * ee.col(2);
+        const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, drift_revs);
+        x[hi] = fl.thrower_after;
+        x[ci] = fl.catcher_after;
+        s.drift_per_rev = fl.drift_per_rev;
+        s.relative_after = relative_state(x[0], x[1]);
+        s.after = constants_from_state(s.relative_after, 0.0, q.omega);
+        const Shape sh = shape(s.after);
+        s.A = sh.A;
+        s.B = sh.B;
+        out.total_dv += rt.dv.norm();
+        out.steps.push_back(s);
+        holder = c;
+        t = rt.t_m;
+    }
+    out.final = x;
+    out.holder = holder;
+    return out;
+}
+
 KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o, const KeepProgress& progress) {
     validate(o);
     validate(p);

@@ -288,12 +288,6 @@ KeepOptions read_keep(const Reader& c, const Scenario& sc) {
         fail(sc.source, c.at("duration"),
              fmt::format("{} s is {:.6g} days, beyond the {} days a keep simulates", k.duration, k.duration / 86400.0,
                          max_keep_duration / 86400.0));
-    if (c.has("drift_revs")) {
-        const double v = c.number("drift_revs");
-        if (!(v >= 1 && v <= max_truth_revs) || std::floor(v) != v)
-            fail(sc.source, c.at("drift_revs"), fmt::format("must be an integer in [1, {}], got {}", max_truth_revs, v));
-        k.drift_revs = static_cast<int>(v);
-    }
     if (c.has("objective")) {
         const std::string ob = c.string("objective", true);
         if (ob != "min-dv" && ob != "closest")
@@ -321,19 +315,27 @@ CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
     const bool keep = s.goal == "keep";
     s.model = keep ? "truth" : "cw";
     if (c.has("model")) s.model = c.string("model", true);
-    if (!keep && s.model != "cw")
-        fail(sc.source, c.at("model"),
-             fmt::format("unknown model \"{}\" for reshape (one of: cw; truth is not built yet)", s.model));
+    if (!keep && s.model != "cw" && s.model != "truth")
+        fail(sc.source, c.at("model"), fmt::format("unknown model \"{}\" for reshape (one of: cw, truth)", s.model));
+    if (c.has("drift_revs")) {
+        const double v = c.number("drift_revs");
+        if (!(v >= 1 && v <= max_truth_revs) || std::floor(v) != v)
+            fail(sc.source, c.at("drift_revs"), fmt::format("must be an integer in [1, {}], got {}", max_truth_revs, v));
+        if (s.model != "truth")
+            fail(sc.source, c.at("drift_revs"), "is a key of the truth model (\"model\": \"truth\")");
+        s.drift_revs = static_cast<int>(v);
+    }
     if (keep && s.model != "truth")
         fail(sc.source, c.at("model"),
              fmt::format("model \"{}\" for keep: a keep is flown in the truth model (one of: truth)", s.model));
+    if (s.model == "truth" && !sc.orientation.inclination_deg)
+        fail(sc.source, "/orbit/inclination_deg",
+             fmt::format("required by the {} (it is flown in the truth model; the reference orbit's inclination, deg)",
+                         keep ? "goal keep" : "model truth"));
     if (keep) {
-        if (!sc.orientation.inclination_deg)
-            fail(sc.source, "/orbit/inclination_deg",
-                 "required by the goal keep (it is flown in the truth model; the reference orbit's inclination, deg)");
         s.keep = read_keep(c, sc);
     } else {
-        for (const char* k : {"box", "duration", "drift_revs", "objective"})
+        for (const char* k : {"box", "duration", "objective"})
             if (c.has(k)) fail(sc.source, c.at(k), "is a key of the goal \"keep\", not of \"reshape\"");
         }
     if (!keep) {
@@ -398,6 +400,7 @@ CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
     }
     if (keep) {
         KeepOptions& k = *s.keep;
+        k.drift_revs = s.drift_revs;
         k.min_gap = l.min_gap;
         k.flight_lo = l.flight_lo;
         k.flight_hi = l.flight_hi;

@@ -31,6 +31,7 @@
 #include "massx/optimize.hpp"
 #include "massx/truth.hpp"
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <limits>
@@ -141,6 +142,38 @@ using KeepProgress = std::function<void(double, std::size_t)>;
 /// invalid options.
 [[nodiscard]] KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o,
                               const KeepProgress& progress = {});
+
+/// One exchange of a CW campaign flown again in the truth model.
+struct TruthCampaignStep {
+    int from = 0, to = 1;
+    double t_e = 0.0, t_m = 0.0;     ///< as flown (only the last catch is moved, to stop the drift)
+    Vec3 dv = Vec3::Zero();          ///< retargeted, the model's reference axes at t_e (paper frame)
+    Vec3 dv_cw = Vec3::Zero();       ///< the CW plan's
+    Vec3 dv_inertial = Vec3::Zero(); ///< retargeted, inertial
+    double t_m_cw = 0.0;             ///< the CW plan's catch
+    Retarget retarget;               ///< its status, miss and iterations
+    State relative_after = State::Zero(); ///< satellite 0 about 1 in 1's frame just after the catch
+    Constants after = Constants::Zero();  ///< CW constants of relative_after (rate: the reference's)
+    double A = 0.0, B = 0.0;
+    double drift_per_rev = 0.0;      ///< truth, over drift_revs after this catch, m/rev
+};
+
+struct TruthCampaign {
+    bool ok = true;     ///< every exchange retargeted
+    std::string reason; ///< else why, and the steps stop before the exchange that failed
+    std::vector<TruthCampaignStep> steps;
+    std::array<Inertial, 2> final{Inertial::Zero(), Inertial::Zero()}; ///< just after the last catch
+    int holder = 0;
+    double total_dv = 0.0; ///< Σ|δv_i| as flown, m/s
+};
+
+/// Flies a CW campaign (fly_campaign's, from the problem p in m's reference frame) in the truth
+/// model, exchange by exchange from the truth states at the previous catch: each throw
+/// retargeted (truth.hpp's retarget) so that it hits; the last one also so that the truth drift
+/// over drift_revs revolutions after it is zero (its t_m moves; the earlier t_m are the plan's).
+/// The satellites' roles, masses and drag follow the payload as in keep().
+[[nodiscard]] TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& p,
+                                                  const CampaignFlight& f, int drift_revs);
 
 /// The circular Kepler reference through a body's inertial state at t: radius |r|, the plane of
 /// r × v, argument of latitude of r, epoch t; mu of the model.

@@ -77,6 +77,7 @@ struct CampaignSpec {
     CampaignLimits limits;
     ReshapeOptions options;
     std::optional<KeepOptions> keep; ///< the goal keep's box, duration and limits
+    int drift_revs = 10; ///< truth: revolutions of the drift measured after a (the last) catch
     double isp = 220.0; ///< s, of the thrusters the propellant equivalent assumes
 };
 

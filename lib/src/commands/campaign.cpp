@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace massx {
 
@@ -285,6 +286,53 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     j["sequence"] = sequence_json(sc, f);
     j["total_dv"] = f.total_dv;
     j["final"] = orbit_json(f.final);
+    // the model truth: the CW sequence flown again in truth, each throw retargeted; the answer is
+    // then the truth one, the CW plan under "cw"
+    std::optional<TruthCampaign> tc;
+    std::string truth_text;
+    if (cs.model == "truth" && r.found) {
+        const TruthModel m = truth_model(sc);
+        tc = fly_campaign_in_truth(m, sc.problem, f, cs.drift_revs);
+        j["cw"] = {{"sequence", j["sequence"]}, {"total_dv", j["total_dv"]}, {"final", j["final"]}};
+        json seq = json::array();
+        for (const TruthCampaignStep& x : tc->steps) {
+            json cj = json::array();
+            for (int i = 0; i < 6; ++i) cj.push_back(x.after[i]);
+            seq.push_back({{"from", satellite(x.from)}, {"to", satellite(x.to)}, {"t_e", x.t_e}, {"t_m", x.t_m},
+                           {"flight_time", x.t_m - x.t_e}, {"dv", vec(from_paper(x.dv, sc.frame))},
+                           {"dv_norm", x.dv.norm()}, {"dv_inertial", vec(x.dv_inertial)},
+                           {"miss_norm", x.retarget.miss_norm}, {"retarget_iterations", x.retarget.iterations},
+                           {"cw", {{"t_m", x.t_m_cw}, {"dv", vec(from_paper(x.dv_cw, sc.frame))},
+                                   {"dv_norm", x.dv_cw.norm()}}},
+                           {"after", {{"C", cj}, {"A", x.A}, {"B", x.B}, {"drift_per_rev", x.drift_per_rev}}}});
+        }
+        j["sequence"] = seq;
+        j["total_dv"] = tc->total_dv;
+        j["truth_model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"drag", m.drag.has_value()}, {"rtol", m.rtol},
+                            {"drift_revs", cs.drift_revs}, {"ok", tc->ok}};
+        if (!tc->ok) j["truth_model"]["reason"] = tc->reason;
+        if (!tc->steps.empty()) {
+            const TruthCampaignStep& last = tc->steps.back();
+            j["final"] = {{"C", j["sequence"].back()["after"]["C"]}, {"A", last.A}, {"B", last.B},
+                          {"drift_per_rev", last.drift_per_rev}};
+        }
+        truth_text = fmt::format("  in truth ({} gravity{}), each throw retargeted to hit, the last to stop the "
+                                 "truth drift over {} revolutions:\n",
+                                 m.j2 ? "two-body + J2" : "two-body", m.drag ? " + drag" : "", cs.drift_revs);
+        for (std::size_t i = 0; i < tc->steps.size(); ++i) {
+            const TruthCampaignStep& x = tc->steps[i];
+            truth_text += fmt::format(
+                "  {:>2} {:<18} t_e {:.3f} s, t_m {:.3f} s ({:+.3f} s), |dv| {:.6f} m/s ({:+.2e}), miss {:.1e} m, "
+                "after: A = {:.3f} m, B = {:.3f} m, drift = {:.3e} m/rev\n",
+                i + 1, fmt::format("{} -> {}", satellite(x.from), satellite(x.to)), x.t_e, x.t_m, x.t_m - x.t_m_cw,
+                x.dv.norm(), x.dv.norm() - x.dv_cw.norm(), x.retarget.miss_norm, x.A, x.B, x.drift_per_rev);
+        }
+        truth_text += tc->ok ? fmt::format("  in truth: total throw speed {:.6f} m/s; final A = {:.3f} m, B = {:.3f} "
+                                           "m (target {} m, {} m), drift {:.3e} m/rev\n",
+                                           tc->total_dv, tc->steps.back().A, tc->steps.back().B, cs.target.A,
+                                           cs.target.B, tc->steps.back().drift_per_rev)
+                             : "  in truth: NOT flown: " + tc->reason + "\n";
+    }
     j["violations"] = violations_json(r.best.check, tol);
     j["propellant_equivalent"] = pj;
     json runners = json::array();
@@ -330,9 +378,13 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     for (const std::string& n : r.notes) text += "  note: " + n + "\n";
     text += fmt::format("  search: {} grid starts, {} local solves, {} evaluations\n", r.starts,
                         r.local_solves, r.evaluations);
+    text += truth_text;
     if (!r.found) {
         out.answered = false;
         out.reason = r.reason;
+    } else if (tc && !tc->ok) {
+        out.answered = false;
+        out.reason = tc->reason;
     }
     if (o.common.format() == Format::json) out.json = std::move(j);
     else out.text = std::move(text);

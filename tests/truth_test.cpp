@@ -40,22 +40,25 @@ double potential(const Vec3& r, bool j2) {
 }
 
 /// Kepler's problem in closed form: position and velocity at time t of the orbit
-/// (a, e, i, Ω, ω, mean anomaly M0 at t = 0), from Kepler's equation solved by Newton.
-Inertial kepler_state(double a, double e, double inc, double raan, double argp, double m0, double t) {
-    const double n = std::sqrt(MU / (a * a * a));
-    const double M = m0 + n * t;
-    double E = M;
+/// (a, e, i, Ω, ω, mean anomaly M0 at t = 0), from Kepler's equation solved by Newton, in the
+/// arithmetic of Real (double, or long double for the extended-precision check).
+template <class Real = double>
+Eigen::Matrix<Real, 6, 1> kepler_state(Real a, Real e, Real inc, Real raan, Real argp, Real m0, Real t) {
+    using V = Eigen::Matrix<Real, 3, 1>;
+    const Real n = std::sqrt(MU / (a * a * a));
+    const Real M = m0 + n * t;
+    Real E = M;
     for (int k = 0; k < 50; ++k) E -= (E - e * std::sin(E) - M) / (1 - e * std::cos(E));
-    const double b = a * std::sqrt(1 - e * e), d = 1 - e * std::cos(E);
-    const double x = a * (std::cos(E) - e), y = b * std::sin(E);
-    const double vx = -a * n * std::sin(E) / d, vy = b * n * std::cos(E) / d;
-    const Vec3 P(std::cos(raan) * std::cos(argp) - std::sin(raan) * std::sin(argp) * std::cos(inc),
+    const Real b = a * std::sqrt(1 - e * e), d = 1 - e * std::cos(E);
+    const Real x = a * (std::cos(E) - e), y = b * std::sin(E);
+    const Real vx = -a * n * std::sin(E) / d, vy = b * n * std::cos(E) / d;
+    const V P(std::cos(raan) * std::cos(argp) - std::sin(raan) * std::sin(argp) * std::cos(inc),
                  std::sin(raan) * std::cos(argp) + std::cos(raan) * std::sin(argp) * std::cos(inc),
                  std::sin(argp) * std::sin(inc));
-    const Vec3 Q(-std::cos(raan) * std::sin(argp) - std::sin(raan) * std::cos(argp) * std::cos(inc),
+    const V Q(-std::cos(raan) * std::sin(argp) - std::sin(raan) * std::cos(argp) * std::cos(inc),
                  -std::sin(raan) * std::sin(argp) + std::cos(raan) * std::cos(argp) * std::cos(inc),
                  std::cos(argp) * std::sin(inc));
-    Inertial s;
+    Eigen::Matrix<Real, 6, 1> s;
     s << x * P + y * Q, vx * P + vy * Q;
     return s;
 }
@@ -98,10 +101,8 @@ TEST(truth, two_body_against_keplers_equation) {
     // 3.6e-4, 1e-14: 3.2e-5, 3e-15: 7.2e-6, 1e-15: 1.9e-6) and stops at 1.5e-6 m (3e-16): the
     // rounding floor of double-precision positions of 7e6 m (ulp 1e-9 m) and velocities over the
     // steps, which the along-track error integrates. The 1e-6 m that issue 12 asks is below it.
-    // The same RKF78 on 80-bit long double states (a scratch program, not in massx) gives 3.0e-5
-    // (1e-14), 8.5e-6 (3e-15), 2.7e-6 (1e-15) and 8.3e-7 m (3e-16): at 1e-15 the error is still
-    // truncation, and only a tolerance that double precision cannot honour reaches 1e-6 m. Exact
-    // time steps (t + h representable) do not help in double: 2.1e-6 m at 1e-15.
+    // Exact time steps (t + h representable) do not help in double: 2.1e-6 m at 1e-15 (a
+    // scratch program). Long double states (TruthModel::extended) do: the next test.
     TruthModel fine = model(false, 1e-15);
     const double err_fine = (fly(fine, {x0}, 0.0, 10 * T)[0].head<3>() - want.head<3>()).norm();
     EXPECT_LT(err_fine, 5e-6) << err_fine;
@@ -116,6 +117,40 @@ TEST(truth, two_body_against_keplers_equation) {
     const auto both = fly(m, {x0, y0}, 0.0, 10 * T);
     const Vec3 sep = both[1].head<3>() - both[0].head<3>(), sep_want = ywant.head<3>() - want.head<3>();
     EXPECT_LT((sep - sep_want).norm(), 1e-4) << (sep - sep_want).norm() << " of " << sep_want.norm();
+}
+
+TEST(truth, extended_precision_is_within_a_micrometre_of_keplers_equation_after_10_revolutions) {
+    // issue 12's 1e-6 m after 10 revolutions, which double precision cannot reach (above). The
+    // expected position is Kepler's equation solved in long double (it differs from the double
+    // solution by 1.6e-8 m here). Measured error, two-body, fly of one body over 10 T
+    // (x86-64, long double = 80-bit x87):
+    //   rtol     double     extended
+    //   1e-12    4.4e-3     4.4e-3
+    //   1e-14    3.2e-5     3.0e-5
+    //   1e-15    1.9e-6     2.6e-6
+    //   3e-16    1.5e-6     7.9e-7
+    //   1e-16    4.5e-6     3.2e-7
+    //   3e-17    1.6e-6     1.6e-7
+    //   1e-17    4.0e-6     1.2e-7
+    // Double stops at ~1.5e-6 m whatever the tolerance; extended goes on falling with it. Its
+    // floor of ~1e-7 m is the start itself: x0 rounded to double (3e-10 m, 9e-13 m/s) is a
+    // slightly different orbit (δa ~ 1e-9 m, ~1e-7 m along-track after 10 revolutions).
+    const double a = 7.2e6, e = 0.05, inc = 0.9, raan = 0.4, argp = 1.3;
+    const double T = 2 * pi * std::sqrt(a * a * a / MU);
+    const Inertial x0 = kepler_state(a, e, inc, raan, argp, 0.2, 0.0);
+    using L = long double;
+    const Eigen::Matrix<L, 3, 1> want = kepler_state<L>(a, e, inc, raan, argp, 0.2, 10 * T).head<3>();
+    auto error = [&](bool extended, double rtol) {
+        TruthModel m = model(false, rtol);
+        m.extended = extended;
+        const Inertial x1 = fly(m, {x0}, 0.0, 10 * T)[0];
+        return static_cast<double>((x1.head<3>().cast<L>() - want).norm());
+    };
+    const double extended = error(true, 1e-16);
+    EXPECT_LT(extended, 1e-6) << extended;
+    // the 1e-6 m decides: double at the same tolerance does not meet it
+    const double plain = error(false, 1e-16);
+    EXPECT_GT(plain, 1e-6) << plain;
 }
 
 TEST(truth, j2_conserves_energy_and_polar_angular_momentum) {
@@ -253,6 +288,41 @@ TEST(truth, retargeted_plan_hits_and_stops_the_drift_in_an_integration_of_its_ow
                                rhs, y, 0.0, r.t_m, 10.0);
     const Vec3 miss(y[12] - y[6], y[13] - y[7], y[14] - y[8]);
     EXPECT_LT(miss.norm(), 1e-3) << miss.transpose();
+}
+
+TEST(truth, extended_precision_flies_the_plan_as_double_does) {
+    // every integration of a plan (fly for the flight, drift_samples for the drift after the
+    // catch, truth_min_distance, truth_trajectory) in long double: the same answers as double
+    // to the integration's error at rtol 1e-12 (measured: ≤ 3e-7 m; the step sequences differ),
+    // far below the 1e-4 m and 1e-3 m/rev the re-targeting works to, J2 and drag included
+    TruthModel m = model(true);
+    DragModel d;
+    d.thrower = d.catcher = {2.2, 0.04};
+    d.payload = {2.2, 0.01};
+    m.drag = d;
+    ExchangeProblem p = test::paper21();
+    p.omega = m.reference.omega();
+    const ExchangeResult ex = exchange(p, 0.0, 8070.0);
+    ASSERT_TRUE(ex.ok());
+    TruthModel x = m;
+    x.extended = true;
+    const TruthFlight a = fly_plan(m, p, 0.0, 8070.0, ex.thrown.dv, 3), b = fly_plan(x, p, 0.0, 8070.0, ex.thrown.dv, 3);
+    EXPECT_GT(a.miss_norm, 1.0); // a real miss, compared to its rounding
+    EXPECT_LT((a.miss - b.miss).norm(), 1e-5) << (a.miss - b.miss).transpose();
+    EXPECT_NEAR(a.drift_per_rev, b.drift_per_rev, 1e-5);
+    ASSERT_EQ(a.sample_along.size(), b.sample_along.size());
+    for (std::size_t k = 0; k < a.sample_along.size(); ++k) EXPECT_NEAR(a.sample_along[k], b.sample_along[k], 1e-5) << k;
+    const Approach ca = truth_min_distance(m, p, 0.0, 8070.0, ex.thrown.dv, 2.0);
+    const Approach cb = truth_min_distance(x, p, 0.0, 8070.0, ex.thrown.dv, 2.0);
+    EXPECT_NEAR(ca.distance, cb.distance, 1e-5);
+    EXPECT_NEAR(ca.t, cb.t, 1e-3);
+    const auto ta = truth_trajectory(m, p, 0.0, 8070.0, ex.thrown.dv, 1, 60.0);
+    const auto tb = truth_trajectory(x, p, 0.0, 8070.0, ex.thrown.dv, 1, 60.0);
+    ASSERT_EQ(ta.size(), tb.size());
+    for (std::size_t k = 0; k < ta.size(); ++k) {
+        ASSERT_EQ(ta[k].t, tb[k].t);
+        EXPECT_LT((ta[k].state - tb[k].state).head<3>().norm(), 1e-4) << k;
+    }
 }
 
 TEST(truth, drift_samples_match_an_integration_stopped_at_each_sample) {

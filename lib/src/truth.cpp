@@ -67,18 +67,28 @@ State inertial_to_cw(const ReferenceOrbit& ref, double t, const Inertial& x) {
     return s;
 }
 
-Vec3 gravity(const TruthModel& m, const Vec3& r) {
+namespace {
+
+template <class Real> using Vec3_ = Eigen::Matrix<Real, 3, 1>;
+
+/// gravity() in the scalar of the integration's state (double or long double): the same
+/// operations in the same order, so that the double instance is gravity() itself.
+template <class Real> Vec3_<Real> gravity_in(const TruthModel& m, const Vec3_<Real>& r) {
     const double mu = m.reference.mu;
-    const double r2 = r.squaredNorm(), rn = std::sqrt(r2);
-    Vec3 a = -mu / (r2 * rn) * r;
+    const Real r2 = r.squaredNorm(), rn = std::sqrt(r2);
+    Vec3_<Real> a = -mu / (r2 * rn) * r;
     if (m.j2) {
         // −∇ of the J2 potential U = −μ J2 R² (3 z² − r²) / (2 r⁵)
-        const double k = -1.5 * m.j2_coefficient * mu * m.earth_radius * m.earth_radius / (r2 * r2 * rn);
-        const double q = 5.0 * r[2] * r[2] / r2;
-        a += k * Vec3(r[0] * (1.0 - q), r[1] * (1.0 - q), r[2] * (3.0 - q));
+        const Real k = Real(-1.5) * m.j2_coefficient * mu * m.earth_radius * m.earth_radius / (r2 * r2 * rn);
+        const Real q = 5.0 * r[2] * r[2] / r2;
+        a += k * Vec3_<Real>(r[0] * (1.0 - q), r[1] * (1.0 - q), r[2] * (3.0 - q));
     }
     return a;
 }
+
+} // namespace
+
+Vec3 gravity(const TruthModel& m, const Vec3& r) { return gravity_in<double>(m, r); }
 
 double atmosphere_density(double altitude) {
     const double h = altitude;
@@ -101,20 +111,32 @@ double atmosphere_density(double altitude) {
     return table[i][1] * std::exp(-(km - table[i][0]) / table[i][2]);
 }
 
+namespace {
+
+/// drag_acceleration() at (r, v) in the scalar of the integration's state, for a model with
+/// drag and bc != 0 (the density from the altitude in double: its rounding there is 1e-16 of
+/// an acceleration that is itself below 1e-4 m/s²).
+template <class Real>
+Vec3_<Real> drag_in(const TruthModel& m, const Vec3_<Real>& r, const Vec3_<Real>& v, double bc) {
+    const Vec3_<Real> vr = v - Real(m.drag->rotation_rate) * Vec3_<Real>(0, 0, 1).cross(r);
+    const double rho = atmosphere_density(static_cast<double>(r.norm() - m.earth_radius));
+    return -0.5 * rho * bc * vr.norm() * vr;
+}
+
+} // namespace
+
 Vec3 drag_acceleration(const TruthModel& m, const Inertial& x, double bc) {
     if (!m.drag || bc == 0.0) return Vec3::Zero();
-    const Vec3 r = x.head<3>();
-    const Vec3 vr = x.tail<3>() - m.drag->rotation_rate * Vec3(0, 0, 1).cross(r);
-    const double rho = atmosphere_density(r.norm() - m.earth_radius);
-    return -0.5 * rho * bc * vr.norm() * vr;
+    return drag_in<double>(m, x.head<3>(), x.tail<3>(), bc);
 }
 
 namespace {
 
-using Y = std::vector<double>;
-/// n bodies' states, 6 numbers each: a fixed size lets odeint's algebra unroll (2x faster than
-/// a std::vector for these small systems)
-template <std::size_t N> using Fixed = std::array<double, 6 * N>;
+/// n bodies' states, 6 numbers each, in double or (TruthModel::extended) long double
+template <class Real = double> using Y = std::vector<Real>;
+/// the same in a fixed size, which lets odeint's algebra unroll (2x faster than a std::vector
+/// for these small systems)
+template <std::size_t N, class Real = double> using Fixed = std::array<Real, 6 * N>;
 
 // GCC 12 warns, falsely, that odeint's RKF78 temporaries are or "may be used uninitialized"
 // (scratch states, copied with the stepper before their first write).
@@ -122,27 +144,32 @@ template <std::size_t N> using Fixed = std::array<double, 6 * N>;
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
-template <class S = Y> auto stepper(const TruthModel& m) {
+/// RKF78 on states S, with its coefficients, tolerances and time in the scalar of S (in long
+/// double, a double time would round t + h to 7e-12 s at t ~ 6e4 s: ~1e-6 m along the orbit
+/// after 10 revolutions' steps).
+template <class S>
+using Rkf78 = odeint::runge_kutta_fehlberg78<S, typename S::value_type, S, typename S::value_type>;
+
+template <class S = Y<>> auto stepper(const TruthModel& m) {
+    using Real = typename S::value_type;
     const double abs_tol = m.rtol * m.reference.radius;
-    return odeint::make_controlled(abs_tol, m.rtol, odeint::runge_kutta_fehlberg78<S>());
+    return odeint::make_controlled(Real(abs_tol), Real(m.rtol), Rkf78<S>());
 }
 
-/// d/dt of n bodies (6 numbers each).
-struct Bodies {
+/// d/dt of n bodies (6 numbers each), in the scalar Real of the state.
+template <class Real> struct Bodies {
     // odeint copies the system at every step: a fixed-size array, not a vector
     Bodies(const TruthModel* model, const std::vector<double>& bc) : m(model) {
         for (std::size_t k = 0; k < bc.size() && k < ballistic.size(); ++k) ballistic[k] = bc[k];
     }
     const TruthModel* m;
     std::array<double, 3> ballistic{}; ///< per body (at most three bodies fly together); 0: no drag
-    template <class S> void operator()(const S& y, S& d, double) const {
+    template <class S> void operator()(const S& y, S& d, Real) const {
         for (std::size_t b = 0; b + 6 <= y.size(); b += 6) {
-            Vec3 a = gravity(*m, Vec3(y[b], y[b + 1], y[b + 2]));
-            if (m->drag && b / 6 < ballistic.size() && ballistic[b / 6] != 0.0) {
-                Inertial x;
-                for (int i = 0; i < 6; ++i) x[i] = y[b + static_cast<std::size_t>(i)];
-                a += drag_acceleration(*m, x, ballistic[b / 6]);
-            }
+            const Vec3_<Real> r(y[b], y[b + 1], y[b + 2]);
+            Vec3_<Real> a = gravity_in<Real>(*m, r);
+            if (m->drag && b / 6 < ballistic.size() && ballistic[b / 6] != 0.0)
+                a += drag_in<Real>(*m, r, Vec3_<Real>(y[b + 3], y[b + 4], y[b + 5]), ballistic[b / 6]);
             d[b] = y[b + 3];
             d[b + 1] = y[b + 4];
             d[b + 2] = y[b + 5];
@@ -158,16 +185,16 @@ void check_span(double t0, double t1, const char* who) {
         throw std::invalid_argument(fmt::format("{}: needs finite times t0 <= t1, got {} and {}", who, t0, t1));
 }
 
-Y pack(const std::vector<Inertial>& bodies) {
-    Y y;
+template <class Real = double> Y<Real> pack(const std::vector<Inertial>& bodies) {
+    Y<Real> y;
     y.reserve(6 * bodies.size());
     for (const auto& b : bodies)
         for (int i = 0; i < 6; ++i) y.push_back(b[i]);
     return y;
 }
 
-template <std::size_t N> Fixed<N> pack_fixed(const std::vector<Inertial>& bodies) {
-    Fixed<N> y{};
+template <std::size_t N, class Real = double> Fixed<N, Real> pack_fixed(const std::vector<Inertial>& bodies) {
+    Fixed<N, Real> y{};
     for (std::size_t k = 0; k < N; ++k)
         for (std::size_t i = 0; i < 6; ++i) y[6 * k + i] = bodies[k][static_cast<Eigen::Index>(i)];
     return y;
@@ -175,12 +202,33 @@ template <std::size_t N> Fixed<N> pack_fixed(const std::vector<Inertial>& bodies
 
 template <class S> Inertial body(const S& y, std::size_t k) {
     Inertial x;
-    for (int i = 0; i < 6; ++i) x[i] = y[6 * k + static_cast<std::size_t>(i)];
+    for (int i = 0; i < 6; ++i) x[i] = static_cast<double>(y[6 * k + static_cast<std::size_t>(i)]);
     return x;
 }
 
 double first_step(const TruthModel& m, double span) {
     return std::min(span, period(m.reference.omega()) / 200.0);
+}
+
+} // namespace
+
+namespace {
+
+/// fly() on states of scalar Real (the inputs and outputs in double, exactly representable).
+template <class Real>
+void fly_in(const TruthModel& m, std::vector<Inertial>& bodies, double t0, double t1,
+            const std::vector<double>& ballistic) {
+    auto run = [&](auto y) {
+        (void)odeint::integrate_adaptive(stepper<decltype(y)>(m), Bodies<Real>{&m, ballistic}, y, Real(t0),
+                                         Real(t1), Real(first_step(m, t1 - t0)));
+        for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k] = body(y, k);
+    };
+    switch (bodies.size()) {
+    case 1: run(pack_fixed<1, Real>(bodies)); break;
+    case 2: run(pack_fixed<2, Real>(bodies)); break;
+    case 3: run(pack_fixed<3, Real>(bodies)); break;
+    default: run(pack<Real>(bodies));
+    }
 }
 
 } // namespace
@@ -192,17 +240,8 @@ std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies, dou
     for (const auto& b : bodies)
         if (!b.allFinite()) throw std::invalid_argument("fly: a body's state is not finite");
     if (t1 == t0 || bodies.empty()) return bodies;
-    auto run = [&](auto y) {
-        (void)odeint::integrate_adaptive(stepper<decltype(y)>(m), Bodies{&m, ballistic}, y, t0, t1,
-                                         first_step(m, t1 - t0));
-        for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k] = body(y, k);
-    };
-    switch (bodies.size()) {
-    case 1: run(pack_fixed<1>(bodies)); break;
-    case 2: run(pack_fixed<2>(bodies)); break;
-    case 3: run(pack_fixed<3>(bodies)); break;
-    default: run(pack(bodies));
-    }
+    if (m.extended) fly_in<long double>(m, bodies, t0, t1, ballistic);
+    else fly_in<double>(m, bodies, t0, t1, ballistic);
     return bodies;
 }
 
@@ -335,13 +374,18 @@ std::vector<TruthSample> truth_trajectory(const TruthModel& m, const ExchangePro
                      const std::vector<std::vector<TruthSample>*>& into,
                      const std::vector<const char*>& names, const std::vector<double>& bcs) {
         if (t1 <= t0) return;
-        Y y = pack(bodies);
         const auto ts = grid(t0, t1, step);
-        (void)odeint::integrate_times(stepper(m), Bodies{&m, bcs}, y, ts.begin(), ts.end(), step,
-                                      [&](const Y& s, double t) {
-                                          for (std::size_t k = 0; k < into.size(); ++k)
-                                              into[k]->push_back({t, names[k], body(s, k)});
-                                      });
+        auto integrate = [&](auto y, const auto& times) {
+            using S = decltype(y);
+            using Real = typename S::value_type;
+            (void)odeint::integrate_times(stepper<S>(m), Bodies<Real>{&m, bcs}, y, times.begin(), times.end(),
+                                          Real(step), [&](const S& s, Real t) {
+                                              for (std::size_t k = 0; k < into.size(); ++k)
+                                                  into[k]->push_back({static_cast<double>(t), names[k], body(s, k)});
+                                          });
+        };
+        if (m.extended) integrate(pack<long double>(bodies), std::vector<long double>(ts.begin(), ts.end()));
+        else integrate(pack(bodies), ts);
     };
     // the same ballistic coefficients as fly_plan
     auto bc = [&](auto member, double mass) {
@@ -382,14 +426,17 @@ namespace {
 /// frequency ω, ρ (ωh)⁶ / 46080 ≤ 3e-10 ρ at ωh ≤ 2π/40, far below the integration's own
 /// error; the catcher's position enters only through the direction of the axes. Sampling by
 /// stopping the integration at each time instead (odeint's integrate_times) costs 50% more steps.
+/// Real: the scalar of the integration's state and time (TruthModel::extended: long double);
+/// the samples themselves in double.
+template <class Real>
 std::vector<double> drift_samples(const TruthModel& m, const std::vector<Inertial>& bodies,
                                   const std::vector<double>& bcs, const std::vector<double>& times) {
     const double T = period(m.reference.omega());
-    auto st = odeint::make_controlled(m.rtol * m.reference.radius, m.rtol, T / 40.0,
-                                      odeint::runge_kutta_fehlberg78<Fixed<2>>());
-    const Bodies sys{&m, bcs};
-    Fixed<2> y = pack_fixed<2>(bodies), dydt{}, y1{}, dydt1{};
-    double t = times.front(), dt = T / 200.0;
+    using S = Fixed<2, Real>;
+    auto st = odeint::make_controlled(Real(m.rtol * m.reference.radius), Real(m.rtol), Real(T / 40.0), Rkf78<S>());
+    const Bodies<Real> sys{&m, bcs};
+    S y = pack_fixed<2, Real>(bodies), dydt{}, y1{}, dydt1{};
+    Real t = times.front(), dt = T / 200.0;
     sys(y, dydt, t);
     std::vector<double> out;
     out.reserve(times.size());
@@ -402,7 +449,7 @@ std::vector<double> drift_samples(const TruthModel& m, const std::vector<Inertia
             ++next;
         }
         if (next == times.size()) break;
-        double t1 = t, h = std::min(dt, times.back() - t);
+        Real t1 = t, h = std::min<Real>(dt, times.back() - t);
         y1 = y;
         if (st.try_step(sys, y1, dydt, t1, h) != odeint::success) {
             if (++failures > 500) throw std::runtime_error("drift_samples: the step size control failed");
@@ -413,35 +460,35 @@ std::vector<double> drift_samples(const TruthModel& m, const std::vector<Inertia
         dt = h; // the step size the controller suggests for the next step
         sys(y1, dydt1, t1);
         // quintic Hermite on [t, t1] in s = (τ − t)/(t1 − t): value, first and second derivative
-        const double L = t1 - t;
+        const Real L = t1 - t;
         while (next < times.size() && times[next] < t1) {
-            const double s = (times[next] - t) / L, s2 = s * s, s3 = s2 * s, u = 1.0 - s;
-            const double u2 = u * u, u3 = u2 * u;
+            const Real s = (times[next] - t) / L, s2 = s * s, s3 = s2 * s, u = 1.0 - s;
+            const Real u2 = u * u, u3 = u2 * u;
             // the two-point quintic Hermite basis on [0, 1] (value, first and second derivative
             // at each end; derivatives in time, hence the powers of L) and its derivative
-            const std::array<double, 6> H{u3 * (1.0 + 3.0 * s + 6.0 * s2),
+            const std::array<Real, 6> H{u3 * (1.0 + 3.0 * s + 6.0 * s2),
                                           u3 * s * (1.0 + 3.0 * s) * L,
                                           u3 * s2 * 0.5 * L * L,
                                           s3 * (10.0 - 15.0 * s + 6.0 * s2),
                                           s3 * u * (3.0 * s - 4.0) * L,
                                           s3 * u2 * 0.5 * L * L};
-            const std::array<double, 6> D{-30.0 * s2 * u2 / L,
+            const std::array<Real, 6> D{-30.0 * s2 * u2 / L,
                                           1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s2 * s2,
                                           (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s2 * s2) * 0.5 * L,
                                           30.0 * s2 * u2 / L,
                                           -12.0 * s2 + 28.0 * s3 - 15.0 * s2 * s2,
                                           (3.0 * s2 - 8.0 * s3 + 5.0 * s2 * s2) * 0.5 * L};
-            auto hermite = [&](const std::array<double, 6>& c, std::size_t i) {
+            auto hermite = [&](const std::array<Real, 6>& c, std::size_t i) {
                 return c[0] * y[i] + c[1] * dydt[i] + c[2] * dydt[i + 3] + c[3] * y1[i] + c[4] * dydt1[i] +
                        c[5] * dydt1[i + 3];
             };
             Inertial thr = Inertial::Zero(), cat;
             for (std::size_t i = 0; i < 3; ++i) {
                 const auto k = static_cast<Eigen::Index>(i);
-                cat[k] = hermite(H, 6 + i);
-                cat[k + 3] = hermite(D, 6 + i); // orients the catcher's orbit normal
+                cat[k] = static_cast<double>(hermite(H, 6 + i));
+                cat[k + 3] = static_cast<double>(hermite(D, 6 + i)); // orients the catcher's orbit normal
                 // the thrower as the catcher plus the interpolated separation
-                thr[k] = cat[k] + (hermite(H, i) - hermite(H, 6 + i));
+                thr[k] = static_cast<double>(cat[k] + (hermite(H, i) - hermite(H, 6 + i)));
             }
             out.push_back(along_track(thr, cat));
             ++next;
@@ -525,7 +572,9 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
     std::vector<double> times(static_cast<std::size_t>(n) + 1);
     for (int k = 0; k <= n; ++k) times[static_cast<std::size_t>(k)] = t_m + T * k / 40.0;
     f.sample_t = times;
-    f.sample_along = drift_samples(m, {f.thrower_after, catcher}, {bc_thrower, bc_catcher_loaded}, times);
+    const std::vector<Inertial> after{f.thrower_after, catcher};
+    f.sample_along = m.extended ? drift_samples<long double>(m, after, {bc_thrower, bc_catcher_loaded}, times)
+                                : drift_samples<double>(m, after, {bc_thrower, bc_catcher_loaded}, times);
     // least squares: a + b τ + the first two harmonics of the period
     const auto ns = static_cast<Eigen::Index>(f.sample_t.size());
     Eigen::MatrixXd X(ns, 6);

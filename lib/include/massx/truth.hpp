@@ -24,6 +24,15 @@
 /// Integration: Boost.Odeint's Runge–Kutta–Fehlberg 7(8), controlled, relative tolerance rtol
 /// and absolute tolerance rtol · r; all bodies of a phase in one system, so that they share the
 /// step sequence and their differences are accurate far below a millimetre.
+///
+/// Precision: in double the absolute position stops improving at about 1.5e-6 m after 10
+/// revolutions (rtol ≲ 1e-15: the rounding of 7e6 m positions, ulp 1e-9 m, over the steps).
+/// TruthModel::extended integrates on long double states instead (x86-64: the 80-bit x87
+/// format, 64-bit significand, ulp 2048 times finer; where long double is double, as with MSVC,
+/// it changes nothing): the state, the time, the RKF78 coefficients and the tolerances, in fly,
+/// drift_samples (fly_plan's drift), truth_min_distance and truth_trajectory. Inputs and outputs
+/// stay double (Inertial). fly_with_stm stays in double whatever the model says: its STM is only
+/// the Jacobian of retarget's Newton steps, whose convergence is checked by a fly_plan.
 
 #include "massx/exchange.hpp"
 #include "massx/safety.hpp"
@@ -79,8 +88,14 @@ struct TruthModel {
     double earth_radius = earth_equatorial_radius;
     double j2_coefficient = earth_j2;
     double rtol = 1e-12;
+    bool extended = false;                ///< long double states (see "Precision" above)
     std::optional<DragModel> drag;        ///< none: no atmosphere
 };
+
+/// The tightest rtol a scenario may ask for, per precision: below 1e-14 double's rounding
+/// dominates and RKF78 only takes more steps; long double's goes ~2000 times further.
+inline constexpr double min_rtol_double = 1e-14;
+inline constexpr double min_rtol_extended = 1e-17;
 
 /// Position and velocity, inertial, m and m/s.
 using Inertial = State;

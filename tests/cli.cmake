@@ -90,6 +90,15 @@ foreach(line IN LISTS MASSX_BAD_CASES)
   massx_cli(bad.${file} ${code} "${regex}" ${sub} ${BAD}/${file} ${cmd_list})
 endforeach()
 
+# Issue 12: the truth block's "precision": "extended" (long double states) at an rtol below
+# double's 1e-14 limit, reported in the model's description; the default is double.
+set(TRUTH_EXTENDED ${CMAKE_CURRENT_SOURCE_DIR}/data/truth_extended.json)
+massx_cli(truth.extended_text 0 "two-body \\+ J2 gravity, extended precision \\(long double\\).*truth +10\\.08306"
+          truth ${TRUTH_EXTENDED})
+# (--json by grep: its "drag": null would trip massx_cli's check for null in a result)
+add_test(NAME cli.truth.precision_json COMMAND ${CMAKE_COMMAND} -E env bash -c
+         "'${MASSX_BIN}' truth '${TRUTH_EXTENDED}' --json | grep -q '\"precision\": \"extended\"' && '${MASSX_BIN}' truth '${CFG}/paper-2.1-iss.json' --json | grep -q '\"precision\": \"double\"'")
+
 # massx campaign (issue 14): the bundled reshape, its JSON and trajectory, a goal out of reach,
 # a scenario without a campaign block.
 set(CAMPAIGN ${CFG}/campaign-reshape.json)

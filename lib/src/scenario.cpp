@@ -167,7 +167,7 @@ class Reader {
 constexpr std::array<std::string_view, 14> top_keys{
     "name", "description", "frame", "orbit", "epoch", "thrower", "catcher", "payload", "throw",
     "search", "errors", "truth", "epoch_utc", "campaign"};
-constexpr std::array<std::string_view, 7> truth_keys{"gravity", "mu", "earth_radius", "j2", "rtol", "revs", "drag"};
+constexpr std::array<std::string_view, 8> truth_keys{"gravity", "mu", "earth_radius", "j2", "rtol", "precision", "revs", "drag"};
 constexpr std::array<std::string_view, 3> drag_keys{"thrower", "payload", "catcher"};
 constexpr std::array<std::string_view, 2> drag_body_keys{"cd", "area"};
 constexpr std::array<std::string_view, 8> error_keys{
@@ -439,10 +439,22 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
             t.j2 = tr.number("j2");
             if (!(std::abs(t.j2) < 1.0)) fail(sc.source, "/truth/j2", fmt::format("{} is not a J2 (|J2| < 1)", t.j2));
         }
+        if (tr.has("precision")) {
+            t.precision = tr.string("precision", true);
+            if (t.precision != "double" && t.precision != "extended")
+                fail(sc.source, "/truth/precision",
+                     fmt::format("\"{}\" is not \"double\" or \"extended\"", t.precision));
+        }
         if (tr.has("rtol")) {
             t.rtol = tr.positive("rtol");
-            if (t.rtol < 1e-14 || t.rtol > 1e-6)
-                fail(sc.source, "/truth/rtol", fmt::format("{} is outside [1e-14, 1e-6]", t.rtol));
+            const bool extended = t.precision == "extended";
+            const double lo = extended ? min_rtol_extended : min_rtol_double;
+            if (t.rtol < lo || t.rtol > 1e-6)
+                fail(sc.source, "/truth/rtol",
+                     fmt::format("{} is outside [{:g}, 1e-6]{}", t.rtol, lo,
+                                 !extended && t.rtol >= min_rtol_extended && t.rtol < lo
+                                     ? fmt::format(" (down to {:g} with \"precision\": \"extended\")", min_rtol_extended)
+                                     : ""));
         }
         if (tr.has("drag")) {
             const Reader dr = tr.child("drag", drag_keys);

@@ -83,6 +83,7 @@ struct TruthSpec {
     double earth_radius = earth_equatorial_radius;
     double j2 = earth_j2;
     double rtol = 1e-12;
+    std::string precision = "double"; ///< "double" | "extended" (TruthModel::extended)
     int revs = 10;
     std::optional<DragModel> drag; ///< none: no atmosphere
 };

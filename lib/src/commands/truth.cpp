@@ -67,6 +67,7 @@ TruthModel truth_model(const Scenario& sc, const std::string& gravity) {
     m.earth_radius = sc.truth.earth_radius;
     m.j2_coefficient = sc.truth.j2;
     m.rtol = sc.truth.rtol;
+    m.extended = sc.truth.precision == "extended";
     m.drag = sc.truth.drag;
     ReferenceOrbit& ref = m.reference;
     ref.mu = sc.truth.mu.value_or(sc.orbit_mu.value_or(earth_mu));
@@ -155,7 +156,8 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                  {"dv_norm", ex.thrown.dv.norm()}, {"source", source}};
     j["model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"mu", m.reference.mu},
                   {"earth_radius", m.earth_radius}, {"j2", m.j2 ? m.j2_coefficient : 0.0},
-                  {"drag", drag_json(m)}, {"rtol", m.rtol}, {"revs", revs},
+                  {"drag", drag_json(m)}, {"rtol", m.rtol},
+                  {"precision", m.extended ? "extended" : "double"}, {"revs", revs},
                   {"reference", {{"radius", m.reference.radius},
                                  {"inclination_deg", *sc.orientation.inclination_deg},
                                  {"raan_deg", sc.orientation.raan_deg},
@@ -170,14 +172,14 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                   {"drift_per_rev", f.drift_per_rev}, {"A", f.A}, {"B", f.B},
                   {"min_distance", {{"t", closest.t}, {"distance", closest.distance}}}};
     std::string text = fmt::format(
-        "{}: truth ({} frame), {} gravity{}, reference orbit r = {:.1f} m, i = {} deg\n"
+        "{}: truth ({} frame), {} gravity{}{}, reference orbit r = {:.1f} m, i = {} deg\n"
         "  plan ({}): t_e = {:.3f} s, t_m = {:.3f} s, |dv| = {:.6f} m/s\n"
         "  {:>10} {:>14} {:>16} {:>12} {:>12}\n"
         "  {:>10} {:>14.6f} {:>16.6f} {:>12.4f} {:>12.4f}\n"
         "  {:>10} {:>14.6f} {:>16.6f} {:>12.4f} {:>12.4f}\n"
         "  truth miss = ({:.6f}, {:.6f}, {:.6f}) m [{} frame]: {} (capture radius {} m)\n",
         sc.name, frame_name(sc.frame), m.j2 ? "two-body + J2" : "two-body",
-        m.drag ? " + drag" : "", m.reference.radius,
+        m.drag ? " + drag" : "", m.extended ? ", extended precision (long double)" : "", m.reference.radius,
         *sc.orientation.inclination_deg, source, t.t_e, t.t_m, ex.thrown.dv.norm(), "", "miss [m]",
         "drift [m/rev]", "A [m]", "B [m]", "CW", 0.0, cw_rel.drift_per_rev, cw_rel.A, cw_rel.B,
         "truth", f.miss_norm, f.drift_per_rev, f.A, f.B, from_paper(f.miss, sc.frame)[0],

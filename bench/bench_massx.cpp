@@ -91,8 +91,9 @@ void BM_monte_carlo_1_thread(benchmark::State& state) {
 
 // Issue 12: the §2.1 first root flown in two-body + J2 gravity (the ISS-like orbit of
 // configs/paper-2.1-iss.json), with its 10-revolution drift; and its re-targeting.
-TruthModel iss_truth() {
+TruthModel iss_truth(bool extended = false) {
     TruthModel m;
+    m.extended = extended;
     m.reference.radius = std::cbrt(earth_mu / (0.0011 * 0.0011));
     m.reference.inclination = 51.6 * pi / 180.0;
     m.reference.raan = 0.0;
@@ -112,8 +113,8 @@ const ExchangeResult& root21() {
     return r;
 }
 
-void run_fly_plan(benchmark::State& state, int revs) {
-    const TruthModel m = iss_truth();
+void run_fly_plan(benchmark::State& state, int revs, bool extended = false) {
+    const TruthModel m = iss_truth(extended);
     const ExchangeResult& r = root21();
     for (auto _ : state) {
         TruthFlight f = fly_plan(m, p21, 0.0, r.t_m, r.thrown.dv, revs);
@@ -123,6 +124,21 @@ void run_fly_plan(benchmark::State& state, int revs) {
 
 void BM_truth_fly_plan_10_revs(benchmark::State& s) { run_fly_plan(s, 10); }
 void BM_truth_fly_plan_no_drift(benchmark::State& s) { run_fly_plan(s, 0); }
+// the same in extended precision (TruthModel::extended: long double states)
+void BM_truth_fly_plan_10_revs_extended(benchmark::State& s) { run_fly_plan(s, 10, true); }
+
+/// fly of one body (the thrower at the epoch) over 10 revolutions, double or long double.
+void run_fly_one(benchmark::State& state, bool extended) {
+    const TruthModel m = iss_truth(extended);
+    const Inertial x0 = cw_to_inertial(m.reference, 0.0, p21.thrower.state);
+    const double T = period(m.reference.omega());
+    for (auto _ : state) {
+        std::vector<Inertial> x = fly(m, {x0}, 0.0, 10 * T);
+        benchmark::DoNotOptimize(x);
+    }
+}
+void BM_truth_fly_one_body_10_revs(benchmark::State& s) { run_fly_one(s, false); }
+void BM_truth_fly_one_body_10_revs_extended(benchmark::State& s) { run_fly_one(s, true); }
 
 void BM_truth_retarget(benchmark::State& state) {
     const TruthModel m = iss_truth();
@@ -143,6 +159,9 @@ BENCHMARK(BM_exchange)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_monte_carlo_1_thread)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_truth_fly_plan_10_revs)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_truth_fly_plan_no_drift)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_truth_fly_plan_10_revs_extended)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_truth_fly_one_body_10_revs)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_truth_fly_one_body_10_revs_extended)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_truth_retarget)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_campaign_reshape_two_exchanges)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

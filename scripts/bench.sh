@@ -47,7 +47,7 @@ truth_section() {
   "$py" - "$log" <<'PY'
 import json, statistics, sys
 scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
-rows = []
+rows, ext = [], []
 for line in open(sys.argv[1]):
     r, path, base = line.split()
     d = json.load(open(path))
@@ -55,6 +55,8 @@ for line in open(sys.argv[1]):
            if b.get("aggregate_name") == "median"}
     rows.append((int(r), med["BM_truth_fly_plan_10_revs"], med["BM_truth_fly_plan_no_drift"],
                  med["BM_truth_retarget"], float(base)))
+    ext.append((med["BM_truth_fly_plan_10_revs_extended"], med["BM_truth_fly_plan_10_revs"],
+                med["BM_truth_fly_one_body_10_revs_extended"], med["BM_truth_fly_one_body_10_revs"]))
 print("-- summary (medians; ms)")
 print(f"{'round':>5} {'fly 10 revs':>12} {'fly, no drift':>14} {'retarget':>10} {'baseline':>10} {'ratio':>7}")
 for r, fly, fly0, rt, base in rows:
@@ -70,6 +72,10 @@ print(f"library fly_plan, no drift:      {fly0 * 1e3:8.3f} ms")
 print(f"baseline (solve_ivp DOP853):     {base * 1e3:8.1f} ms")
 print(f"baseline / library, median of the rounds' ratios: {ratio:.0f}x   (target >= 300x: {verdict(ratio >= 300)})")
 print(f"library retarget (10 revs):      {rt * 1e3:8.3f} ms   (target <= 20 ms: {verdict(rt <= 20e-3)})")
+# extended precision (TruthModel::extended, long double states): its cost over double
+print(f"extended precision, fly_plan 10-rev drift: {statistics.median(x[0] for x in ext) * 1e3:8.3f} ms "
+      f"({statistics.median(x[0] / x[1] for x in ext):.1f}x double); fly of one body 10 revs: "
+      f"{statistics.median(x[2] for x in ext) * 1e3:.3f} ms ({statistics.median(x[2] / x[3] for x in ext):.1f}x double)")
 PY
 }
 

@@ -134,7 +134,9 @@ TEST(truth, extended_precision_is_within_a_micrometre_of_keplers_equation_after_
     //   1e-17    4.0e-6     1.2e-7
     // Double stops at ~1.5e-6 m whatever the tolerance; extended goes on falling with it. Its
     // floor of ~1e-7 m is the start itself: x0 rounded to double (3e-10 m, 9e-13 m/s) is a
-    // slightly different orbit (δa ~ 1e-9 m, ~1e-7 m along-track after 10 revolutions).
+    // slightly different orbit (a scratch RKF78 in long double gives the same 3.2e-7 m at 1e-16
+    // from this x0, and 2.2e-7 / 2.1e-8 m at 1e-16 / 1e-17 from the unrounded long double one;
+    // with a double time instead of long double, 2e-8 … 1.1e-6 m, scattered).
     const double a = 7.2e6, e = 0.05, inc = 0.9, raan = 0.4, argp = 1.3;
     const double T = 2 * pi * std::sqrt(a * a * a / MU);
     const Inertial x0 = kepler_state(a, e, inc, raan, argp, 0.2, 0.0);

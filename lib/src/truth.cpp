@@ -144,9 +144,10 @@ template <std::size_t N, class Real = double> using Fixed = std::array<Real, 6 *
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
-/// RKF78 on states S, with its coefficients, tolerances and time in the scalar of S (in long
-/// double, a double time would round t + h to 7e-12 s at t ~ 6e4 s: ~1e-6 m along the orbit
-/// after 10 revolutions' steps).
+/// RKF78 on states S, with its coefficients, tolerances and time in the scalar of S (long
+/// double states with a double time, which rounds t + h to 7e-12 s at t ~ 6e4 s, measured in a
+/// scratch program: errors after 10 revolutions scattered between 2e-8 and 1.1e-6 m over rtol
+/// 3e-16 … 1e-17 instead of falling with it).
 template <class S>
 using Rkf78 = odeint::runge_kutta_fehlberg78<S, typename S::value_type, S, typename S::value_type>;
 
@@ -209,10 +210,6 @@ template <class S> Inertial body(const S& y, std::size_t k) {
 double first_step(const TruthModel& m, double span) {
     return std::min(span, period(m.reference.omega()) / 200.0);
 }
-
-} // namespace
-
-namespace {
 
 /// fly() on states of scalar Real (the inputs and outputs in double, exactly representable).
 template <class Real>

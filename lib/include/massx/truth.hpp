@@ -31,7 +31,8 @@
 /// format, 64-bit significand, ulp 2048 times finer; where long double is double, as with MSVC,
 /// it changes nothing): the state, the time, the RKF78 coefficients and the tolerances, in fly,
 /// drift_samples (fly_plan's drift), truth_min_distance and truth_trajectory. Inputs and outputs
-/// stay double (Inertial). fly_with_stm stays in double whatever the model says: its STM is only
+/// stay double (Inertial). Against Kepler's equation it reaches 7.9e-7 m at rtol 3e-16 and
+/// 3.2e-7 m at 1e-16 (docs/truth.md, "Precision"), at 5–9 times double's cost. fly_with_stm stays in double whatever the model says: its STM is only
 /// the Jacobian of retarget's Newton steps, whose convergence is checked by a fly_plan.
 
 #include "massx/exchange.hpp"

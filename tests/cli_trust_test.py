@@ -233,25 +233,50 @@ with open(iss_path, "w") as f:
 oem, csv = os.path.join(TMP, "t.oem"), os.path.join(TMP, "t.csv")
 rc, out, err = run("truth", iss_path, "--plan", "drift-stop", "--revs", 2, "--oem", oem, "--trajectory", csv)
 check(rc == 0 and "MISSED" in out, f"truth on paper-2.1-iss: {rc} {err.strip()}")
-with open(oem) as f:
-    text = f.read()
-check(text.startswith("CCSDS_OEM_VERS = 2.0\nCREATION_DATE = 2026-12-13T10:00:00.000000\n"), "OEM header")
-segments = text.split("META_START")[1:]
-check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segments] == ["thrower", "payload", "catcher"],
-      "OEM: one segment per body")
-for seg in segments:
-    meta, data = seg.split("META_STOP")
-    check("REF_FRAME = EME2000" in meta and "CENTER_NAME = EARTH" in meta and "TIME_SYSTEM = UTC" in meta, "OEM meta")
-    lines = [l.split() for l in data.strip().splitlines()]
-    times = [l[0] for l in lines]
-    check(times == sorted(times) and len(set(times)) == len(times), "OEM epochs strictly increasing")
-    check(f"START_TIME = {times[0]}" in meta and f"STOP_TIME = {times[-1]}" in meta, "OEM start/stop")
-    r = math.sqrt(sum(float(x) ** 2 for x in lines[0][1:4]))
-    check(abs(r - 6906.385) < 1.0, f"OEM positions in km: |r| = {r}")
+def check_oem(path, created, bodies, radius_km, what):
+    """The file against CCSDS 502.0-B-2's KVN layout; returns {body: [(epoch, [x, y, z, vx, vy, vz])]}."""
+    with open(path) as f:
+        text = f.read()
+    check(text.startswith(f"CCSDS_OEM_VERS = 2.0\nCREATION_DATE = {created}\n"), f"{what}: OEM header")
+    segs = text.split("META_START")[1:]
+    check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segs] == bodies, f"{what}: one segment per body")
+    out = {}
+    for seg in segs:
+        meta, data = seg.split("META_STOP")
+        check("REF_FRAME = EME2000" in meta and "CENTER_NAME = EARTH" in meta and "TIME_SYSTEM = UTC" in meta,
+              f"{what}: OEM meta")
+        lines = [l.split() for l in data.strip().splitlines()]
+        times = [l[0] for l in lines]
+        check(times == sorted(times) and len(set(times)) == len(times), f"{what}: OEM epochs strictly increasing")
+        check(f"START_TIME = {times[0]}" in meta and f"STOP_TIME = {times[-1]}" in meta, f"{what}: OEM start/stop")
+        r = math.sqrt(sum(float(x) ** 2 for x in lines[0][1:4]))
+        check(abs(r - radius_km) < 1.0, f"{what}: OEM positions in km: |r| = {r}")
+        out[seg.split("OBJECT_NAME = ")[1].split("\n")[0]] = [(l[0], [float(x) for x in l[1:]]) for l in lines]
+    return segs, out
+
+
+segments, _ = check_oem(oem, "2026-12-13T10:00:00.000000", ["thrower", "payload", "catcher"], 6906.385, "truth")
 check(segments[0].split("START_TIME = ")[1].startswith("2026-12-13T10:00:00.000000"), "OEM epoch from epoch_utc")
 with open(csv) as f:
     rows = [l for l in f if not l.startswith("#")]
 check(rows[0].strip() == "t,body,x,y,z,vx,vy,vz" and any(",relative," in l for l in rows), "truth trajectory CSV")
+# a campaign's OEM: the truth reshape and the keep; the payload rides with its holder between flights
+for cfg, radius in (("campaign-reshape-iss.json", 6906.385), ("campaign-keep.json", 6878.136)):
+    coem = os.path.join(TMP, cfg + ".oem")
+    d, _ = run_json("campaign", os.path.join(CONFIGS, cfg), "--oem", coem)
+    with open(os.path.join(CONFIGS, cfg)) as f:
+        created = json.load(f).get("epoch_utc", "2000-01-01T00:00:00").replace("Z", "") + ".000000"
+    _, seg = check_oem(coem, created, ["thrower", "catcher", "payload"], radius, cfg)
+    # (at the thrower's position: the reshape throws at the epoch, and the sample there is just after it)
+    check(seg["payload"][0][1][:3] == seg["thrower"][0][1][:3], f"{cfg}: the payload starts at the thrower")
+    n = len(seg["thrower"])
+    check(len(seg["payload"]) == n == len(seg["catcher"]), f"{cfg}: one sample per body at each time")
+    aboard = sum(1 for k in range(n) if seg["payload"][k][1] in (seg["thrower"][k][1], seg["catcher"][k][1]))
+    check(aboard > n // 2, f"{cfg}: the payload is aboard a satellite most of the time ({aboard} of {n})")
+    check(len(d["sequence"]) >= 2, f"{cfg}: exchanges")
+rc, out, err = run("campaign", os.path.join(CONFIGS, "campaign-reshape.json"), "--oem", os.path.join(TMP, "x.oem"))
+check(rc == 2 and "--oem" in err and "truth" in err and not os.path.exists(os.path.join(TMP, "x.oem")),
+      f"campaign --oem in CW: {rc} {err.strip()}")
 bad_utc = scenario("iss-bad-utc", lambda d: d.update(epoch_utc="2026-02-30T00:00:00Z"), "paper-2.1-iss.json")
 rc, out, err = run("truth", bad_utc)
 check(rc == 2 and "/epoch_utc" in err and "2026-02-30" in err, f"bad epoch_utc: {rc} {err.strip()}")

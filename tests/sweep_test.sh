@@ -37,5 +37,15 @@ label="a singular point gives a no-solution row"; check test "$(grep -c ',no_sol
 label="good points still give results"; check test "$(grep -c ',ok,' "$d/bad.csv")" -eq 1
 label="CSV header"; check test "$(head -1 "$d/bad.csv" | cut -d, -f1-4)" = "index,/payload/mass,/throw/t_m,status"
 
+# a file-writing option in a grid's command: refused before any point runs (every point would
+# write the same file)
+for opt in "campaign --oem" "truth --oem" "exchange --trajectory"; do
+  set -- $opt
+  printf '{"base": "%s", "command": ["%s", "%s", "%s/x.out"], "axes": [{"pointer": "/payload/mass", "values": [1]}]}' \
+    "$here/../configs/campaign-keep.json" "$1" "$2" "$d" > "$d/g-$1.json"
+  label="$opt in a sweep: exit 2 naming it, no file written"
+  check bash -c "! '$massx' sweep '$d/g-$1.json' --out '$d/o-$1.jsonl' 2> '$d/e-$1' && grep -q -- '$2' '$d/e-$1' && grep -q 'do not apply to a sweep' '$d/e-$1' && test ! -e '$d/x.out'"
+done
+
 echo "$passes passed, $fails failed"
 test "$fails" -eq 0

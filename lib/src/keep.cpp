@@ -380,6 +380,83 @@ TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& 
     return out;
 }
 
+std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProblem& p,
+                                         const std::vector<TruthEvent>& events, double t_end, double step) {
+    if (!(step > 0.0) || !std::isfinite(step) || !std::isfinite(t_end) || (t_end - p.epoch) / step > 2e6)
+        throw std::invalid_argument("campaign_states: step must be positive and give at most 2e6 samples");
+    double last = p.epoch;
+    for (const TruthEvent& e : events) {
+        if (!(e.t_e >= last) || !(e.t_m > e.t_e) || !(e.t_m <= t_end))
+            throw std::invalid_argument("campaign_states: events out of order or beyond t_end");
+        last = e.t_m;
+    }
+    const ReferenceOrbit& ref = m.reference;
+    std::array<Inertial, 3> x{cw_to_inertial(ref, p.epoch, p.thrower.state),
+                              cw_to_inertial(ref, p.epoch, p.catcher.state), Inertial::Zero()};
+    const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
+    std::array<double, 2> cda{};
+    double bc_payload = 0.0;
+    if (m.drag) {
+        cda = {m.drag->thrower.cd * m.drag->thrower.area, m.drag->catcher.cd * m.drag->catcher.area};
+        bc_payload = m.drag->payload.cd * m.drag->payload.area / p.payload_mass;
+    }
+    int holder = 0;
+    bool flying = false;
+    std::array<std::vector<TruthSample>, 3> out;
+    auto record = [&](double t) {
+        const std::array<TruthSample, 3> row{TruthSample{t, "thrower", x[0]}, TruthSample{t, "catcher", x[1]},
+                                             TruthSample{t, "payload", flying ? x[2] : x[static_cast<std::size_t>(holder)]}};
+        for (std::size_t i = 0; i < 3; ++i) {
+            // at an event the state just after it (a throw at the epoch, a throw at a catch); an OEM
+            // epoch has microseconds, so samples closer than that are one
+            if (!out[i].empty() && t - out[i].back().t < 1e-6) out[i].back() = row[i];
+            else out[i].push_back(row[i]);
+        }
+    };
+    auto fly_to = [&](double t0, double t1) {
+        std::vector<double> bcs;
+        for (std::size_t k = 0; k < 2; ++k)
+            bcs.push_back(m.drag ? cda[k] / (mass[k] + (!flying && static_cast<int>(k) == holder ? p.payload_mass : 0.0))
+                                 : 0.0);
+        if (flying) bcs.push_back(bc_payload);
+        double t = t0;
+        for (std::size_t k = 1; t < t1; ++k) {
+            const double tk = std::min(t1, t0 + step * static_cast<double>(k));
+            std::vector<Inertial> b{x[0], x[1]};
+            if (flying) b.push_back(x[2]);
+            b = fly(m, b, t, tk, bcs);
+            for (std::size_t i = 0; i < b.size(); ++i) x[i] = b[i];
+            t = tk;
+            if (t < t1) record(t);
+        }
+    };
+    record(p.epoch);
+    double t = p.epoch;
+    for (const TruthEvent& e : events) {
+        if (e.from != holder) throw std::invalid_argument("campaign_states: thrown by a satellite without the payload");
+        const auto h = static_cast<std::size_t>(holder), c = 1 - h;
+        fly_to(t, e.t_e);
+        x[2] = x[h];
+        x[2].tail<3>() += e.dv_inertial;
+        x[h].tail<3>() -= (p.payload_mass / mass[h]) * e.dv_inertial;
+        flying = true;
+        record(e.t_e);
+        fly_to(e.t_e, e.t_m);
+        x[c].tail<3>() = (mass[c] * x[c].tail<3>() + p.payload_mass * x[2].tail<3>()) / (mass[c] + p.payload_mass);
+        flying = false;
+        holder = static_cast<int>(c);
+        record(e.t_m);
+        t = e.t_m;
+    }
+    if (t_end > t) {
+        fly_to(t, t_end);
+        record(t_end);
+    }
+    std::vector<TruthSample> all;
+    for (const auto& v : out) all.insert(all.end(), v.begin(), v.end());
+    return all;
+}
+
 KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o, const KeepProgress& progress) {
     validate(o);
     validate(p);

@@ -195,9 +195,9 @@ CommandOptions parse_command(const std::vector<std::string>& words, const std::s
         fail(source, "/command", std::string("not a massx command: ") + e.what());
     }
     const CommonOptions& c = o.common();
-    if (c.json || c.csv || !c.trajectory.empty())
+    if (c.json || c.csv || !c.trajectory.empty() || !o.truth.oem.empty() || !o.campaign.oem.empty())
         fail(source, "/command",
-             "--json, --csv and --trajectory do not apply to a sweep (rows are JSON or CSV by "
+             "--json, --csv, --trajectory and --oem do not apply to a sweep (rows are JSON or CSV by "
              "\"format\"; trajectories come from the subcommand itself)");
     // every point answers in JSON
     o.propagate.common.json = o.exchange.common.json = o.drift_stop.common.json =

@@ -84,6 +84,7 @@ struct TruthOptions {
 
 struct CampaignOptions {
     CommonOptions common;
+    std::string oem; ///< --oem FILE: the bodies' inertial motion in truth, CCSDS OEM 2.0 (KVN)
     bool progress = false; ///< a keep's progress on standard error (the command line, at a terminal)
 };
 

@@ -175,6 +175,25 @@ struct TruthCampaign {
 [[nodiscard]] TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& p,
                                                   const CampaignFlight& f, int drift_revs);
 
+/// An exchange to fly again: who throws, when, and the throw velocity in inertial axes.
+struct TruthEvent {
+    int from = 0;
+    double t_e = 0.0, t_m = 0.0;
+    Vec3 dv_inertial = Vec3::Zero();
+};
+
+/// The three bodies' inertial motion through the exchanges, flown again from the problem's
+/// states at its epoch to t_end (the payload's bookkeeping as in keep()), every `step` s and at
+/// each event (the state just after it; samples closer than 1 µs, an OEM epoch's resolution,
+/// are one): "thrower" and "catcher" (the problem's satellites),
+/// "payload" (aboard its holder, the holder's state, between flights), grouped by body,
+/// time-ordered, for OEM files. Over a month its states differ from the planning flight's by
+/// about a millimetre (a different step sequence; keep_test measures the floor). Throws
+/// std::invalid_argument when the events are out of order or the samples would exceed 2e6.
+[[nodiscard]] std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProblem& p,
+                                                       const std::vector<TruthEvent>& events, double t_end,
+                                                       double step);
+
 /// The circular Kepler reference through a body's inertial state at t: radius |r|, the plane of
 /// r × v, argument of latitude of r, epoch t; mu of the model.
 [[nodiscard]] ReferenceOrbit reference_through(const Inertial& x, double t, double mu);

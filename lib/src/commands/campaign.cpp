@@ -2,6 +2,8 @@
 // docs/campaign.md). Goal "reshape": the cheapest sequence taking the relative orbit to a target.
 #include "internal.hpp"
 
+#include "massx/oem.hpp"
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -20,6 +22,9 @@ void setup_campaign(CLI::App& app, CampaignOptions& o) {
     add_trajectory(*c, o.common,
                    "Write both satellites, the payload in flight and the relative motion from the "
                    "epoch to one period after the last catch (CSV, as for exchange)");
+    c->add_option("--oem", o.oem,
+                  "Write the satellites' and the payload's inertial motion in the truth model (a keep, or "
+                  "\"model\": \"truth\") as a CCSDS OEM 2.0 file (KVN, EME2000, UTC from epoch_utc, km and km/s)");
 }
 
 } // namespace commands
@@ -105,6 +110,14 @@ json warnings_json(const std::vector<Warning>& ws) {
     return a;
 }
 
+/// --oem: the campaign flown again in truth with its samples every 1/40 revolution.
+void write_oem(const CampaignOptions& o, const Scenario& sc, const TruthModel& m, const std::vector<TruthEvent>& ev,
+               double t_end) {
+    const double step = period(m.reference.omega()) / 40.0;
+    write_file_atomically(o.oem, render_oem(sc.name, campaign_states(m, sc.problem, ev, t_end, step), sc.problem.epoch,
+                                            sc.epoch_utc.value_or(0.0)));
+}
+
 /// The goal keep: the formation held in its box in the truth model (keep.hpp).
 Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpec& cs) {
     const KeepOptions& k = *cs.keep;
@@ -140,6 +153,11 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
         for (const KeepSample& s : r.samples)
             csv += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t, s.rho[0], s.rho[1], s.rho[2]);
         write_file_atomically(o.common.trajectory, csv);
+    }
+    if (!o.oem.empty()) {
+        std::vector<TruthEvent> ev;
+        for (const KeepExchange& x : r.exchanges) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
+        write_oem(o, sc, m, ev, std::max(sc.problem.epoch + k.duration, ev.empty() ? 0.0 : ev.back().t_m));
     }
     Outcome out;
     out.warnings = sc.warnings;
@@ -238,6 +256,12 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
                                      "limits; docs/campaign.md)");
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const CampaignSpec& cs = *sc.campaign;
+    if (!o.oem.empty()) {
+        if (cs.model != "truth")
+            throw InputError(sc.source + ": --oem: an OEM file holds inertial motion, which a reshape in CW does not "
+                                         "have (\"model\": \"truth\" in the campaign block, or the goal keep)");
+        check_writable(o.oem);
+    }
     if (cs.keep) return run_keep(o, sc, cs);
     const ReshapeResult r = reshape(sc.problem, cs.target, cs.limits, cs.options);
     const CampaignFlight& f = r.best.flight;
@@ -308,6 +332,11 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
         }
         j["sequence"] = seq;
         j["total_dv"] = tc->total_dv;
+        if (!o.oem.empty() && tc->ok) {
+            std::vector<TruthEvent> ev;
+            for (const TruthCampaignStep& x : tc->steps) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
+            write_oem(o, sc, m, ev, ev.back().t_m + period(m.reference.omega()));
+        }
         j["truth_model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"drag", m.drag.has_value()}, {"rtol", m.rtol},
                             {"drift_revs", cs.drift_revs}, {"ok", tc->ok}};
         if (!tc->ok) j["truth_model"]["reason"] = tc->reason;

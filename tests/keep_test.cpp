@@ -351,3 +351,23 @@ TEST(keep, a_reshape_flown_in_truth_replays_to_a_micrometre) {
               << (rp.after_catch[1].head<3>() - tc.steps[1].relative_after.head<3>()).norm() << " m; final A "
               << tc.steps.back().A << " m, B " << tc.steps.back().B << " m\n";
 }
+
+TEST(keep, closest_keeps_the_size_that_min_dv_erodes) {
+    // the bundled month: each min-dv drift stop shrinks the in-plane ellipse (A from 50 m to
+    // about 10 m), closest keeps it (and the box); measured, docs/campaign.md
+    Scenario sc = bundled();
+    const TruthModel m = truth_model(sc);
+    KeepOptions k = *sc.campaign->keep;
+    const KeepResult dv = keep(m, sc.problem, k);
+    k.objective = Objective::closest;
+    const KeepResult cl = keep(m, sc.problem, k);
+    ASSERT_TRUE(dv.held && cl.held) << dv.reason << " / " << cl.reason;
+    ASSERT_FALSE(dv.exchanges.empty() || cl.exchanges.empty());
+    EXPECT_LT(dv.exchanges.back().A, 25.0);
+    for (const KeepExchange& x : cl.exchanges) {
+        EXPECT_NEAR(x.A, 50.0, 5.0) << "at " << x.t_m / 86400 << " d";
+        EXPECT_LT(std::abs(x.drift_per_rev), retarget_drift_tol);
+    }
+    const ReplayResult rp = replay(sc, m, events_of(cl), sc.problem.epoch + k.duration, &k.box);
+    EXPECT_LE(rp.worst_excess, 0.0);
+}

@@ -180,6 +180,134 @@ TEST(Campaign, RefusesTimesOutOfOrder) {
     EXPECT_THROW((void)fly_campaign(p, nan), std::invalid_argument);
 }
 
+/// k random exchanges from the epoch: gaps up to 0.3 periods, flights up to 0.4 periods.
+std::vector<ExchangeTimes> random_times(const ExchangeProblem& p, std::mt19937& rng, int k) {
+    std::uniform_real_distribution<double> u(0.2, 1.0);
+    const double T = period(p.omega);
+    std::vector<ExchangeTimes> ts;
+    double t = p.epoch;
+    for (int i = 0; i < k; ++i) {
+        const double te = t + 0.3 * T * u(rng), tm = te + 0.4 * T * u(rng);
+        ts.push_back({te, tm});
+        t = tm;
+    }
+    return ts;
+}
+
+TEST(Campaign, SensitivityEndsWhereTheFlightEnds) {
+    // campaign_sensitivity's own flight against fly_campaign's, through exchange()
+    std::mt19937 rng(test::seed);
+    int flown = 0;
+    for (int n = 0; n < 400 && flown < 200; ++n) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const auto ts = random_times(p, rng, 1 + n % 4);
+        const CampaignFlight f = fly_campaign(p, ts);
+        const CampaignSensitivity s = campaign_sensitivity(p, ts, false);
+        ASSERT_EQ(s.ok, f.ok) << test::describe(p) << " " << f.reason;
+        if (!f.ok) continue;
+        ++flown;
+        EXPECT_FALSE(s.has_gradient);
+        EXPECT_LE(test::rel(s.final, f.final), 1e-12) << test::describe(p);
+        ASSERT_EQ(static_cast<std::size_t>(s.speeds.size()), ts.size());
+        for (std::size_t i = 0; i < ts.size(); ++i)
+            EXPECT_NEAR(s.speeds[static_cast<Eigen::Index>(i)], f.steps[i].result.thrown.dv.norm(),
+                        1e-12 * f.steps[i].result.thrown.dv.norm())
+                << test::describe(p) << " exchange " << i + 1;
+    }
+    EXPECT_GE(flown, 200);
+}
+
+TEST(Campaign, SensitivityAgainstCentralDifferences) {
+    // every derivative in the event times against central differences of fly_campaign (the full
+    // path through exchange()), step 2e-5 rad of the reference orbit: their truncation error is
+    // about 5e-8 relative at worst here (1.2e-6 with a step of 1e-4 rad: as h²)
+    std::mt19937 rng(test::seed + 1);
+    int compared = 0;
+    double worst = 0.0;
+    for (int n = 0; n < 400 && compared < 200; ++n) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const auto ts = random_times(p, rng, 1 + n % 4);
+        const CampaignSensitivity s = campaign_sensitivity(p, ts);
+        if (!s.ok) continue;
+        ASSERT_TRUE(s.has_gradient);
+        const auto k = static_cast<Eigen::Index>(ts.size());
+        ASSERT_EQ(s.dfinal_dt.cols(), 2 * k);
+        ASSERT_EQ(s.dspeeds_dt.rows(), k);
+        ASSERT_EQ(s.dspeeds_dt.cols(), 2 * k);
+        const double h = 2e-5 / p.omega;
+        bool all_flown = true;
+        Eigen::MatrixXd dc(6, 2 * k), dv(k, 2 * k);
+        for (Eigen::Index j = 0; j < 2 * k; ++j) {
+            std::vector<ExchangeTimes> up = ts, down = ts;
+            double& tu = j % 2 == 0 ? up[j / 2].t_e : up[j / 2].t_m;
+            double& td = j % 2 == 0 ? down[j / 2].t_e : down[j / 2].t_m;
+            tu += h;
+            td -= h;
+            const CampaignFlight a = fly_campaign(p, up), b = fly_campaign(p, down);
+            if (!a.ok || !b.ok) {
+                all_flown = false;
+                break;
+            }
+            dc.col(j) = (a.final - b.final) / (2 * h);
+            for (Eigen::Index i = 0; i < k; ++i)
+                dv(i, j) = (a.steps[i].result.thrown.dv.norm() - b.steps[i].result.thrown.dv.norm()) / (2 * h);
+        }
+        if (!all_flown) continue;
+        ++compared;
+        // relative to the largest derivative of the same quantity: a column of small values
+        // next to large ones is only known to the large ones' rounding
+        for (Eigen::Index j = 0; j < 2 * k; ++j) {
+            const double e = (s.dfinal_dt.col(j) - dc.col(j)).norm() / std::max(dc.norm(), 1e-12);
+            worst = std::max(worst, e);
+            EXPECT_LE(e, 2e-7) << test::describe(p) << " event " << j << ": "
+                               << s.dfinal_dt.col(j).transpose() << " vs " << dc.col(j).transpose();
+        }
+        for (Eigen::Index i = 0; i < k; ++i) {
+            const double e = (s.dspeeds_dt.row(i) - dv.row(i)).norm() / std::max(dv.row(i).norm(), 1e-12);
+            worst = std::max(worst, e);
+            EXPECT_LE(e, 2e-7) << test::describe(p) << " speed " << i + 1 << ": "
+                               << s.dspeeds_dt.row(i) << " vs " << dv.row(i);
+        }
+    }
+    std::printf("%d campaigns against central differences: worst relative error %.3g\n", compared, worst);
+    EXPECT_GE(compared, 200);
+}
+
+TEST(Campaign, SensitivityOfAFlightOfHalfAPeriod) {
+    // in plane, a flight of half a period: sin u = 0, the throw keeps δẏ = 0 (throw.hpp), so
+    // there is no derivative in closed form and none is given; the values still are
+    ExchangeProblem p = paper3();
+    p.thrower.state[1] = p.thrower.state[4] = 0.0;
+    p.catcher.state[1] = p.catcher.state[4] = 0.0;
+    const double T = period(p.omega);
+    const std::vector<ExchangeTimes> ts{{p.epoch + 0.1 * T, p.epoch + 0.6 * T}};
+    const CampaignFlight f = fly_campaign(p, ts);
+    ASSERT_TRUE(f.ok) << f.reason;
+    const CampaignSensitivity s = campaign_sensitivity(p, ts);
+    ASSERT_TRUE(s.ok);
+    EXPECT_FALSE(s.has_gradient);
+    EXPECT_LE(test::rel(s.final, f.final), 1e-12);
+}
+
+TEST(Campaign, SensitivityRefusesWhatTheFlightRefuses) {
+    // times backwards, overlapping, not finite: refused by both
+    const ExchangeProblem p = paper3();
+    const std::vector<std::vector<ExchangeTimes>> bad{
+        {{100, 50}}, {{100, 500}, {400, 900}}, {{NAN, 500}}, {{100, 500}, {600, INFINITY}}};
+    for (const auto& ts : bad) {
+        EXPECT_THROW((void)fly_campaign(p, ts), std::invalid_argument);
+        EXPECT_THROW((void)campaign_sensitivity(p, ts), std::invalid_argument);
+    }
+    // more exchanges than a reshape plans
+    std::vector<ExchangeTimes> five;
+    for (int i = 0; i < 5; ++i) five.push_back({100.0 + 1000 * i, 600.0 + 1000 * i});
+    EXPECT_THROW((void)campaign_sensitivity(p, five), std::invalid_argument);
+    // the problem is validated as exchange() does
+    ExchangeProblem q = p;
+    q.payload_mass = -1;
+    EXPECT_THROW((void)campaign_sensitivity(q, bad[0]), ProblemError);
+}
+
 TEST(Campaign, TargetResiduals) {
     Constants c;
     c << 1, 3, 4, 0, 6, 8;

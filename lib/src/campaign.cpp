@@ -17,6 +17,129 @@ namespace {
 /// The state at time t on the CW trajectory through `s` at time t0.
 State at(const State& s, double t0, double t, double w) { return propagate(s, t - t0, w); }
 
+/// Throws std::invalid_argument when exchange i's times are not finite, its catch is not after
+/// its throw, or (after the first) its throw is before the previous catch at `now`.
+void check_times(const ExchangeTimes& t, std::size_t i, double now, const char* where) {
+    if (!std::isfinite(t.t_e) || !std::isfinite(t.t_m))
+        throw std::invalid_argument(fmt::format("{}: exchange {}: times must be finite, got "
+                                                "t_e = {}, t_m = {}", where, i + 1, t.t_e, t.t_m));
+    if (!(t.t_m > t.t_e))
+        throw std::invalid_argument(fmt::format("{}: exchange {}: t_m = {} s is not after "
+                                                "t_e = {} s", where, i + 1, t.t_m, t.t_e));
+    if (i > 0 && t.t_e < now)
+        throw std::invalid_argument(fmt::format("{}: exchange {}: t_e = {} s is before the "
+                                                "previous catch at {} s", where, i + 1, t.t_e, now));
+}
+
+/// Within the limits exchange() computes in: not farther than max_separation, finite.
+bool in_domain(const State& s) { return s.head<3>().norm() <= max_separation && s.allFinite(); }
+
+/// campaign_sensitivity without checking its inputs: p valid, the times in order, at most
+/// max_campaign_exchanges. What reshape's program evaluates at every point.
+CampaignSensitivity sensitivity(const ExchangeProblem& p, std::span<const ExchangeTimes> times,
+                                bool gradient) {
+    const double w = p.omega, m = p.payload_mass;
+    const double mass[2] = {p.thrower.mass, p.catcher.mass};
+    const auto n = static_cast<Eigen::Index>(2 * times.size());
+    const Mat6 F = system_matrix(w);
+    CampaignSensitivity out;
+    out.speeds.resize(static_cast<Eigen::Index>(times.size()));
+    out.has_gradient = gradient;
+    // both satellites' states (with the payload for the holder) at `now`, and their derivatives
+    // in the event times; `now` is event now_at (−1: the epoch, fixed)
+    State s[2] = {p.thrower.state, p.catcher.state};
+    EventJacobian<6> J[2] = {EventJacobian<6>::Zero(6, gradient ? n : 0),
+                             EventJacobian<6>::Zero(6, gradient ? n : 0)};
+    if (gradient) out.dspeeds_dt.setZero(static_cast<Eigen::Index>(times.size()), n);
+    double now = p.epoch;
+    Eigen::Index now_at = -1;
+    int holder = 0;
+    auto fail = [&out] {
+        out.ok = false;
+        out.has_gradient = false;
+        return out;
+    };
+    // J of a state s propagated by Φ over an interval from event `from` to event `to`
+    auto carry = [&](EventJacobian<6>& j, const Mat6& phi, const State& s_end, Eigen::Index from,
+                     Eigen::Index to) {
+        j = phi * j;
+        const State rate = F * s_end;
+        j.col(to) += rate;
+        if (from >= 0) j.col(from) -= rate;
+    };
+    for (std::size_t i = 0; i < times.size(); ++i) {
+        const ExchangeTimes& t = times[i];
+        const int a = holder, b = 1 - a;
+        const auto ie = static_cast<Eigen::Index>(2 * i), im = ie + 1;
+        if (i > 0) {
+            // exchange() validates the problem of both states at the previous catch
+            const ExchangeProblem q{w, now, {mass[a], s[a]}, {mass[b], s[b]}, m};
+            try {
+                validate(q);
+            } catch (const InputError&) {
+                return fail();
+            }
+        }
+        const Mat6 to_throw = stm(t.t_e - now, w);
+        s[a] = to_throw * s[a];
+        s[b] = to_throw * s[b];
+        const double tau = t.t_m - t.t_e;
+        const Mat6 flight = stm(tau, w);
+        const State catcher_before = flight * s[b];
+        if (!in_domain(s[a]) || !in_domain(s[b]) || !in_domain(catcher_before)) return fail();
+        const ThrowSolution th = solve_throw(s[a], s[b], tau, w);
+        if (th.status != ThrowStatus::ok) return fail();
+        const double speed = th.dv.norm();
+        out.speeds[static_cast<Eigen::Index>(i)] = speed;
+        State thrower_after = s[a];
+        thrower_after.tail<3>() -= (m / mass[a]) * th.dv;
+        const State thrower_at_catch = flight * thrower_after;
+        State catcher_after = catcher_before;
+        catcher_after.tail<3>() =
+            (mass[b] * catcher_before.tail<3>() + m * th.arrival.tail<3>()) / (mass[b] + m);
+        if (out.has_gradient && !(std::abs(std::sin(w * tau)) > sensitivity_flight_tolerance))
+            out.has_gradient = false;
+        if (out.has_gradient) {
+            carry(J[a], to_throw, s[a], now_at, ie);
+            carry(J[b], to_throw, s[b], now_at, ie);
+            // eq. (8): Φ_rv v_s = r_c(t_m) − Φ_rr r_t, at fixed event times; ∂v_s/∂t_m from
+            // solve_throw (with the states at t_e held), and t_m − t_e only is seen
+            const Mat3 inv = flight.topRightCorner<3, 3>().inverse();
+            EventJacobian<3> dvs =
+                inv * (flight.topRows<3>() * J[b] - flight.topLeftCorner<3, 3>() * J[a].topRows<3>());
+            dvs.col(im) += th.ddv_dtm;
+            dvs.col(ie) -= th.ddv_dtm;
+            const EventJacobian<3> ddv = dvs - J[a].bottomRows<3>();
+            if (speed > 0.0)
+                out.dspeeds_dt.row(static_cast<Eigen::Index>(i)) = th.dv.transpose() * ddv / speed;
+            EventJacobian<6> payload(6, n);
+            payload << J[a].topRows<3>(), dvs;
+            carry(payload, flight, th.arrival, ie, im);
+            J[a].bottomRows<3>() -= (m / mass[a]) * ddv;
+            carry(J[a], flight, thrower_at_catch, ie, im);
+            carry(J[b], flight, catcher_before, ie, im);
+            J[b].bottomRows<3>() = (mass[b] * J[b].bottomRows<3>() + m * payload.bottomRows<3>()) /
+                                   (mass[b] + m);
+        }
+        s[a] = thrower_at_catch;
+        s[b] = catcher_after;
+        now = t.t_m;
+        now_at = im;
+        holder = b;
+    }
+    const State rel = s[0] - s[1];
+    out.final = constants_from_state(rel, now, w);
+    if (out.has_gradient) {
+        // C(s, t) is constant along a free trajectory: dC = K(t) (ds − F s dt), K linear
+        EventJacobian<6> d = J[0] - J[1];
+        if (now_at >= 0) d.col(now_at) -= F * rel;
+        out.dfinal_dt.resize(6, n);
+        for (Eigen::Index j = 0; j < n; ++j)
+            out.dfinal_dt.col(j) = constants_from_state(d.col(j), now, w);
+    }
+    return out;
+}
+
 } // namespace
 
 CampaignFlight fly_campaign(const ExchangeProblem& p, std::span<const ExchangeTimes> times) {
@@ -31,15 +154,7 @@ CampaignFlight fly_campaign(const ExchangeProblem& p, std::span<const ExchangeTi
     int holder = 0;
     for (std::size_t i = 0; i < times.size(); ++i) {
         const ExchangeTimes& t = times[i];
-        if (!std::isfinite(t.t_e) || !std::isfinite(t.t_m))
-            throw std::invalid_argument(fmt::format("fly_campaign: exchange {}: times must be finite, got "
-                                                    "t_e = {}, t_m = {}", i + 1, t.t_e, t.t_m));
-        if (!(t.t_m > t.t_e))
-            throw std::invalid_argument(fmt::format("fly_campaign: exchange {}: t_m = {} s is not after "
-                                                    "t_e = {} s", i + 1, t.t_m, t.t_e));
-        if (i > 0 && t.t_e < now)
-            throw std::invalid_argument(fmt::format("fly_campaign: exchange {}: t_e = {} s is before the "
-                                                    "previous catch at {} s", i + 1, t.t_e, now));
+        check_times(t, i, now, "fly_campaign");
         CampaignStep step;
         step.from = holder;
         step.to = 1 - holder;
@@ -77,6 +192,17 @@ CampaignFlight fly_campaign(const ExchangeProblem& p, std::span<const ExchangeTi
     }
     f.holder = holder;
     return f;
+}
+
+CampaignSensitivity campaign_sensitivity(const ExchangeProblem& p,
+                                         std::span<const ExchangeTimes> times, bool gradient) {
+    validate(p);
+    if (times.size() > static_cast<std::size_t>(max_campaign_exchanges))
+        throw std::invalid_argument(fmt::format("campaign_sensitivity: at most {} exchanges, got {}",
+                                                max_campaign_exchanges, times.size()));
+    for (std::size_t i = 0; i < times.size(); ++i)
+        check_times(times[i], i, i > 0 ? times[i - 1].t_m : p.epoch, "campaign_sensitivity");
+    return sensitivity(p, times, gradient);
 }
 
 std::vector<BodySample> campaign_trajectory(const ExchangeProblem& p, const CampaignFlight& f,
@@ -145,23 +271,44 @@ void validate(const CampaignLimits& lim) {
          lim.max_throw_speed, "must be positive");
 }
 
-std::vector<double> target_residuals(const ReshapeTarget& t, const Constants& c) {
+namespace {
+
+/// Gradients of the target residuals in the constants: row i is ∂r_i/∂C, at most five rows.
+using ResidualJacobian = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor, 5, 6>;
+
+/// target_residuals, and their gradients into `jac` when given (0 for |(x, y)| at the origin).
+std::vector<double> residuals(const ReshapeTarget& t, const Constants& c, ResidualJacobian* jac) {
     std::vector<double> r{c[0]};
-    auto pair = [&r](double a, std::optional<double> phase, double x, double y, bool sin_first) {
-        if (a == 0.0) {
-            r.push_back(x);
-            r.push_back(y);
-        } else if (phase) {
+    if (jac) jac->setZero(1 + (t.A == 0.0 || t.phi ? 2 : 1) + (t.B == 0.0 || t.psi ? 2 : 1), 6);
+    if (jac) (*jac)(0, 0) = 1.0;
+    auto pair = [&](double a, std::optional<double> phase, int ix, int iy, bool sin_first) {
+        const double x = c[ix], y = c[iy];
+        const auto row = static_cast<Eigen::Index>(r.size());
+        if (a == 0.0 || phase) {
             // in-plane: (C2, C3) = A (cos φ, sin φ); out of plane: (C5, C6) = B (sin ψ, cos ψ)
-            r.push_back(x - a * (sin_first ? std::sin(*phase) : std::cos(*phase)));
-            r.push_back(y - a * (sin_first ? std::cos(*phase) : std::sin(*phase)));
+            const double px = a == 0.0 ? 0.0 : a * (sin_first ? std::sin(*phase) : std::cos(*phase));
+            const double py = a == 0.0 ? 0.0 : a * (sin_first ? std::cos(*phase) : std::sin(*phase));
+            r.push_back(x - px);
+            r.push_back(y - py);
+            if (jac) (*jac)(row, ix) = (*jac)(row + 1, iy) = 1.0;
         } else {
-            r.push_back(std::hypot(x, y) - a);
+            const double h = std::hypot(x, y);
+            r.push_back(h - a);
+            if (jac && h > 0.0) {
+                (*jac)(row, ix) = x / h;
+                (*jac)(row, iy) = y / h;
+            }
         }
     };
-    pair(t.A, t.phi, c[1], c[2], false);
-    pair(t.B, t.psi, c[4], c[5], true);
+    pair(t.A, t.phi, 1, 2, false);
+    pair(t.B, t.psi, 4, 5, true);
     return r;
+}
+
+} // namespace
+
+std::vector<double> target_residuals(const ReshapeTarget& t, const Constants& c) {
+    return residuals(t, c, nullptr);
 }
 
 bool CampaignCheck::meets(double tolerance, double time_slack) const {
@@ -256,19 +403,20 @@ class ReshapeProgram final : public NlpProblem {
     }
 
     [[nodiscard]] Fitness fitness(const double* x, bool with_gradient) const override {
-        Fitness fit = values(x);
-        if (!with_gradient) return fit;
+        Fitness fit = values(x, with_gradient);
+        if (!with_gradient || fit.has_gradient()) return fit;
         const std::size_t n = dim(), m_eq = n_eq_, m_in = n_ineq();
         fit.grad_f.assign(n, 0.0);
         fit.grad_eq.assign(m_eq * n, 0.0);
         fit.grad_ineq.assign(m_in * n, 0.0);
         if (failed_) return fit; // a penalty: no slope to follow
+        // a flight at a multiple of half a period: no derivative in closed form, forward
+        // differences (backward at the upper bound)
         std::vector<double> y(x, x + n);
         for (std::size_t j = 0; j < n; ++j) {
-            // forward differences (backward at the upper bound)
             const bool fwd = x[j] + fd_step <= hi_[j];
             y[j] = fwd ? x[j] + fd_step : x[j] - fd_step;
-            const Fitness a = values(y.data());
+            const Fitness a = values(y.data(), false);
             const bool fa = failed_;
             y[j] = x[j];
             if (fa) continue;
@@ -282,15 +430,16 @@ class ReshapeProgram final : public NlpProblem {
     }
 
   private:
-    [[nodiscard]] Fitness values(const double* x) const {
+    /// The values at x and, with `gradient` and where campaign_sensitivity has them, the
+    /// gradients: x_j moves every event from the j-th on, ∂/∂x_j = (1/ω) Σ_{e ≥ j} ∂/∂t_e.
+    [[nodiscard]] Fitness values(const double* x, bool gradient) const {
         Fitness fit;
         const std::vector<ExchangeTimes> ts = times(x);
-        CampaignFlight f;
         failed_ = false;
-        f = fly_campaign(p_, ts);
+        const CampaignSensitivity c = sensitivity(p_, ts, gradient);
         double sum = 0.0;
         for (std::size_t j = 0; j < dim(); ++j) sum += x[j];
-        if (!f.ok) {
+        if (!c.ok) {
             failed_ = true;
             fit.f = penalty;
             fit.eq.assign(n_eq_, penalty);
@@ -298,15 +447,44 @@ class ReshapeProgram final : public NlpProblem {
             fit.ineq[0] = sum - p_.omega * lim_.horizon;
             return fit;
         }
-        fit.f = closest_ ? 0.0 : f.total_dv / (p_.omega * scale_);
-        for (double r : target_residuals(t_, f.final)) {
-            if (closest_) fit.f += (r / scale_) * (r / scale_);
-            else fit.eq.push_back(r / scale_);
+        const double w = p_.omega, L = scale_;
+        ResidualJacobian dr_dc;
+        const std::vector<double> r = residuals(t_, c.final, c.has_gradient ? &dr_dc : nullptr);
+        fit.f = closest_ ? 0.0 : c.speeds.sum() / (w * L);
+        for (double ri : r) {
+            if (closest_) fit.f += (ri / L) * (ri / L);
+            else fit.eq.push_back(ri / L);
         }
-        fit.ineq.push_back(sum - p_.omega * lim_.horizon);
+        fit.ineq.push_back(sum - w * lim_.horizon);
         if (speed_)
-            for (const CampaignStep& s : f.steps)
-                fit.ineq.push_back(s.result.thrown.dv.norm() / lim_.max_throw_speed - 1.0);
+            for (double v : c.speeds) fit.ineq.push_back(v / lim_.max_throw_speed - 1.0);
+        if (!c.has_gradient) return fit;
+        // in the event times: the residuals (scaled) and the speeds
+        const auto n = static_cast<Eigen::Index>(dim());
+        Eigen::MatrixXd dr = dr_dc * c.dfinal_dt / L;
+        Eigen::MatrixXd dspeed = c.dspeeds_dt;
+        // in x: suffix sums over the events, / ω
+        auto to_x = [&](Eigen::MatrixXd& d) {
+            for (Eigen::Index j = n - 2; j >= 0; --j) d.col(j) += d.col(j + 1);
+            d /= w;
+        };
+        to_x(dr);
+        to_x(dspeed);
+        const auto un = static_cast<std::size_t>(n);
+        fit.grad_f.assign(un, 0.0);
+        fit.grad_eq.assign(n_eq_ * un, 0.0);
+        fit.grad_ineq.assign(n_ineq() * un, 1.0); // the horizon: ∂Σx/∂x_j = 1
+        for (std::size_t j = 0; j < un; ++j) {
+            const auto jj = static_cast<Eigen::Index>(j);
+            if (closest_)
+                for (std::size_t i = 0; i < r.size(); ++i)
+                    fit.grad_f[j] += 2.0 * (r[i] / L) * dr(static_cast<Eigen::Index>(i), jj);
+            else
+                fit.grad_f[j] = dspeed.col(jj).sum() / (w * L);
+            for (std::size_t i = 0; i < n_eq_; ++i) fit.grad_eq[i * un + j] = dr(static_cast<Eigen::Index>(i), jj);
+            for (std::size_t i = 0; speed_ && i < static_cast<std::size_t>(k_); ++i)
+                fit.grad_ineq[(1 + i) * un + j] = dspeed(static_cast<Eigen::Index>(i), jj) / lim_.max_throw_speed;
+        }
         return fit;
     }
 

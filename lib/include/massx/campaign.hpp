@@ -72,6 +72,45 @@ struct CampaignFlight {
 [[nodiscard]] CampaignFlight fly_campaign(const ExchangeProblem& p,
                                           std::span<const ExchangeTimes> times);
 
+/// Most event times of a campaign_sensitivity: a throw and a catch per exchange.
+inline constexpr int max_campaign_events = 2 * max_campaign_exchanges;
+
+/// ∂(something)/∂(event times): one column per event time, in the order t_e1, t_m1, t_e2, ...
+template <int Rows>
+using EventJacobian = Eigen::Matrix<double, Rows, Eigen::Dynamic, 0, Rows, max_campaign_events>;
+
+/// Where a campaign ends and how it moves with its event times.
+struct CampaignSensitivity {
+    /// As CampaignFlight::ok (fly_campaign says why not); nothing below is set unless ok.
+    bool ok = true;
+    Constants final = Constants::Zero(); ///< relative constants (satellite 0 − 1) after the last catch, m
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_campaign_exchanges, 1> speeds; ///< |δv_i|, m/s
+    /// The derivatives below are set. False when they were not asked for, or when a flight is
+    /// within sensitivity_flight_tolerance of a multiple of half a period (there the throw keeps
+    /// δẏ = 0 rather than solving eq. (8) out of plane, and has no derivative in closed form).
+    bool has_gradient = false;
+    EventJacobian<6> dfinal_dt; ///< ∂final/∂t_j, m/s
+    /// (i, j): ∂|δv_i|/∂t_j, m/s²
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_campaign_exchanges,
+                  max_campaign_events>
+        dspeeds_dt;
+};
+
+/// |sin u| of a flight u = ω(t_m − t_e) at or below which campaign_sensitivity gives no
+/// derivatives (solve_throw's out-of-plane singularity is below 3e-9 for u ≤ 2π).
+inline constexpr double sensitivity_flight_tolerance = 1e-8;
+
+/// The end of fly_campaign(p, times) (the same up to rounding) and, with `gradient`, its
+/// derivatives in every event time by the chain rule through the exchanges: the CW propagation
+/// between events (dΦ(τ)/dτ = F Φ(τ), eq. 1), each throw of eq. (8) linear in the two states at
+/// its throw plus its ∂δv/∂t_m (throw.hpp), the momentum of the throw and the catch, and the
+/// constants of eq. (4) (dC/dt = −K F s along a free trajectory). It builds no ExchangeResult:
+/// reshape's search evaluates it at every point and verifies its answers with fly_campaign.
+/// Throws as fly_campaign does, and std::invalid_argument beyond max_campaign_exchanges.
+[[nodiscard]] CampaignSensitivity campaign_sensitivity(const ExchangeProblem& p,
+                                                       std::span<const ExchangeTimes> times,
+                                                       bool gradient = true);
+
 /// The motion of both satellites (named "thrower" and "catcher" as in the problem) and of the
 /// payload in flight, from the epoch to one period after the last catch, every `step` seconds
 /// and at each event (twice: before and after), plus "relative" (satellite 0 − satellite 1) every

@@ -344,10 +344,10 @@ namespace {
 /// (distance / flight) and are never the cheapest.
 constexpr double min_search_flight = 1e-6;
 
-/// Finite-difference step, rad of the reference orbit (about 1 ms in LEO): forward differences
-/// give the gradient to about 1e-6 relative, enough for SLSQP to reach the target to 1e-7 m; the
-/// optimum's value then agrees with a central-difference solve to about 1e-8 relative, at half
-/// the cost (tests/campaign_test.cpp compares with a brute force to 1e-6).
+/// Finite-difference step, rad of the reference orbit (about 1 ms in LEO), where
+/// campaign_sensitivity has no derivative (a flight at a multiple of half a period): forward
+/// differences give the gradient to about 1e-6 relative, enough for SLSQP to reach the target to
+/// 1e-7 m (the search's gradients were these before they were exact).
 constexpr double fd_step = 1e-6;
 
 /// Penalty of a point where a throw does not exist (a singular flight), scaled units.
@@ -403,7 +403,8 @@ class ReshapeProgram final : public NlpProblem {
     }
 
     [[nodiscard]] Fitness fitness(const double* x, bool with_gradient) const override {
-        Fitness fit = values(x, with_gradient);
+        // the gradients cost a fraction of the values: always given, the solver keeps them
+        Fitness fit = values(x, true);
         if (!with_gradient || fit.has_gradient()) return fit;
         const std::size_t n = dim(), m_eq = n_eq_, m_in = n_ineq();
         fit.grad_f.assign(n, 0.0);
@@ -461,10 +462,11 @@ class ReshapeProgram final : public NlpProblem {
         if (!c.has_gradient) return fit;
         // in the event times: the residuals (scaled) and the speeds
         const auto n = static_cast<Eigen::Index>(dim());
-        Eigen::MatrixXd dr = dr_dc * c.dfinal_dt / L;
-        Eigen::MatrixXd dspeed = c.dspeeds_dt;
+        using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, max_campaign_events>;
+        Rows dr = dr_dc * c.dfinal_dt / L;
+        Rows dspeed = c.dspeeds_dt;
         // in x: suffix sums over the events, / ω
-        auto to_x = [&](Eigen::MatrixXd& d) {
+        auto to_x = [&](Rows& d) {
             for (Eigen::Index j = n - 2; j >= 0; --j) d.col(j) += d.col(j + 1);
             d /= w;
         };

@@ -14,8 +14,9 @@
 /// relative orbit to a target size A, B with zero drift (C1 = 0), optionally with its phases,
 /// subject to a shortest gap from a catch to the next throw, a flight-time window, a throw-speed
 /// limit and a horizon. One nonlinear program per number of exchanges k over the 2k event times
-/// (nlp.hpp, SLSQP; forward finite-difference gradients), started from every point of a
-/// deterministic grid on the simplex of the event times, every result re-flown and verified.
+/// (nlp.hpp, SLSQP; exact gradients from campaign_sensitivity), started from every point of a
+/// deterministic grid on the simplex of the event times, every result re-flown by fly_campaign
+/// and verified.
 /// Strategy and limits: docs/campaign.md. Frame: the paper's (cw.hpp). Units: kg, m, m/s, s.
 
 #include "massx/exchange.hpp"

@@ -239,8 +239,9 @@ TEST(Campaign, SensitivityAgainstCentralDifferences) {
         Eigen::MatrixXd dc(6, 2 * k), dv(k, 2 * k);
         for (Eigen::Index j = 0; j < 2 * k; ++j) {
             std::vector<ExchangeTimes> up = ts, down = ts;
-            double& tu = j % 2 == 0 ? up[j / 2].t_e : up[j / 2].t_m;
-            double& td = j % 2 == 0 ? down[j / 2].t_e : down[j / 2].t_m;
+            const auto e = static_cast<std::size_t>(j / 2); // event j: t_e or t_m of exchange e
+            double& tu = j % 2 == 0 ? up[e].t_e : up[e].t_m;
+            double& td = j % 2 == 0 ? down[e].t_e : down[e].t_m;
             tu += h;
             td -= h;
             const CampaignFlight a = fly_campaign(p, up), b = fly_campaign(p, down);
@@ -249,8 +250,11 @@ TEST(Campaign, SensitivityAgainstCentralDifferences) {
                 break;
             }
             dc.col(j) = (a.final - b.final) / (2 * h);
-            for (Eigen::Index i = 0; i < k; ++i)
-                dv(i, j) = (a.steps[i].result.thrown.dv.norm() - b.steps[i].result.thrown.dv.norm()) / (2 * h);
+            for (Eigen::Index i = 0; i < k; ++i) {
+                const auto& sa = a.steps[static_cast<std::size_t>(i)].result.thrown;
+                const auto& sb = b.steps[static_cast<std::size_t>(i)].result.thrown;
+                dv(i, j) = (sa.dv.norm() - sb.dv.norm()) / (2 * h);
+            }
         }
         if (!all_flown) continue;
         ++compared;
@@ -263,13 +267,15 @@ TEST(Campaign, SensitivityAgainstCentralDifferences) {
                                << s.dfinal_dt.col(j).transpose() << " vs " << dc.col(j).transpose();
         }
         for (Eigen::Index i = 0; i < k; ++i) {
-            const double e = (s.dspeeds_dt.row(i) - dv.row(i)).norm() / std::max(dv.row(i).norm(), 1e-12);
+            const double e =
+                (s.dspeeds_dt.row(i) - dv.row(i)).norm() / std::max(dv.row(i).norm(), 1e-12);
             worst = std::max(worst, e);
             EXPECT_LE(e, 2e-7) << test::describe(p) << " speed " << i + 1 << ": "
                                << s.dspeeds_dt.row(i) << " vs " << dv.row(i);
         }
     }
-    std::printf("%d campaigns against central differences: worst relative error %.3g\n", compared, worst);
+    std::printf("%d campaigns against central differences: worst relative error %.3g\n", compared,
+                worst);
     EXPECT_GE(compared, 200);
 }
 

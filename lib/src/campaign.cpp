@@ -28,7 +28,8 @@ void check_times(const ExchangeTimes& t, std::size_t i, double now, const char* 
                                                 "t_e = {} s", where, i + 1, t.t_m, t.t_e));
     if (i > 0 && t.t_e < now)
         throw std::invalid_argument(fmt::format("{}: exchange {}: t_e = {} s is before the "
-                                                "previous catch at {} s", where, i + 1, t.t_e, now));
+                                                "previous catch at {} s",
+                                                where, i + 1, t.t_e, now));
 }
 
 /// Within the limits exchange() computes in: not farther than max_separation, finite.
@@ -105,8 +106,8 @@ CampaignSensitivity sensitivity(const ExchangeProblem& p, std::span<const Exchan
             // eq. (8): Φ_rv v_s = r_c(t_m) − Φ_rr r_t, at fixed event times; ∂v_s/∂t_m from
             // solve_throw (with the states at t_e held), and t_m − t_e only is seen
             const Mat3 inv = flight.topRightCorner<3, 3>().inverse();
-            EventJacobian<3> dvs =
-                inv * (flight.topRows<3>() * J[b] - flight.topLeftCorner<3, 3>() * J[a].topRows<3>());
+            EventJacobian<3> dvs = inv * (flight.topRows<3>() * J[b] -
+                                          flight.topLeftCorner<3, 3>() * J[a].topRows<3>());
             dvs.col(im) += th.ddv_dtm;
             dvs.col(ie) -= th.ddv_dtm;
             const EventJacobian<3> ddv = dvs - J[a].bottomRows<3>();
@@ -198,8 +199,8 @@ CampaignSensitivity campaign_sensitivity(const ExchangeProblem& p,
                                          std::span<const ExchangeTimes> times, bool gradient) {
     validate(p);
     if (times.size() > static_cast<std::size_t>(max_campaign_exchanges))
-        throw std::invalid_argument(fmt::format("campaign_sensitivity: at most {} exchanges, got {}",
-                                                max_campaign_exchanges, times.size()));
+        throw std::invalid_argument(fmt::format("campaign_sensitivity: at most {} exchanges, "
+                                                "got {}", max_campaign_exchanges, times.size()));
     for (std::size_t i = 0; i < times.size(); ++i)
         check_times(times[i], i, i > 0 ? times[i - 1].t_m : p.epoch, "campaign_sensitivity");
     return sensitivity(p, times, gradient);
@@ -286,8 +287,9 @@ std::vector<double> residuals(const ReshapeTarget& t, const Constants& c, Residu
         const auto row = static_cast<Eigen::Index>(r.size());
         if (a == 0.0 || phase) {
             // in-plane: (C2, C3) = A (cos φ, sin φ); out of plane: (C5, C6) = B (sin ψ, cos ψ)
-            const double px = a == 0.0 ? 0.0 : a * (sin_first ? std::sin(*phase) : std::cos(*phase));
-            const double py = a == 0.0 ? 0.0 : a * (sin_first ? std::cos(*phase) : std::sin(*phase));
+            const double ph = a == 0.0 ? 0.0 : *phase;
+            const double px = a == 0.0 ? 0.0 : a * (sin_first ? std::sin(ph) : std::cos(ph));
+            const double py = a == 0.0 ? 0.0 : a * (sin_first ? std::cos(ph) : std::sin(ph));
             r.push_back(x - px);
             r.push_back(y - py);
             if (jac) (*jac)(row, ix) = (*jac)(row + 1, iy) = 1.0;
@@ -462,7 +464,8 @@ class ReshapeProgram final : public NlpProblem {
         if (!c.has_gradient) return fit;
         // in the event times: the residuals (scaled) and the speeds
         const auto n = static_cast<Eigen::Index>(dim());
-        using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, max_campaign_events>;
+        using Rows =
+            Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, max_campaign_events>;
         Rows dr = dr_dc * c.dfinal_dt / L;
         Rows dspeed = c.dspeeds_dt;
         // in x: suffix sums over the events, / ω
@@ -473,20 +476,20 @@ class ReshapeProgram final : public NlpProblem {
         to_x(dr);
         to_x(dspeed);
         const auto un = static_cast<std::size_t>(n);
+        const auto rows = [n](std::vector<double>& g, std::size_t first, Eigen::Index count) {
+            // NLopt's layout: row i of the gradients at [i·dim, (i + 1)·dim)
+            using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+            return Eigen::Map<RowMajor>(g.data() + first, count, n);
+        };
         fit.grad_f.assign(un, 0.0);
         fit.grad_eq.assign(n_eq_ * un, 0.0);
         fit.grad_ineq.assign(n_ineq() * un, 1.0); // the horizon: ∂Σx/∂x_j = 1
-        for (std::size_t j = 0; j < un; ++j) {
-            const auto jj = static_cast<Eigen::Index>(j);
-            if (closest_)
-                for (std::size_t i = 0; i < r.size(); ++i)
-                    fit.grad_f[j] += 2.0 * (r[i] / L) * dr(static_cast<Eigen::Index>(i), jj);
-            else
-                fit.grad_f[j] = dspeed.col(jj).sum() / (w * L);
-            for (std::size_t i = 0; i < n_eq_; ++i) fit.grad_eq[i * un + j] = dr(static_cast<Eigen::Index>(i), jj);
-            for (std::size_t i = 0; speed_ && i < static_cast<std::size_t>(k_); ++i)
-                fit.grad_ineq[(1 + i) * un + j] = dspeed(static_cast<Eigen::Index>(i), jj) / lim_.max_throw_speed;
-        }
+        const Eigen::Map<const Eigen::VectorXd> res(r.data(), static_cast<Eigen::Index>(r.size()));
+        if (closest_) rows(fit.grad_f, 0, 1) = 2.0 / L * res.transpose() * dr;
+        else rows(fit.grad_f, 0, 1) = dspeed.colwise().sum() / (w * L);
+        const auto m_eq = static_cast<Eigen::Index>(n_eq_);
+        rows(fit.grad_eq, 0, m_eq) = dr.topRows(m_eq);
+        if (speed_) rows(fit.grad_ineq, un, k_) = dspeed / lim_.max_throw_speed;
         return fit;
     }
 

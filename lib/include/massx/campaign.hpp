@@ -84,7 +84,7 @@ using EventJacobian = Eigen::Matrix<double, Rows, Eigen::Dynamic, 0, Rows, max_c
 struct CampaignSensitivity {
     /// As CampaignFlight::ok (fly_campaign says why not); nothing below is set unless ok.
     bool ok = true;
-    Constants final = Constants::Zero(); ///< relative constants (satellite 0 − 1) after the last catch, m
+    Constants final = Constants::Zero(); ///< relative constants (0 − 1) after the last catch, m
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_campaign_exchanges, 1> speeds; ///< |δv_i|, m/s
     /// The derivatives below are set. False when they were not asked for, or when a flight is
     /// within sensitivity_flight_tolerance of a multiple of half a period (there the throw keeps

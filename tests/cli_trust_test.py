@@ -239,7 +239,9 @@ def check_oem(path, created, bodies, radius_km, what):
         text = f.read()
     check(text.startswith(f"CCSDS_OEM_VERS = 2.0\nCREATION_DATE = {created}\n"), f"{what}: OEM header")
     segs = text.split("META_START")[1:]
-    check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segs] == bodies, f"{what}: one segment per body")
+    names = [s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segs]
+    check([n for k, n in enumerate(names) if k == 0 or names[k - 1] != n] == bodies,
+          f"{what}: each body's segments together, in order: {names}")
     out = {}
     for seg in segs:
         meta, data = seg.split("META_STOP")
@@ -250,12 +252,24 @@ def check_oem(path, created, bodies, radius_km, what):
         check(times == sorted(times) and len(set(times)) == len(times), f"{what}: OEM epochs strictly increasing")
         check(f"START_TIME = {times[0]}" in meta and f"STOP_TIME = {times[-1]}" in meta, f"{what}: OEM start/stop")
         r = math.sqrt(sum(float(x) ** 2 for x in lines[0][1:4]))
-        check(abs(r - radius_km) < 1.0, f"{what}: OEM positions in km: |r| = {r}")
-        out[seg.split("OBJECT_NAME = ")[1].split("\n")[0]] = [(l[0], [float(x) for x in l[1:]]) for l in lines]
+        check(abs(r - radius_km) < 30.0, f"{what}: OEM positions in km: |r| = {r}")  # J2: +-10 km
+        # a body's epochs, the later segment's state where two share one (an impulse)
+        body = seg.split("OBJECT_NAME = ")[1].split("\n")[0]
+        out.setdefault(body, {}).update({l[0]: [float(x) for x in l[1:]] for l in lines})
+    for body in out:
+        out[body] = sorted(out[body].items())
     return segs, out
 
 
-segments, _ = check_oem(oem, "2026-12-13T10:00:00.000000", ["thrower", "payload", "catcher"], 6906.385, "truth")
+# one segment per body, and a new one at each impulse: the thrower's recoil, the payload's launch
+# and catch, the catcher's merge
+segments, _ = check_oem(oem, "2026-12-13T10:00:00.000000", ["thrower", "catcher", "payload"], 6906.385, "truth")
+check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segments] == ["thrower", "catcher", "catcher", "payload", "payload"],
+      "truth OEM: a new segment at the catch for the catcher and the payload (the throw is at the epoch)")
+oem_rules = os.path.join(os.path.dirname(os.path.abspath(__file__)), "oem_rules.py")
+rules = subprocess.run([sys.executable, oem_rules, oem], capture_output=True, text=True)
+check(rules.returncode == 0 and "WARN W04" not in rules.stdout,
+      f"truth OEM against Orekit's reader rules (tests/oem_rules.py): {rules.stdout[-2000:]}")
 check(segments[0].split("START_TIME = ")[1].startswith("2026-12-13T10:00:00.000000"), "OEM epoch from epoch_utc")
 with open(csv) as f:
     rows = [l for l in f if not l.startswith("#")]
@@ -267,6 +281,9 @@ for cfg, radius in (("campaign-reshape-iss.json", 6906.385), ("campaign-keep.jso
     with open(os.path.join(CONFIGS, cfg)) as f:
         created = json.load(f).get("epoch_utc", "2000-01-01T00:00:00").replace("Z", "") + ".000000"
     _, seg = check_oem(coem, created, ["thrower", "catcher", "payload"], radius, cfg)
+    rules = subprocess.run([sys.executable, oem_rules, coem], capture_output=True, text=True)
+    check(rules.returncode == 0 and "WARN W04" not in rules.stdout,
+          f"{cfg}: OEM against Orekit's reader rules (tests/oem_rules.py): {rules.stdout[-2000:]}")
     # (at the thrower's position: the reshape throws at the epoch, and the sample there is just after it)
     check(seg["payload"][0][1][:3] == seg["thrower"][0][1][:3], f"{cfg}: the payload starts at the thrower")
     n = len(seg["thrower"])

@@ -403,14 +403,26 @@ std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProb
     int holder = 0;
     bool flying = false;
     std::array<std::vector<TruthSample>, 3> out;
+    auto now = [&](std::size_t i) { return i < 2 ? x[i] : flying ? x[2] : x[static_cast<std::size_t>(holder)]; };
+    // a sample of every body at t (samples closer than 1 µs, an OEM epoch's resolution, are one)
     auto record = [&](double t) {
-        const std::array<TruthSample, 3> row{TruthSample{t, "thrower", x[0]}, TruthSample{t, "catcher", x[1]},
-                                             TruthSample{t, "payload", flying ? x[2] : x[static_cast<std::size_t>(holder)]}};
         for (std::size_t i = 0; i < 3; ++i) {
-            // at an event the state just after it (a throw at the epoch, a throw at a catch); an OEM
-            // epoch has microseconds, so samples closer than that are one
-            if (!out[i].empty() && t - out[i].back().t < 1e-6) out[i].back() = row[i];
-            else out[i].push_back(row[i]);
+            const TruthSample row{t, i == 0 ? "thrower" : i == 1 ? "catcher" : "payload", now(i)};
+            if (!out[i].empty() && t - out[i].back().t < 1e-6) out[i].back() = row;
+            else out[i].push_back(row);
+        }
+    };
+    // after an event at t: a second sample at t of each body whose state jumped (an OEM segment
+    // ends before an impulse and the next begins after it)
+    auto record_after = [&](double t) {
+        for (std::size_t i = 0; i < 3; ++i) {
+            std::vector<TruthSample>& v = out[i];
+            if (now(i) == v.back().state) continue;
+            // an impulse where a segment begins (a throw at the epoch or at the catch): no segment
+            // of a single point, the state after it replaces the one before
+            const bool starts = v.size() == 1 || v[v.size() - 1].t - v[v.size() - 2].t < 1e-6;
+            if (starts) v.back().state = now(i);
+            else v.push_back({t, v.back().body, now(i)});
         }
     };
     auto fly_to = [&](double t0, double t1) {
@@ -436,16 +448,18 @@ std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProb
         if (e.from != holder) throw std::invalid_argument("campaign_states: thrown by a satellite without the payload");
         const auto h = static_cast<std::size_t>(holder), c = 1 - h;
         fly_to(t, e.t_e);
+        record(e.t_e);
         x[2] = x[h];
         x[2].tail<3>() += e.dv_inertial;
         x[h].tail<3>() -= (p.payload_mass / mass[h]) * e.dv_inertial;
         flying = true;
-        record(e.t_e);
+        record_after(e.t_e);
         fly_to(e.t_e, e.t_m);
+        record(e.t_m);
         x[c].tail<3>() = (mass[c] * x[c].tail<3>() + p.payload_mass * x[2].tail<3>()) / (mass[c] + p.payload_mass);
         flying = false;
         holder = static_cast<int>(c);
-        record(e.t_m);
+        record_after(e.t_m);
         t = e.t_m;
     }
     if (t_end > t) {

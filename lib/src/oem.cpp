@@ -81,8 +81,11 @@ std::string render_oem(const std::string& scenario_name, const std::vector<Truth
                                   format_utc(utc0));
     std::size_t i = 0;
     while (i < samples.size()) {
-        std::size_t j = i;
-        while (j < samples.size() && std::strcmp(samples[j].body, samples[i].body) == 0) ++j;
+        // one segment per body, split at an impulse: two samples of one epoch (before, after)
+        std::size_t j = i + 1;
+        while (j < samples.size() && std::strcmp(samples[j].body, samples[i].body) == 0 &&
+               !(samples[j].t - samples[j - 1].t < 1e-6))
+            ++j;
         out += fmt::format("\nMETA_START\nOBJECT_NAME = {}\nOBJECT_ID = {}-{}\nCENTER_NAME = EARTH\n"
                            "REF_FRAME = EME2000\nTIME_SYSTEM = UTC\nSTART_TIME = {}\nSTOP_TIME = {}\n"
                            "META_STOP\n\n",

@@ -184,8 +184,10 @@ struct TruthEvent {
 
 /// The three bodies' inertial motion through the exchanges, flown again from the problem's
 /// states at its epoch to t_end (the payload's bookkeeping as in keep()), every `step` s and at
-/// each event (the state just after it; samples closer than 1 µs, an OEM epoch's resolution,
-/// are one): "thrower" and "catcher" (the problem's satellites),
+/// each event, where a body whose state jumps (the thrower's recoil, the payload's launch and
+/// catch, the catcher's merge) has two samples, before and after (render_oem starts a new
+/// segment there; samples closer than 1 µs, an OEM epoch's resolution, are otherwise one):
+/// "thrower" and "catcher" (the problem's satellites),
 /// "payload" (aboard its holder, the holder's state, between flights), grouped by body,
 /// time-ordered, for OEM files. Over a month its states differ from the planning flight's by
 /// about a millimetre (a different step sequence; keep_test measures the floor). Throws

@@ -17,7 +17,10 @@ namespace massx {
 /// The ISO-8601 text of seconds since 2000-01-01T00:00:00 UTC, to the millisecond... microsecond.
 [[nodiscard]] std::string format_utc(double seconds_since_2000);
 
-/// One segment per body of `samples` (grouped by body, time-ordered), REF_FRAME EME2000,
+/// One segment per body of `samples` (grouped by body, time-ordered), and a new one of the same
+/// body where two of its samples share an epoch (to 1 µs: an impulse, the state before it ending
+/// one segment and the state after it starting the next, so that no reader interpolates across
+/// it; Orekit's EphemerisFile splits segments at manoeuvres for the same reason), REF_FRAME EME2000,
 /// CENTER_NAME EARTH, TIME_SYSTEM UTC, km and km/s. `utc0` is the UTC of massx time `epoch`;
 /// CREATION_DATE is that epoch too, so that the same input gives the same file.
 [[nodiscard]] std::string render_oem(const std::string& scenario_name,

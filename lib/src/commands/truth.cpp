@@ -2,6 +2,7 @@
 // re-targeted so that it really hits and really stops the drift (truth.hpp).
 #include "internal.hpp"
 
+#include "massx/keep.hpp"
 #include "massx/oem.hpp"
 
 #include <fmt/format.h>
@@ -141,8 +142,17 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                                            std::max(T / 200.0, span / 2e5));
         if (!o.common.trajectory.empty())
             write_file_atomically(o.common.trajectory, truth_csv(sc, m, rows, t.t_e, t.t_m));
-        if (!o.oem.empty())
-            write_file_atomically(o.oem, render_oem(sc.name, rows, sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+        if (!o.oem.empty()) {
+            // the plan as a campaign of one exchange: the payload aboard the thrower before it,
+            // aboard the catcher after it, and a new segment at each impulse (keep.hpp)
+            const Mat3 ee = reference_axes(m.reference, t.t_e);
+            const Vec3 dv = ex.thrown.dv;
+            const std::vector<TruthEvent> ev{{0, t.t_e, t.t_m, dv[2] * ee.col(0) + dv[0] * ee.col(1) + dv[1] * ee.col(2)}};
+            write_file_atomically(o.oem, render_oem(sc.name,
+                                                    campaign_states(m, sc.problem, ev, t.t_m + revs * T,
+                                                                    std::max(T / 200.0, span / 2e5)),
+                                                    sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+        }
     }
     const TruthFlight f = fly_plan(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
     const Shape cw_rel = shape(ex.relative);

@@ -110,7 +110,8 @@ State relative(const Y& y) {
 
 /// Replays the events from the problem's initial inertial states to t_end.
 ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<Event>& events, double t_end,
-                    const KeepBox* box) {
+                    const KeepBox* box, const std::array<Inertial, 2>* start = nullptr, double t_start = 0.0,
+                    int holder0 = 0) {
     const ExchangeProblem& p = sc.problem;
     const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
     std::array<double, 2> cda{};
@@ -121,8 +122,8 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
     }
     const double mp = p.payload_mass;
     Y y{};
-    const Inertial x0 = cw_to_inertial(m.reference, p.epoch, p.thrower.state);
-    const Inertial x1 = cw_to_inertial(m.reference, p.epoch, p.catcher.state);
+    const Inertial x0 = start ? (*start)[0] : cw_to_inertial(m.reference, p.epoch, p.thrower.state);
+    const Inertial x1 = start ? (*start)[1] : cw_to_inertial(m.reference, p.epoch, p.catcher.state);
     for (std::size_t i = 0; i < 6; ++i) {
         y[i] = x0[static_cast<Eigen::Index>(i)];
         y[6 + i] = x1[static_cast<Eigen::Index>(i)];
@@ -130,7 +131,7 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
     const double T = 2 * pi * std::sqrt(std::pow(m.reference.radius, 3) / MU), step = T / 200;
     namespace odeint = boost::numeric::odeint;
     ReplayResult out;
-    int holder = 0;
+    int holder = holder0;
     Replay sys;
     auto set_bc = [&](bool flying) {
         for (std::size_t s = 0; s < 2; ++s)
@@ -138,7 +139,7 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
         sys.bc[2] = flying ? cda_p / mp : 0.0;
     };
     set_bc(false);
-    double t = p.epoch;
+    double t = start ? t_start : p.epoch;
     auto fly_to = [&](double t1) {
         while (t < t1) {
             const double tk = std::min(t1, t + step);
@@ -227,6 +228,36 @@ TEST(keep, thirty_days_replayed_in_an_independent_truth_propagation) {
     std::cout << "keep: " << r.exchanges.size() << " exchanges, total throw speed " << r.total_dv
               << " m/s; replay: worst excess " << rp.worst_excess << " m, miss " << rp.worst_miss
               << " m, at the catches " << worst_at_catch << " m, dv_to " << rp.worst_dv_to << " m/s\n";
+}
+
+TEST(keep, each_exchange_replayed_on_its_own_to_a_micrometre) {
+    // every exchange of the bundled month flown again by the test's own integration from the
+    // library's states at its planning time: the relative state after the catch agrees to
+    // 1e-6 m (position) and 1e-9 m/s, the miss is the one reported (the whole month from the
+    // epoch is limited by the floor of two integrations over days, above)
+    const Scenario sc = bundled();
+    const TruthModel m = truth_model(sc);
+    const KeepResult r = keep(m, sc.problem, *sc.campaign->keep);
+    ASSERT_GE(r.exchanges.size(), 5u);
+    double worst_r = 0.0, worst_v = 0.0, worst_miss = 0.0;
+    for (const KeepExchange& x : r.exchanges) {
+        const std::vector<Event> ev{{x.from, x.t_e, x.t_m, x.dv_inertial, x.dv_from, x.dv_to, true}};
+        const ReplayResult rp = replay(sc, m, ev, x.t_m, nullptr, &x.states_planned, x.planned_at, x.from);
+        Y y{};
+        for (std::size_t b = 0; b < 2; ++b)
+            for (std::size_t i = 0; i < 6; ++i) y[6 * b + i] = x.states_after[b][static_cast<Eigen::Index>(i)];
+        const State lib = relative(y);
+        worst_r = std::max(worst_r, (rp.after_catch[0].head<3>() - lib.head<3>()).norm());
+        worst_v = std::max(worst_v, (rp.after_catch[0].tail<3>() - lib.tail<3>()).norm());
+        worst_miss = std::max(worst_miss, std::abs(rp.misses[0] - x.miss_norm));
+        EXPECT_LT(rp.worst_dv_from, 1e-12);
+        EXPECT_LT(rp.worst_dv_to, 1e-9);
+    }
+    EXPECT_LT(worst_r, 1e-6);
+    EXPECT_LT(worst_v, 1e-9);
+    EXPECT_LT(worst_miss, 1e-6);
+    std::cout << "each exchange on its own: relative position " << worst_r << " m, velocity " << worst_v
+              << " m/s, miss " << worst_miss << " m\n";
 }
 
 TEST(keep, every_exchange_stops_the_truth_drift_and_respects_the_limits) {

@@ -213,12 +213,14 @@ class Keeper {
         a = coast(a, rt.t_e, rt.t_m, f.flight);
         // the catch as the truth model flies it (the retargeted plan's own flight)
         const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, 0);
-        x.dv_to = fl.catcher_after.tail<3>() - a.x[ci].tail<3>();
+        x.dv_to = fl.catcher_after.tail<3>() - fl.catcher_before.tail<3>();
         Pair b;
         b.holder = c;
         b.x[hi] = fl.thrower_after;
         b.x[ci] = fl.catcher_after;
         f.flight.back().s = b;
+        x.states_planned = s.x;
+        x.states_after = b.x;
         x.after = constants_from_state(relative_state(b.x[0], b.x[1]), 0.0, q.omega);
         const Shape sh = shape(x.after);
         x.A = sh.A;

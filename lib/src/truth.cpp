@@ -558,6 +558,7 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
     catcher.tail<3>() = (p.catcher.mass * at_tm[1].tail<3>() + p.payload_mass * at_tm[2].tail<3>()) /
                         (p.catcher.mass + p.payload_mass);
     f.catcher_after = catcher;
+    f.catcher_before = at_tm[1];
     {
         const Shape sh = shape(constants_from_state(relative_state(f.thrower_after, catcher), 0.0, p.omega));
         f.A = sh.A;

@@ -103,6 +103,10 @@ struct KeepExchange {
                                          ///< constants in satellite 1's frame at rate q.omega
     double A = 0.0, B = 0.0;
     std::size_t candidate = 0;   ///< which CW optimum was flown (0: the cheapest)
+    /// Both satellites' inertial states at planned_at (0, 1) and just after the catch, so that
+    /// each exchange can be flown again on its own.
+    std::array<Inertial, 2> states_planned{Inertial::Zero(), Inertial::Zero()};
+    std::array<Inertial, 2> states_after{Inertial::Zero(), Inertial::Zero()};
     double excess = 0.0;         ///< how far its check left the box, m (0: kept)
 };
 

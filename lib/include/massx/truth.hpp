@@ -141,6 +141,7 @@ struct TruthFlight {
     double miss_norm = 0.0;
     Inertial thrower_after;     ///< at t_m (after its recoil at t_e)
     Inertial catcher_after;     ///< at t_m, with the payload
+    Inertial catcher_before;    ///< at t_m, just before the catch
     Inertial payload_release;   ///< at t_e
     Mat3 miss_from_dv = Mat3::Zero(); ///< ∂miss/∂δv (inertial), s, when asked for
     double drift_per_rev = 0.0; ///< after the catch, m per revolution (0 when revs = 0)

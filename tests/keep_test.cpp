@@ -280,6 +280,10 @@ TEST(keep, every_exchange_stops_the_truth_drift_and_respects_the_limits) {
     double sum = 0.0;
     for (const KeepExchange& x : r.exchanges) sum += x.dv.norm();
     EXPECT_NEAR(r.total_dv, sum, 1e-12);
+    // the keep ends at its duration (or at a catch planned before it and made after it)
+    EXPECT_GE(r.end, sc.problem.epoch + k.duration);
+    EXPECT_EQ(r.end, std::max(sc.problem.epoch + k.duration, r.exchanges.back().t_m));
+    EXPECT_EQ(r.samples.back().t, r.end);
 }
 
 TEST(keep, a_box_no_exchange_can_hold_is_an_answer) {

@@ -121,6 +121,7 @@ class Keeper {
             }
             if (progress) progress(t - p_.epoch, r.exchanges.size());
         }
+        r.end = t;
         r.final0 = s.x[0];
         r.final1 = s.x[1];
         r.holder = s.holder;

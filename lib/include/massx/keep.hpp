@@ -129,7 +129,8 @@ struct KeepResult {
     std::vector<KeepExchange> exchanges;
     std::vector<KeepViolation> violations;
     std::vector<KeepSample> samples; ///< every sample, time-ordered (at an event: after it)
-    Inertial final0 = Inertial::Zero(), final1 = Inertial::Zero(); ///< at the end, inertial
+    double end = 0.0; ///< s: epoch + duration, or the last catch when it comes later
+    Inertial final0 = Inertial::Zero(), final1 = Inertial::Zero(); ///< at `end`, inertial
     int holder = 0;                  ///< who holds the payload at the end
     double total_dv = 0.0;           ///< Σ|δv_i| of the throws, m/s
     double satellite_dv[2] = {0.0, 0.0}; ///< Σ|Δv| of each satellite's velocity changes, m/s

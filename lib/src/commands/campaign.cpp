@@ -157,7 +157,7 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
     if (!o.oem.empty()) {
         std::vector<TruthEvent> ev;
         for (const KeepExchange& x : r.exchanges) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
-        write_oem(o, sc, m, ev, std::max(sc.problem.epoch + k.duration, ev.empty() ? 0.0 : ev.back().t_m));
+        write_oem(o, sc, m, ev, r.end);
     }
     Outcome out;
     out.warnings = sc.warnings;
@@ -196,7 +196,7 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
         const Shape sh = shape(c);
         json cj = json::array();
         for (int i = 0; i < 6; ++i) cj.push_back(c[i]);
-        j["final"] = {{"t", sc.problem.epoch + k.duration}, {"position", vec(rel.head<3>())}, {"C", cj},
+        j["final"] = {{"t", r.end}, {"position", vec(rel.head<3>())}, {"C", cj},
                       {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", sh.drift_per_rev},
                       {"holder", satellite(r.holder)}};
     }

@@ -122,6 +122,8 @@ massx_cli(campaign.reshape_truth 0 "in truth .two-body \\+ J2 gravity., each thr
           campaign ${CFG}/campaign-reshape-iss.json)
 massx_cli(campaign.reshape_truth_json 0 "\"sequence\": \\[.*\"miss_norm\".*\"cw\": {.*\"truth_model\": {.*\"ok\": true"
           campaign ${CFG}/campaign-reshape-iss.json --json)
+massx_cli(campaign.reshape_truth_breaks_a_limit 1 "exchange 2 retargeted in truth breaks a limit: its throw speed 1.279.* exceeds max_throw_speed = 1.276"
+          campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_truth_speed_limit.json)
 # the goal keep: the bundled 30 days, its JSON and trajectory, a box that cannot be held
 set(KEEP ${CFG}/campaign-keep.json)
 massx_cli(campaign.keep_text 0 "HELD: no violation in [0-9]+ samples; [0-9]+ exchanges, total throw speed.*propellant equivalent.*thrower -> catcher"

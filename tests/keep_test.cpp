@@ -12,7 +12,10 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 // GCC 12 warns, falsely, that odeint's RKF78 temporaries "may be used uninitialized".
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -111,7 +114,8 @@ State relative(const Y& y) {
 /// Replays the events from the problem's initial inertial states to t_end.
 ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<Event>& events, double t_end,
                     const KeepBox* box, const std::array<Inertial, 2>* start = nullptr, double t_start = 0.0,
-                    int holder0 = 0) {
+                    int holder0 = 0, std::vector<std::pair<double, double>>* along = nullptr,
+                    double sample_period = 0.0) {
     const ExchangeProblem& p = sc.problem;
     const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
     std::array<double, 2> cda{};
@@ -128,7 +132,8 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
         y[i] = x0[static_cast<Eigen::Index>(i)];
         y[6 + i] = x1[static_cast<Eigen::Index>(i)];
     }
-    const double T = 2 * pi * std::sqrt(std::pow(m.reference.radius, 3) / MU), step = T / 200;
+    const double T = sample_period > 0.0 ? sample_period : 2 * pi * std::sqrt(std::pow(m.reference.radius, 3) / MU);
+    const double step = T / 200;
     namespace odeint = boost::numeric::odeint;
     ReplayResult out;
     int holder = holder0;
@@ -140,6 +145,11 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
     };
     set_bc(false);
     double t = start ? t_start : p.epoch;
+    // the along-track separation: the catcher's radius times the angle to satellite 0
+    auto sample_along = [&] {
+        const Vec3 rc = pos(y, 1), rt = pos(y, 0), n = rc.cross(vel(y, 1)).normalized();
+        along->emplace_back(t, rc.norm() * std::atan2(rc.cross(rt).dot(n), rc.dot(rt)));
+    };
     auto fly_to = [&](double t1) {
         while (t < t1) {
             const double tk = std::min(t1, t + step);
@@ -147,6 +157,7 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
             odeint::integrate_adaptive(st, sys, y, t, tk, tk - t);
             t = tk;
             if (box) out.worst_excess = std::max(out.worst_excess, excess(*box, local(y)));
+            if (along) sample_along();
             ++out.samples;
         }
     };
@@ -174,6 +185,10 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
         holder = 1 - holder;
         set_bc(false);
         out.after_catch.push_back(relative(y));
+        if (along) { // only after the last catch, from the catch
+            along->clear();
+            sample_along();
+        }
     }
     fly_to(t_end);
     return out;
@@ -239,10 +254,35 @@ TEST(keep, each_exchange_replayed_on_its_own_to_a_micrometre) {
     const TruthModel m = truth_model(sc);
     const KeepResult r = keep(m, sc.problem, *sc.campaign->keep);
     ASSERT_GE(r.exchanges.size(), 5u);
-    double worst_r = 0.0, worst_v = 0.0, worst_miss = 0.0;
+    double worst_r = 0.0, worst_v = 0.0, worst_miss = 0.0, worst_drift = 0.0;
+    const int revs = sc.campaign->keep->drift_revs;
     for (const KeepExchange& x : r.exchanges) {
         const std::vector<Event> ev{{x.from, x.t_e, x.t_m, x.dv_inertial, x.dv_from, x.dv_to, true}};
-        const ReplayResult rp = replay(sc, m, ev, x.t_m, nullptr, &x.states_planned, x.planned_at, x.from);
+        // the drift's period is the exchange's own reference orbit's: the circle through the
+        // catching satellite at the planning time (keep.hpp)
+        const double rc = x.states_planned[static_cast<std::size_t>(x.to)].head<3>().norm();
+        const double T = 2 * pi * std::sqrt(rc * rc * rc / MU);
+        std::vector<std::pair<double, double>> along;
+        const ReplayResult rp =
+            replay(sc, m, ev, x.t_m + revs * T, nullptr, &x.states_planned, x.planned_at, x.from, &along, T);
+        // the drift after the catch, fitted by the test: a + b τ + two harmonics of the period, on
+        // every fifth of the replay's 200 samples a revolution (the 40 of the definition, truth.hpp)
+        std::vector<std::pair<double, double>> every5;
+        for (std::size_t k = 0; k < along.size(); k += 5) every5.push_back(along[k]);
+        ASSERT_EQ(every5.size(), static_cast<std::size_t>(40 * revs + 1));
+        Eigen::MatrixXd X(static_cast<Eigen::Index>(every5.size()), 6);
+        Eigen::VectorXd a(X.rows());
+        for (Eigen::Index k = 0; k < X.rows(); ++k) {
+            const double tau = every5[static_cast<std::size_t>(k)].first - x.t_m, w = 2 * pi / T;
+            X.row(k) << 1, tau / T, std::cos(w * tau), std::sin(w * tau), std::cos(2 * w * tau), std::sin(2 * w * tau);
+            a[k] = every5[static_cast<std::size_t>(k)].second;
+        }
+        const double drift = -X.colPivHouseholderQr().solve(a)[1];
+        worst_drift = std::max(worst_drift, std::abs(drift));
+        // the reported drift is of the thrower about the catcher of the exchange; the test's of
+        // satellite 0 about satellite 1: the sign flips when satellite 0 catches
+        EXPECT_NEAR(drift, x.to == 1 ? x.drift_per_rev : -x.drift_per_rev, 1e-4)
+            << "the reported truth drift after the catch at " << x.t_m;
         Y y{};
         for (std::size_t b = 0; b < 2; ++b)
             for (std::size_t i = 0; i < 6; ++i) y[6 * b + i] = x.states_after[b][static_cast<Eigen::Index>(i)];
@@ -256,8 +296,10 @@ TEST(keep, each_exchange_replayed_on_its_own_to_a_micrometre) {
     EXPECT_LT(worst_r, 1e-6);
     EXPECT_LT(worst_v, 1e-9);
     EXPECT_LT(worst_miss, 1e-6);
+    EXPECT_LT(worst_drift, retarget_drift_tol) << "every exchange stops the drift, by the test's own fit";
     std::cout << "each exchange on its own: relative position " << worst_r << " m, velocity " << worst_v
-              << " m/s, miss " << worst_miss << " m\n";
+              << " m/s, miss " << worst_miss << " m; drift after the catch (the test's fit) up to " << worst_drift
+              << " m/rev\n";
 }
 
 TEST(keep, every_exchange_stops_the_truth_drift_and_respects_the_limits) {
@@ -281,6 +323,7 @@ TEST(keep, every_exchange_stops_the_truth_drift_and_respects_the_limits) {
     for (const KeepExchange& x : r.exchanges) sum += x.dv.norm();
     EXPECT_NEAR(r.total_dv, sum, 1e-12);
     // the keep ends at its duration (or at a catch planned before it and made after it)
+    ASSERT_FALSE(r.exchanges.empty());
     EXPECT_GE(r.end, sc.problem.epoch + k.duration);
     EXPECT_EQ(r.end, std::max(sc.problem.epoch + k.duration, r.exchanges.back().t_m));
     EXPECT_EQ(r.samples.back().t, r.end);
@@ -405,4 +448,29 @@ TEST(keep, closest_keeps_the_size_that_min_dv_erodes) {
     }
     const ReplayResult rp = replay(sc, m, events_of(cl), sc.problem.epoch + k.duration, &k.box);
     EXPECT_LE(rp.worst_excess, 0.0);
+}
+
+TEST(keep, a_long_reload_is_waited_for_and_the_first_failure_is_the_reason) {
+    // min_gap of 4 days: the box is left while the mechanism reloads; an exchange is planned only
+    // within two revolutions of its throw (a CW plan made days ahead would not hold), and the
+    // reason is the first thing that went wrong
+    Scenario sc = bundled();
+    KeepOptions k = *sc.campaign->keep;
+    k.duration = 12 * 86400.0;
+    k.min_gap = 4 * 86400.0;
+    const TruthModel m = truth_model(sc);
+    const KeepResult r = keep(m, sc.problem, k);
+    EXPECT_FALSE(r.held);
+    ASSERT_FALSE(r.violations.empty());
+    char first[64];
+    std::snprintf(first, sizeof first, "leaves the box at t = %.1f s", r.violations.front().t_start);
+    EXPECT_NE(r.reason.find(first), std::string::npos) << r.reason;
+    const double T = period(m.reference.omega());
+    double last = -1e300;
+    for (const KeepExchange& x : r.exchanges) {
+        // the throw window: one revolution from the reload, which is at most one revolution ahead
+        EXPECT_LE(x.t_e - x.planned_at, 2 * T * (1 + 1e-12));
+        EXPECT_GE(x.t_e, last + k.min_gap - 1e-9);
+        last = x.t_m;
+    }
 }

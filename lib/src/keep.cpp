@@ -125,6 +125,8 @@ class Keeper {
         r.final0 = s.x[0];
         r.final1 = s.x[1];
         r.holder = s.holder;
+        // satellite 0 as the "thrower" of the along-track separation, as in the box
+        r.final_drift_per_rev = truth_drift(m_, s.x[0], s.x[1], bc(0, s.holder), bc(1, s.holder), t, o_.drift_revs).drift_per_rev;
         // violations: runs of samples outside the box
         bool open = false;
         for (const KeepSample& k : r.samples) {
@@ -140,10 +142,10 @@ class Keeper {
             v.t_end = k.t;
             if (e > v.worst) v.worst = e, v.axis = ax;
         }
-        if (!r.violations.empty() && r.held) {
+        if (!r.violations.empty()) {
             const KeepViolation& v = r.violations.front();
             fail(r, fmt::format("the relative motion leaves the box at t = {:.1f} s ({} by {:.3f} m)", v.t_start,
-                                v.axis, v.worst));
+                                v.axis, v.worst), v.t_start);
         }
         for (const KeepExchange& x : r.exchanges) {
             r.total_dv += x.dv.norm();
@@ -178,8 +180,12 @@ class Keeper {
         return s;
     }
 
-    void fail(KeepResult& r, const std::string& why) const {
-        if (r.held) r.reason = why;
+    /// The first thing that went wrong, in time, is the reason.
+    void fail(KeepResult& r, const std::string& why, double t) {
+        if (r.held || t < fail_t_) {
+            r.reason = why;
+            fail_t_ = t;
+        }
         r.held = false;
     }
 
@@ -240,9 +246,12 @@ class Keeper {
         const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
         if (r.exchanges.size() >= o_.max_exchanges) {
             fail(r, fmt::format("at t = {:.1f} s a keep would need more than max_exchanges = {} exchanges", t,
-                                o_.max_exchanges));
+                                o_.max_exchanges), t);
             return false;
         }
+        // the mechanism reloads: a throw allowed only beyond the coming revolution is planned
+        // later, from the states there (a CW plan made days ahead would not hold)
+        if (last_catch + o_.min_gap > t + T_) return false;
         ++r.plans;
         const ReferenceOrbit local = reference_through(s.x[ci], t, m_.reference.mu);
         ExchangeProblem q;
@@ -260,10 +269,16 @@ class Keeper {
         w.flight_lo = o_.flight_lo;
         w.flight_hi = o_.flight_hi;
         if (std::isfinite(o_.max_throw_speed)) w.max_throw_speed = o_.max_throw_speed;
-        const OptimizeResult opt = optimize(q, o_.objective, w);
+        OptimizeResult opt;
+        try {
+            opt = optimize(q, o_.objective, w);
+        } catch (const std::invalid_argument& e) { // a problem the search refuses (limits of exchange.hpp)
+            fail(r, fmt::format("at t = {:.1f} s no exchange can be planned: {}", t, e.what()), t);
+            return false;
+        }
         if (opt.status != OptimizeStatus::ok || opt.optima.empty()) {
             fail(r, fmt::format("at t = {:.1f} s no drift-stopping throw exists in CW ({}: {})", t,
-                                to_string(opt.status), opt.reason));
+                                to_string(opt.status), opt.reason), t);
             return false;
         }
         std::optional<Flown> best;
@@ -298,7 +313,7 @@ class Keeper {
             if (best->x.excess <= 0.0) break;
         }
         if (!best) {
-            fail(r, fmt::format("at t = {:.1f} s no CW optimum could be retargeted in truth ({})", t, why));
+            fail(r, fmt::format("at t = {:.1f} s no CW optimum could be retargeted in truth ({})", t, why), t);
             return false;
         }
         for (const Node& k : best->flight) r.samples.push_back({k.t, k.rho});
@@ -313,6 +328,7 @@ class Keeper {
     const KeepOptions& o_;
     double T_, dt_, end_;
     std::array<double, 2> mass_{}, cda_{};
+    double fail_t_ = std::numeric_limits<double>::infinity();
 };
 
 } // namespace

@@ -385,6 +385,10 @@ CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
     if (ft.lo < 0.0 || ft.lo >= l.horizon)
         fail(sc.source, c.has("flight_time") ? c.at("flight_time") + "/0" : "/search/flight_time/0",
              fmt::format("a flight time must be in [0, {} = {} s), got {}", span, l.horizon, ft.lo));
+    if (ft.hi - ft.lo > max_window_periods * per)
+        fail(sc.source, c.has("flight_time") ? c.at("flight_time") : "/search/flight_time",
+             fmt::format("window of {} periods is longer than the {} periods massx searches", (ft.hi - ft.lo) / per,
+                         max_window_periods));
     l.flight_lo = ft.lo;
     l.flight_hi = ft.hi;
     if (c.has("max_throw_speed")) l.max_throw_speed = c.positive("max_throw_speed");

@@ -565,21 +565,33 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e, 
         f.B = sh.B;
     }
     if (revs == 0) return f;
-    const double T = period(ref.omega());
+    const TruthDrift d = truth_drift(m, f.thrower_after, catcher, bc_thrower, bc_catcher_loaded, t_m, revs);
+    f.sample_t = d.sample_t;
+    f.sample_along = d.sample_along;
+    f.drift_per_rev = d.drift_per_rev;
+    return f;
+}
+
+TruthDrift truth_drift(const TruthModel& m, const Inertial& thrower, const Inertial& catcher, double bc_thrower,
+                       double bc_catcher, double t0, int revs) {
+    if (revs < 1 || revs > max_truth_revs)
+        throw InputError(fmt::format("truth: revs = {} is outside [1, {}]", revs, max_truth_revs));
+    const double T = period(m.reference.omega());
     const int n = 40 * revs;
+    TruthDrift f;
     std::vector<double> times(static_cast<std::size_t>(n) + 1);
-    for (int k = 0; k <= n; ++k) times[static_cast<std::size_t>(k)] = t_m + T * k / 40.0;
+    for (int k = 0; k <= n; ++k) times[static_cast<std::size_t>(k)] = t0 + T * k / 40.0;
     f.sample_t = times;
-    const std::vector<Inertial> after{f.thrower_after, catcher};
-    f.sample_along = m.extended ? drift_samples<long double>(m, after, {bc_thrower, bc_catcher_loaded}, times)
-                                : drift_samples<double>(m, after, {bc_thrower, bc_catcher_loaded}, times);
+    const std::vector<Inertial> after{thrower, catcher};
+    f.sample_along = m.extended ? drift_samples<long double>(m, after, {bc_thrower, bc_catcher}, times)
+                                : drift_samples<double>(m, after, {bc_thrower, bc_catcher}, times);
     // least squares: a + b τ + the first two harmonics of the period
     const auto ns = static_cast<Eigen::Index>(f.sample_t.size());
     Eigen::MatrixXd X(ns, 6);
     Eigen::VectorXd yv(ns);
     const double w = 2.0 * pi / T;
     for (Eigen::Index k = 0; k < ns; ++k) {
-        const double tau = f.sample_t[static_cast<std::size_t>(k)] - t_m;
+        const double tau = f.sample_t[static_cast<std::size_t>(k)] - t0;
         X.row(k) << 1.0, tau / T, std::cos(w * tau), std::sin(w * tau), std::cos(2 * w * tau),
             std::sin(2 * w * tau);
         yv[k] = f.sample_along[static_cast<std::size_t>(k)];

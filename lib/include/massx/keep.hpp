@@ -15,7 +15,8 @@
 ///     satellites' states mapped into it (inertial_to_cw);
 ///  2. the drift-stopping throws in CW: optimize (min-dv: the cheapest; or closest: the size of
 ///     the relative orbit kept) with t_e in one revolution from max(t, last catch + min_gap), the
-///     flight window and the throw-speed limit;
+///     flight window and the throw-speed limit (when the mechanism reloads beyond the coming
+///     revolution, the plan waits for the revolution it reloads in);
 ///  3. each CW optimum in turn, cheapest first (at most keep_max_candidates): retargeted in
 ///     truth (truth.hpp's retarget: it hits the catcher to retarget_miss_tol and stops the truth
 ///     drift over drift_revs revolutions), then flown with the box checked from t to
@@ -132,6 +133,7 @@ struct KeepResult {
     double end = 0.0; ///< s: epoch + duration, or the last catch when it comes later
     Inertial final0 = Inertial::Zero(), final1 = Inertial::Zero(); ///< at `end`, inertial
     int holder = 0;                  ///< who holds the payload at the end
+    double final_drift_per_rev = 0.0; ///< truth drift over drift_revs from `end` (no more exchanges), m/rev
     double total_dv = 0.0;           ///< Σ|δv_i| of the throws, m/s
     double satellite_dv[2] = {0.0, 0.0}; ///< Σ|Δv| of each satellite's velocity changes, m/s
     std::size_t plans = 0;           ///< exchanges planned (CW searches)

@@ -149,6 +149,17 @@ struct TruthFlight {
     std::vector<double> sample_t, sample_along; ///< the drift samples, s and m
 };
 
+/// The drift of two bodies flown together from t0 for revs revolutions (the header's definition:
+/// the along-track separation sampled 40 times a revolution, fitted with a constant, a line and
+/// two harmonics; drift_per_rev = −slope per revolution); bc_* = c_d A / m. fly_plan's drift
+/// after the catch is this. Throws InputError when revs is not in [1, max_truth_revs].
+struct TruthDrift {
+    double drift_per_rev = 0.0;
+    std::vector<double> sample_t, sample_along;
+};
+[[nodiscard]] TruthDrift truth_drift(const TruthModel& m, const Inertial& thrower, const Inertial& catcher,
+                                     double bc_thrower, double bc_catcher, double t0, int revs);
+
 /// Flies the plan (throw at t_e with δv in the reference axes at t_e, catch at t_m). revs > 0
 /// measures the drift after the catch; with_stm fills miss_from_dv.
 [[nodiscard]] TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e,

@@ -196,8 +196,9 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
         const Shape sh = shape(c);
         json cj = json::array();
         for (int i = 0; i < 6; ++i) cj.push_back(c[i]);
+        // C, A, B: CW constants of the osculating relative state; the drift: truth's, flown on
         j["final"] = {{"t", r.end}, {"position", vec(rel.head<3>())}, {"C", cj},
-                      {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", sh.drift_per_rev},
+                      {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", r.final_drift_per_rev},
                       {"holder", satellite(r.holder)}};
     }
     json viol = json::array();
@@ -317,6 +318,23 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     if (cs.model == "truth" && r.found) {
         const TruthModel m = truth_model(sc);
         tc = fly_campaign_in_truth(m, sc.problem, f, cs.drift_revs);
+        // the retargeting moves every δv and the last catch: the limits hold for what is flown
+        for (std::size_t i = 0; i < tc->steps.size() && tc->ok; ++i) {
+            const TruthCampaignStep& x = tc->steps[i];
+            const double tau = x.t_m - x.t_e;
+            std::string broken;
+            if (x.dv.norm() > l.max_throw_speed * (1.0 + 1e-9))
+                broken = fmt::format("its throw speed {:.6f} m/s exceeds max_throw_speed = {} m/s", x.dv.norm(),
+                                     l.max_throw_speed);
+            else if (tau < l.flight_lo - campaign_time_slack || tau > l.flight_hi + campaign_time_slack)
+                broken = fmt::format("its flight time {:.3f} s leaves [{}, {}] s", tau, l.flight_lo, l.flight_hi);
+            else if (x.t_m > sc.problem.epoch + l.horizon + campaign_time_slack)
+                broken = fmt::format("its catch at {:.3f} s is beyond the horizon", x.t_m);
+            if (!broken.empty()) {
+                tc->ok = false;
+                tc->reason = fmt::format("exchange {} retargeted in truth breaks a limit: {}", i + 1, broken);
+            }
+        }
         j["cw"] = {{"sequence", j["sequence"]}, {"total_dv", j["total_dv"]}, {"final", j["final"]}};
         json seq = json::array();
         for (const TruthCampaignStep& x : tc->steps) {
@@ -360,7 +378,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
                                            "m (target {} m, {} m), drift {:.3e} m/rev\n",
                                            tc->total_dv, tc->steps.back().A, tc->steps.back().B, cs.target.A,
                                            cs.target.B, tc->steps.back().drift_per_rev)
-                             : "  in truth: NOT flown: " + tc->reason + "\n";
+                             : "  in truth: FAILED: " + tc->reason + "\n";
     }
     j["violations"] = violations_json(r.best.check, tol);
     j["propellant_equivalent"] = pj;

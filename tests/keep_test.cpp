@@ -417,7 +417,9 @@ TEST(keep, a_reshape_flown_in_truth_replays_to_a_micrometre) {
         EXPECT_LT((rp.after_catch[i].tail<3>() - x.relative_after.tail<3>()).norm(), 1e-9) << "exchange " << i + 1;
         EXPECT_LT(x.retarget.miss_norm, retarget_miss_tol);
         // the earlier catches keep the plan's time; the last one moves to stop the drift
-        if (i + 1 < tc.steps.size()) EXPECT_EQ(x.t_m, x.t_m_cw);
+        if (i + 1 < tc.steps.size()) {
+            EXPECT_EQ(x.t_m, x.t_m_cw);
+        }
         EXPECT_EQ(x.t_e, rs.best.flight.steps[i].result.t_e);
     }
     EXPECT_LT(std::abs(tc.steps.back().drift_per_rev), retarget_drift_tol);

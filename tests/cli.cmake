@@ -128,7 +128,7 @@ massx_cli(campaign.reshape_truth_breaks_a_limit 1 "exchange 2 retargeted in trut
 set(KEEP ${CFG}/campaign-keep.json)
 massx_cli(campaign.keep_text 0 "HELD: no violation in [0-9]+ samples; [0-9]+ exchanges, total throw speed.*propellant equivalent.*thrower -> catcher"
           campaign ${KEEP})
-massx_cli(campaign.keep_json 0 "\"goal\": \"keep\",.*\"met\": true,.*\"sequence\": \\[.*\"dv_inertial\".*\"violations\": \\[\\],.*\"propellant_equivalent\""
+massx_cli(campaign.keep_json 0 "\"goal\": \"keep\",.*\"model\": \"truth\",.*\"truth_model\": {.*\"met\": true,.*\"sequence\": \\[.*\"dv_inertial\".*\"violations\": \\[\\],.*\"propellant_equivalent\""
           campaign ${KEEP} --json)
 add_test(NAME cli.campaign.keep_trajectory COMMAND ${CMAKE_COMMAND} -E env bash -c
          "out=$(mktemp -u).csv && '${MASSX_BIN}' campaign '${KEEP}' --trajectory \"$out\" > /dev/null && grep -q '^t,along_track,cross_track,radial$' \"$out\" && grep -q 'throws at' \"$out\" && test $(wc -l < \"$out\") -gt 30000 && rm -f \"$out\"")

@@ -167,7 +167,8 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
     json j{{"scenario", sc.name}, {"frame", "catcher's local frame (along_track, cross_track, radial)"},
            {"warnings", warnings_json(out.warnings)}};
     j["goal"] = "keep";
-    j["model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"drag", m.drag.has_value()}, {"rtol", m.rtol}};
+    j["model"] = "truth";
+    j["truth_model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"drag", m.drag.has_value()}, {"rtol", m.rtol}};
     j["box"] = {{"along_track", axis(k.box.along_track)}, {"cross_track", axis(k.box.cross_track)},
                 {"radial", axis(k.box.radial)}};
     j["duration"] = k.duration;

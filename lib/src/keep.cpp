@@ -217,7 +217,7 @@ class Keeper {
         x.dv_from = -(q.payload_mass / q.thrower.mass) * x.dv_inertial;
         a.x[hi].tail<3>() += x.dv_from;
         a.holder = -1;
-        a = coast(a, rt.t_e, rt.t_m, f.flight);
+        (void)coast(a, rt.t_e, rt.t_m, f.flight); // the samples of the flight; the catch is fly_plan's
         // the catch as the truth model flies it (the retargeted plan's own flight)
         const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, 0);
         x.dv_to = fl.catcher_after.tail<3>() - fl.catcher_before.tail<3>();

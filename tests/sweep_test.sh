@@ -23,7 +23,16 @@ label="an existing output is not overwritten"; check bash -c "! '$massx' sweep '
 # interrupted by SIGKILL midway, then resumed
 g40=$here/data/sweep/grid-40x40.json
 "$massx" sweep "$g40" --jobs 2 --out "$d/full.jsonl" 2>/dev/null
-timeout -s KILL 0.6 "$massx" sweep "$g40" --jobs 1 --out "$d/part.jsonl" 2>/dev/null || true
+# killed once some rows are out, however fast the points are (a fixed timeout let a faster
+# optimize finish all 1600 rows before the kill)
+"$massx" sweep "$g40" --jobs 1 --out "$d/part.jsonl" 2>/dev/null &
+pid=$!
+for _ in $(seq 2000); do
+  [ "$(wc -l < "$d/part.jsonl" 2>/dev/null || echo 0)" -ge 20 ] && break
+  sleep 0.005
+done
+kill -KILL "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
 n_part=$(wc -l < "$d/part.jsonl" || echo 0)
 label="the kill came midway ($n_part of 1600 rows)"; check test "$n_part" -gt 0 -a "$n_part" -lt 1600
 printf '{"index":99999,"values":{' >> "$d/part.jsonl" # as if killed in the middle of a row

@@ -140,5 +140,9 @@ TEST(cw, impulse_map_is_constants_of_a_velocity_change) {
         const double h = 1e-2;
         const ImpulseMap fd = (impulse_map(t + h, w) - impulse_map(t - h, w)) / (2 * h);
         EXPECT_LE((fd - impulse_map_rate(t, w)).norm(), 1e-6);
+        // both from one sine and cosine: the same values, bit for bit
+        const ImpulseMaps both = impulse_maps(t, w);
+        EXPECT_TRUE(both.map == impulse_map(t, w));
+        EXPECT_TRUE(both.rate == impulse_map_rate(t, w));
     }
 }

@@ -108,6 +108,16 @@ double brute_force(const ExchangeProblem& p, Objective o, const SearchWindow& w,
     return best;
 }
 
+/// The three problems of the benchmark on paper-3: closest and min-dv over the default
+/// window, min-time with flight times of at least 100 s.
+std::vector<std::pair<Objective, SearchWindow>> benchmark_cases(const ExchangeProblem& p) {
+    SearchWindow w100 = default_window(p);
+    w100.flight_lo = 100.0;
+    return {{Objective::closest, default_window(p)},
+            {Objective::min_dv, default_window(p)},
+            {Objective::min_time, w100}};
+}
+
 } // namespace
 
 TEST(optimize, gradients_match_finite_differences) {
@@ -137,6 +147,44 @@ TEST(optimize, gradients_match_finite_differences) {
         ++checked;
     }
     EXPECT_GT(checked, 100);
+}
+
+TEST(optimize, evaluate_is_its_building_blocks_to_the_bit) {
+    // evaluate() precomputes what depends on the problem alone and shares one STM and one
+    // impulse-map angle; its values must be those of the public building blocks, bit for bit.
+    std::mt19937 rng(test::seed + 16);
+    std::uniform_real_distribution<double> uu(0.05, 12.0), ut(-20.0, 20.0);
+    int checked = 0;
+    for (int i = 0; i < 200; ++i) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const double te = p.epoch + ut(rng) / p.omega, tau = uu(rng) / p.omega;
+        const ThrowSolution th = solve_throw(thrower_state(p, te), catcher_state(p, te), tau, p.omega);
+        for (Objective o : {Objective::closest, Objective::min_dv, Objective::min_time}) {
+            const ThrowEvaluation e = evaluate(p, o, te, tau);
+            ASSERT_EQ(e.ok, th.status == ThrowStatus::ok);
+            if (!e.ok) continue;
+            const double m = p.payload_mass;
+            const double scale = m / p.thrower.mass + m / (p.catcher.mass + m);
+            const Constants cbar = relative_constants(p, te, th.dv);
+            const Vec3 d_te = th.ddv_dte + th.ddv_dtm;
+            const Constants dc_te =
+                -scale * (impulse_map_rate(te, p.omega) * th.dv + impulse_map(te, p.omega) * d_te);
+            const Constants dc_tau = -scale * (impulse_map(te, p.omega) * th.ddv_dtm);
+            EXPECT_EQ(e.c1bar, cbar[0]);
+            EXPECT_EQ(e.d_c1bar[0], dc_te[0]);
+            EXPECT_EQ(e.d_c1bar[1], dc_tau[0]);
+            EXPECT_EQ(e.speed2, th.dv.squaredNorm());
+            if (o == Objective::closest) {
+                const Shape s0 = shape(thrower_constants(p) - catcher_constants(p));
+                const double a = std::hypot(cbar[1], cbar[2]), b = std::hypot(cbar[4], cbar[5]);
+                EXPECT_EQ(e.value, (a - s0.A) * (a - s0.A) + (b - s0.B) * (b - s0.B));
+            } else {
+                EXPECT_EQ(e.value, o == Objective::min_dv ? th.dv.squaredNorm() : tau);
+            }
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 300);
 }
 
 // The paper's section 3 against the independent reference tests/reference/paper_reference.py
@@ -214,6 +262,7 @@ TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
     std::mt19937 rng(test::seed + 7);
     std::uniform_real_distribution<double> uni(0.0, 1.0);
     int compared = 0;
+    std::size_t solves = 0, slsqp = 0, corrected = 0;
     for (int i = 0; i < 360; ++i) {
         const ExchangeProblem p = test::random_problem(rng);
         const double T = period(p.omega);
@@ -221,6 +270,9 @@ TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
         SearchWindow w = test::random_window(rng, p.epoch, T, o == Objective::min_time ? 0.02 * T : 0.0);
         if (i % 7 == 0) w.max_throw_speed = p.omega * 600.0 * (0.5 + uni(rng));
         const OptimizeResult r = optimize(p, o, w);
+        solves += r.local_solves;
+        slsqp += r.slsqp_solves;
+        corrected += r.corrected;
         const double brute = brute_force(p, o, w, 60, 120);
         const double scale = 1.0 + thrower_constants(p).cwiseAbs().maxCoeff() +
                              catcher_constants(p).cwiseAbs().maxCoeff();
@@ -253,6 +305,28 @@ TEST(optimize, never_worse_than_brute_force_and_always_feasible) {
         }
     }
     EXPECT_GE(compared, 200);
+    std::printf("local solves %zu, by SLSQP %zu, corrected by the walk %zu\n", solves, slsqp, corrected);
+    // the refinement along the branch is the rule, SLSQP the exception (44 of 1,056 when this was
+    // written, mostly where a speed limit cuts the branch), and the walk's check rarely improves
+    // a result (7 of 1,056)
+    EXPECT_LE(slsqp, solves / 10);
+    EXPECT_LE(corrected, solves / 50);
+}
+
+TEST(optimize, the_paper_problems_are_refined_along_their_branches) {
+    // The three problems of the benchmark: every start refined by the one-dimensional solve
+    // along its branch (no SLSQP), each result already a minimum to the check's resolution
+    // (no correction by the walk). A wrong derivative along the branch, or a refinement that
+    // stops short, shows here as SLSQP solves or corrections, though the answers stay right.
+    const ExchangeProblem p = paper3();
+    const auto cases = benchmark_cases(p);
+    for (const auto& [o, w] : cases) {
+        const OptimizeResult r = optimize(p, o, w);
+        ASSERT_EQ(r.status, OptimizeStatus::ok);
+        EXPECT_GE(r.local_solves, 3u) << to_string(o);
+        EXPECT_EQ(r.slsqp_solves, 0u) << to_string(o);
+        EXPECT_EQ(r.corrected, 0u) << to_string(o);
+    }
 }
 
 TEST(optimize, min_separation_never_worse_than_brute_force_and_always_kept) {
@@ -355,11 +429,7 @@ TEST(optimize, every_listed_optimum_is_a_local_minimum_along_its_branch) {
     // Independent check: step along C̄1 = 0 from each optimum (t_e ± δ, the flight time found by
     // bisection on C̄1 of the full exchange) and compare the objective there (objective_of).
     const ExchangeProblem p = paper3();
-    SearchWindow w100 = default_window(p);
-    w100.flight_lo = 100.0;
-    const std::pair<Objective, SearchWindow> cases[] = {{Objective::closest, default_window(p)},
-                                                        {Objective::min_dv, default_window(p)},
-                                                        {Objective::min_time, w100}};
+    const auto cases = benchmark_cases(p);
     int checked = 0;
     for (const auto& [o, w] : cases) {
         const OptimizeResult r = optimize(p, o, w);

@@ -82,12 +82,11 @@ Mat6 system_matrix(double omega) {
 
 State propagate(const State& state, double tau, double omega) { return stm(tau, omega) * state; }
 
-ImpulseMap impulse_map(double t, double omega) {
-    check_mean_motion(omega, "impulse_map");
-    const double th = omega * t;
-    const double ct = std::cos(th), st = std::sin(th);
+namespace {
+
+// eq. (4) with x = y = z = 0, columns δẋ, δẏ, δż, at θ = ωt
+ImpulseMap impulse_map_at(double th, double ct, double st, double omega) {
     ImpulseMap g;
-    // eq. (4) with x = y = z = 0, columns δẋ, δẏ, δż
     g << 1, 0, 0,              //
         -2.0 * st, 0, ct,      //
         2.0 * ct, 0, st,       //
@@ -97,10 +96,7 @@ ImpulseMap impulse_map(double t, double omega) {
     return g / omega;
 }
 
-ImpulseMap impulse_map_rate(double t, double omega) {
-    check_mean_motion(omega, "impulse_map_rate");
-    const double th = omega * t;
-    const double ct = std::cos(th), st = std::sin(th);
+ImpulseMap impulse_map_rate_at(double ct, double st) {
     ImpulseMap g;
     g << 0, 0, 0,              //
         -2.0 * ct, 0, -st,     //
@@ -109,6 +105,27 @@ ImpulseMap impulse_map_rate(double t, double omega) {
         0, -st, 0,             //
         0, -ct, 0;
     return g; // the 1/ω of impulse_map times the ω of d(ωt)/dt
+}
+
+} // namespace
+
+ImpulseMap impulse_map(double t, double omega) {
+    check_mean_motion(omega, "impulse_map");
+    const double th = omega * t;
+    return impulse_map_at(th, std::cos(th), std::sin(th), omega);
+}
+
+ImpulseMap impulse_map_rate(double t, double omega) {
+    check_mean_motion(omega, "impulse_map_rate");
+    const double th = omega * t;
+    return impulse_map_rate_at(std::cos(th), std::sin(th));
+}
+
+ImpulseMaps impulse_maps(double t, double omega) {
+    check_mean_motion(omega, "impulse_maps");
+    const double th = omega * t;
+    const double ct = std::cos(th), st = std::sin(th);
+    return {impulse_map_at(th, ct, st, omega), impulse_map_rate_at(ct, st)};
 }
 
 std::vector<Sample> sample_trajectory(const State& state, double t0, double from, double to,

@@ -75,50 +75,80 @@ void validate(const SearchWindow& w) {
         if (std::abs(t) > max_time) bad(fmt::format("times beyond {:g} s, got {}", max_time, t));
 }
 
+namespace {
+
+/// evaluate() with what depends on the problem alone computed once (the search calls it
+/// 100-300 times per problem): the difference of the two orbits' constants, the mass factors,
+/// the initial shape for closest. Each call then propagates both satellites with one state
+/// transition matrix and takes the impulse map and its rate from one sine and cosine; the
+/// values are those of thrower_state, catcher_state, relative_constants, impulse_map and
+/// impulse_map_rate, operation for operation.
+class ThrowEvaluator {
+  public:
+    ThrowEvaluator(const ExchangeProblem& p, Objective o)
+        : p_(p), o_(o), dc0_(thrower_constants(p) - catcher_constants(p)) {
+        const double m = p.payload_mass;
+        mu_ = m / (p.catcher.mass + m);
+        kt_ = m / p.thrower.mass;
+        scale_ = m / p.thrower.mass + m / (p.catcher.mass + m);
+        if (o == Objective::closest) s0_ = shape(dc0_);
+    }
+
+    [[nodiscard]] ThrowEvaluation operator()(double t_e, double tau) const {
+        ThrowEvaluation ev;
+        const double w = p_.omega;
+        const Mat6 phi0 = stm(t_e - p_.epoch, w);
+        const State xt = phi0 * p_.thrower.state, xc = phi0 * p_.catcher.state;
+        const ThrowSolution th = solve_throw(xt, xc, tau, w);
+        if (th.status != ThrowStatus::ok) return ev;
+        ev.ok = true;
+        const Vec3& dv = th.dv;
+        const Vec3 d_te = th.ddv_dte + th.ddv_dtm; // at fixed τ
+        const Vec3& d_tau = th.ddv_dtm;
+        const ImpulseMaps g = impulse_maps(t_e, w);
+        const Constants cbar = (1.0 - mu_) * dc0_ - (kt_ + mu_) * (g.map * dv);
+        const Constants dc_te = -scale_ * (g.rate * dv + g.map * d_te);
+        const Constants dc_tau = -scale_ * (g.map * d_tau);
+        ev.c1bar = cbar[0];
+        ev.d_c1bar << dc_te[0], dc_tau[0];
+        ev.speed2 = dv.squaredNorm();
+        ev.d_speed2 << 2.0 * dv.dot(d_te), 2.0 * dv.dot(d_tau);
+        switch (o_) {
+        case Objective::closest: {
+            const double a = std::hypot(cbar[1], cbar[2]), b = std::hypot(cbar[4], cbar[5]);
+            ev.value = (a - s0_.A) * (a - s0_.A) + (b - s0_.B) * (b - s0_.B);
+            Eigen::Vector2d da = Eigen::Vector2d::Zero(), db = Eigen::Vector2d::Zero();
+            if (a > 0.0) da << (cbar[1] * dc_te[1] + cbar[2] * dc_te[2]) / a,
+                (cbar[1] * dc_tau[1] + cbar[2] * dc_tau[2]) / a;
+            if (b > 0.0) db << (cbar[4] * dc_te[4] + cbar[5] * dc_te[5]) / b,
+                (cbar[4] * dc_tau[4] + cbar[5] * dc_tau[5]) / b;
+            ev.d_value = 2.0 * (a - s0_.A) * da + 2.0 * (b - s0_.B) * db;
+            break;
+        }
+        case Objective::min_dv:
+            ev.value = ev.speed2;
+            ev.d_value = ev.d_speed2;
+            break;
+        case Objective::min_time:
+            ev.value = tau;
+            ev.d_value << 0.0, 1.0;
+            break;
+        }
+        return ev;
+    }
+
+  private:
+    const ExchangeProblem& p_;
+    Objective o_;
+    Constants dc0_;
+    double mu_ = 0.0, kt_ = 0.0, scale_ = 0.0;
+    Shape s0_{};
+};
+
+} // namespace
+
 ThrowEvaluation evaluate(const ExchangeProblem& p, Objective o, double t_e, double flight_time) {
-    const double tau = flight_time;
-    ThrowEvaluation ev;
-    const double w = p.omega;
-    const State xt = thrower_state(p, t_e), xc = catcher_state(p, t_e);
-    const ThrowSolution th = solve_throw(xt, xc, tau, w);
-    if (th.status != ThrowStatus::ok) return ev;
-    ev.ok = true;
-    const Vec3& dv = th.dv;
-    const Vec3 d_te = th.ddv_dte + th.ddv_dtm; // at fixed τ
-    const Vec3& d_tau = th.ddv_dtm;
-    const double m = p.payload_mass;
-    const double scale = m / p.thrower.mass + m / (p.catcher.mass + m);
-    const Constants cbar = relative_constants(p, t_e, dv);
-    const ImpulseMap g = impulse_map(t_e, w);
-    const Constants dc_te = -scale * (impulse_map_rate(t_e, w) * dv + g * d_te);
-    const Constants dc_tau = -scale * (g * d_tau);
-    ev.c1bar = cbar[0];
-    ev.d_c1bar << dc_te[0], dc_tau[0];
-    ev.speed2 = dv.squaredNorm();
-    ev.d_speed2 << 2.0 * dv.dot(d_te), 2.0 * dv.dot(d_tau);
-    switch (o) {
-    case Objective::closest: {
-        const Shape s0 = shape(thrower_constants(p) - catcher_constants(p));
-        const double a = std::hypot(cbar[1], cbar[2]), b = std::hypot(cbar[4], cbar[5]);
-        ev.value = (a - s0.A) * (a - s0.A) + (b - s0.B) * (b - s0.B);
-        Eigen::Vector2d da = Eigen::Vector2d::Zero(), db = Eigen::Vector2d::Zero();
-        if (a > 0.0) da << (cbar[1] * dc_te[1] + cbar[2] * dc_te[2]) / a,
-            (cbar[1] * dc_tau[1] + cbar[2] * dc_tau[2]) / a;
-        if (b > 0.0) db << (cbar[4] * dc_te[4] + cbar[5] * dc_te[5]) / b,
-            (cbar[4] * dc_tau[4] + cbar[5] * dc_tau[5]) / b;
-        ev.d_value = 2.0 * (a - s0.A) * da + 2.0 * (b - s0.B) * db;
-        break;
-    }
-    case Objective::min_dv:
-        ev.value = ev.speed2;
-        ev.d_value = ev.d_speed2;
-        break;
-    case Objective::min_time:
-        ev.value = tau;
-        ev.d_value << 0.0, 1.0;
-        break;
-    }
-    return ev;
+    return ThrowEvaluator(p, o)(t_e, flight_time);
 }
 
 namespace {
@@ -261,7 +291,7 @@ class DriftStopNlp final : public NlpProblem {
 
     /// The fitness at (t_e, τ), s; gradients in x = ω (t_e − t_e.lo, τ), always filled.
     [[nodiscard]] Fitness fitness_at(double t_e, double tau) const {
-        const ThrowEvaluation ev = evaluate(p_, o_, t_e, tau);
+        const ThrowEvaluation ev = evaluator_(t_e, tau);
         const std::size_t n_ineq = this->n_ineq();
         Fitness fit;
         if (!ev.ok) {
@@ -307,6 +337,7 @@ class DriftStopNlp final : public NlpProblem {
     SearchWindow w_;
     double omega_;
     double len_scale_ = 1.0, obj_scale_ = 1.0;
+    ThrowEvaluator evaluator_{p_, o_};
 };
 
 struct Point {
@@ -320,13 +351,13 @@ class Search {
   public:
     Search(const ExchangeProblem& p, Objective o, const SearchWindow& w)
         : p_(p), o_(o), w_(w), omega_(p.omega), period_(period(p.omega)),
-          slices_(p), nlp_(p, o, w) {}
+          slices_(p), nlp_(p, o, w), evaluator_(p, o) {}
 
     [[nodiscard]] double c1_tolerance() const { return 1e-9 * nlp_.len_scale(); }
 
     ThrowEvaluation eval(double t_e, double tau) {
         ++evaluations;
-        return evaluate(p_, o_, t_e, tau);
+        return evaluator_(t_e, tau);
     }
 
     /// The drift-stop residual g (drift_stop.hpp) on the slice of throw time t_e, as a function
@@ -410,9 +441,118 @@ class Search {
         return out;
     }
 
-    /// Refines a start point with SLSQP, then projects it onto C̄1 = 0.
+    /// The local minimum of the objective along the branch through q, near q, or nullopt where
+    /// this one-dimensional refinement does not apply and SLSQP refines q instead: with a
+    /// separation bound, where the walk leaves the window or a limit before the objective's
+    /// derivative along the branch changes sign, or where the branch does not behave as one
+    /// smooth curve over the walk (the value rises while the derivative says downhill).
+    ///
+    /// On C̄1 = 0, parametrised by s (Walk), the objective Φ(s) has the derivative
+    ///   Φ'(s) = ∂Φ/∂s + ∂Φ/∂o · do/ds,   do/ds = −(∂C̄1/∂s)/(∂C̄1/∂o)
+    /// (o the other coordinate; implicit differentiation), in closed form from evaluate()'s
+    /// gradients. From q the walk steps downhill (steps of T/256, doubling, at most T/96, half
+    /// the slices' spacing, so that a minimum and the maximum after it cannot both fall within
+    /// one step unseen by the values) until Φ' changes sign, then solves Φ' = 0 in that
+    /// bracket by regula falsi (Illinois), to 1e-12 T in s. Each point costs a root on its
+    /// slice (Newton from the walk's prediction) and one evaluate(), where an SLSQP point costs
+    /// an evaluate() and NLopt's quadratic subproblem, and SLSQP zig-zags across C̄1 = 0.
+    std::optional<Point> minimize_on_branch(const Point& q) {
+        if (w_.min_separation) return std::nullopt; // SLSQP holds it with its Danskin gradient
+        const ThrowEvaluation e0 = eval(q.t_e, q.tau);
+        if (!e0.ok) return std::nullopt;
+        Walk walk(*this, q, e0);
+        const double d0 = walk.derivative(e0);
+        if (!std::isfinite(d0)) return std::nullopt;
+        if (d0 == 0.0) return q;
+        const double dir = d0 < 0.0 ? 1.0 : -1.0;
+        // [a, b] with Φ' downhill at a (a = 0: q) and not at b
+        double a = 0.0, da = d0, b = 0.0, db = 0.0;
+        Point pa = q, pb = q;
+        double step = period_ / 256.0;
+        bool bracketed = false;
+        for (int k = 0; k < 40 && !bracketed; ++k) {
+            b = a + dir * step;
+            ThrowEvaluation eb;
+            const std::optional<Point> r = walk.solve(b, &eb);
+            if (!r) {
+                // q at the window's edge with the branch leaving it downhill: a minimum on the
+                // bound (the check along the branch confirms it)
+                if (k == 0 && !active_bounds(q).empty() && !walk.solve(dir * 1e-7 * period_))
+                    return q;
+                // the branch leaves the window between a and b: its point on the edge is the
+                // minimum if the objective still falls there, else Φ' = 0 is bracketed before it
+                double se = 0.0;
+                const std::optional<Point> e = walk.edge_between(a, b, &se, &eb);
+                if (!e || !(e->value < pa.value)) return std::nullopt;
+                db = walk.derivative(eb);
+                if (!std::isfinite(db)) return std::nullopt;
+                if (db * dir < 0.0) return e;
+                b = se;
+                pb = *e;
+                bracketed = true;
+                break;
+            }
+            db = walk.derivative(eb);
+            if (!std::isfinite(db)) return std::nullopt;
+            pb = *r;
+            if (db * dir >= 0.0) {
+                bracketed = true;
+            } else {
+                if (!(r->value < pa.value)) return std::nullopt; // not one smooth branch
+                // the next step: past the zero of the secant of Φ' through a and b by a quarter,
+                // at most 4 times this step and at most the slices' spacing
+                double next = 2.0 * step;
+                if (std::abs(db) < std::abs(da))
+                    next = std::clamp(1.25 * std::abs(b - a) * db / (da - db), 0.5 * step, 4.0 * step);
+                next = std::min(next, 8.0 * period_ / 48.0);
+                a = b;
+                da = db;
+                pa = *r;
+                step = next;
+            }
+        }
+        if (!bracketed) return std::nullopt;
+        if (db == 0.0) return pb;
+        // Illinois: regula falsi, halving the kept end's Φ' when the same end is kept twice
+        const double tol = 1e-12 * period_;
+        int kept = 0;
+        for (int k = 0; k < 60 && std::abs(b - a) > tol; ++k) {
+            double s = b - db * (b - a) / (db - da);
+            if (!(s > std::min(a, b) && s < std::max(a, b))) s = 0.5 * (a + b);
+            ThrowEvaluation es;
+            const std::optional<Point> r = walk.solve(s, &es);
+            if (!r) return std::nullopt;
+            const double ds = walk.derivative(es);
+            if (!std::isfinite(ds)) return std::nullopt;
+            if (ds == 0.0) return r;
+            if ((ds < 0.0) == (da < 0.0)) {
+                a = s;
+                da = ds;
+                pa = *r;
+                if (kept == -1) db *= 0.5;
+                kept = -1;
+            } else {
+                b = s;
+                db = ds;
+                pb = *r;
+                if (kept == 1) da *= 0.5;
+                kept = 1;
+            }
+        }
+        return pa.value <= pb.value ? pa : pb;
+    }
+
+    /// Refines a start point along its branch (minimize_on_branch) or, where that does not
+    /// apply, with SLSQP, then projects it onto C̄1 = 0; either result is then checked along
+    /// the branch.
     std::optional<Point> refine(const Point& start) {
         ++local_solves;
+        if (const std::optional<Point> b = minimize_on_branch(start)) {
+            ++on_branch;
+            const Point v = descend_to_minimum(*b);
+            if (v.value < b->value) ++corrected;
+            return v;
+        }
         const NlpResult r = solve_local(nlp_, nlp_.to_x(start.t_e, start.tau), LocalOptions{});
         evaluations += static_cast<std::size_t>(r.evaluations);
         // x → times loses the last bit: snap onto the window, then onto C̄1 = 0
@@ -428,8 +568,9 @@ class Search {
         return v;
     }
 
-    /// The point if it is feasible and inside the window (a last-bit excursion is snapped).
-    std::optional<Point> accept(double t_e, double tau) {
+    /// The point if it is feasible and inside the window (a last-bit excursion is snapped);
+    /// its evaluation, gradients included, in *out when given.
+    std::optional<Point> accept(double t_e, double tau, ThrowEvaluation* out = nullptr) {
         const double tol = 1e-9 * period_;
         if (t_e < w_.te_lo - tol || t_e > w_.te_hi + tol || tau < w_.flight_lo - tol ||
             tau > w_.flight_hi + tol)
@@ -442,6 +583,7 @@ class Search {
         const double ulp = std::nextafter(std::abs(t_e), INFINITY) - std::abs(t_e);
         if (!(std::abs(ev.c1bar) <= c1_tolerance() + 4.0 * ulp * ev.d_c1bar.cwiseAbs().sum()))
             return std::nullopt;
+        if (out) *out = ev;
         return Point{t_e, tau, ev.value, true};
     }
 
@@ -458,19 +600,125 @@ class Search {
         return p;
     }
 
-    /// One-dimensional descent along the branch through q: the branch is parametrised by t_e or
-    /// by τ, whichever it is steeper in; the other coordinate follows by root finding.
-    Point descend(const Point& q) {
-        const ThrowEvaluation ev = eval(q.t_e, q.tau);
-        const bool by_te = std::abs(ev.d_c1bar[1]) >= std::abs(ev.d_c1bar[0]);
-        // the other coordinate is first predicted along the branch's tangent at q (then from
-        // the points solved so far, below), so that solve_near's short reach (1.3e-4 rad)
-        // follows the branch over long steps too
-        const double slope = by_te ? -ev.d_c1bar[0] / ev.d_c1bar[1] : -ev.d_c1bar[1] / ev.d_c1bar[0];
+    /// The branch of C̄1 = 0 through q, parametrised by s: the branch is parametrised by t_e
+    /// (s = t_e − q.t_e) or by τ (s = τ − q.τ), whichever it is steeper in at q; the other
+    /// coordinate follows by root finding on the slice of that s.
+    class Walk {
+      public:
+        Walk(Search& search, const Point& q, const ThrowEvaluation& ev)
+            : s_(search), q_(q), by_te_(std::abs(ev.d_c1bar[1]) >= std::abs(ev.d_c1bar[0])),
+              slope_(by_te_ ? -ev.d_c1bar[0] / ev.d_c1bar[1] : -ev.d_c1bar[1] / ev.d_c1bar[0]),
+              known_{{0.0, by_te_ ? search.omega_ * q.tau : 0.0}} {}
+
+        /// Parametrised by t_e (else by τ).
+        [[nodiscard]] bool by_te() const { return by_te_; }
+
+        /// The point of the branch at s, if the branch goes on to s inside the window and the
+        /// limits; its evaluation in *ev when given.
+        std::optional<Point> solve(double s, ThrowEvaluation* ev = nullptr) {
+            const double omega = s_.omega_;
+            double t_e = q_.t_e, tau = q_.tau, x;
+            const double x0 = predict(s);
+            // Newton from the prediction on the slice's closed form first (a few evaluations),
+            // then solve_near's bracketing, then the slice's roots near the prediction
+            if (by_te_) {
+                t_e += s;
+                if (const auto r = flight_form_root_near(s_.slices_.at_throw(t_e), x0, near_reach,
+                                                         &s_.evaluations)) {
+                    x = *r;
+                } else if (!solve_near(s_.flight_residual(t_e), x0, x) &&
+                           !nearest(s_.flights_near(t_e, x0), x0, x)) {
+                    return std::nullopt;
+                }
+                tau = x / omega;
+            } else {
+                tau += s;
+                const double th = s_.slices_.theta(t_e);
+                auto gt = [&, g = s_.throw_residual(tau)](double y) { return g(t_e + y / omega); };
+                if (const auto r = sin_linear_root_near(s_.slices_.at(FlightTrig(omega * tau)),
+                                                        th + x0, near_reach, &s_.evaluations)) {
+                    x = *r - th;
+                } else if (!solve_near(gt, x0, x)) {
+                    std::vector<double> ys;
+                    for (const double r : s_.throws_near(tau, t_e + x0 / omega))
+                        ys.push_back(omega * (r - t_e));
+                    if (!nearest(ys, x0, x)) return std::nullopt;
+                }
+                t_e += x / omega;
+            }
+            std::optional<Point> r = s_.accept(t_e, tau, ev);
+            if (r) known_.emplace_back(s, x);
+            return r;
+        }
+
+        /// Where the branch leaves the window between s = a (on it, inside) and s = b: the
+        /// point on the window's edge, exactly, from the slice of that edge, with its s in *s_end
+        /// and its evaluation in *ev; nullopt when the branch does not cross an edge there
+        /// (it ends at a limit or at a fold instead).
+        std::optional<Point> edge_between(double a, double b, double* s_end, ThrowEvaluation* ev) {
+            const SearchWindow& w = s_.w_;
+            const double omega = s_.omega_;
+            const double s_lo = std::min(a, b), s_hi = std::max(a, b);
+            // the parameter's own bound
+            const double base = by_te_ ? q_.t_e : q_.tau;
+            const double p_lo = by_te_ ? w.te_lo : w.flight_lo, p_hi = by_te_ ? w.te_hi : w.flight_hi;
+            for (const double edge : {p_lo, p_hi}) {
+                const double se = edge - base;
+                if (se > s_lo && se < s_hi) {
+                    if (auto r = solve(se, ev)) {
+                        *s_end = se;
+                        return r;
+                    }
+                }
+            }
+            // the other coordinate's bound: the roots of the edge's slice with s in (a, b), the
+            // one nearest a
+            std::optional<Point> best;
+            double best_d = INFINITY;
+            auto consider = [&](double t_e, double tau) {
+                const double se = by_te_ ? t_e - q_.t_e : tau - q_.tau;
+                if (!(se >= s_lo && se <= s_hi) || !(std::abs(se - a) < best_d)) return;
+                ThrowEvaluation e;
+                if (auto r = s_.accept(t_e, tau, &e)) {
+                    best = r;
+                    best_d = std::abs(se - a);
+                    *s_end = se;
+                    if (ev) *ev = e;
+                }
+            };
+            if (by_te_) {
+                for (const double tau : {w.flight_lo, w.flight_hi}) {
+                    if (!(tau > 0.0)) continue;
+                    const SinLinear g = s_.slices_.at(FlightTrig(omega * tau));
+                    for (const double th :
+                         sin_linear_roots(g, s_.slices_.theta(q_.t_e + s_lo),
+                                          s_.slices_.theta(q_.t_e + s_hi), true, &s_.evaluations))
+                        consider(std::clamp(s_.slices_.time(th), w.te_lo, w.te_hi), tau);
+                }
+            } else {
+                for (const double t_e : {w.te_lo, w.te_hi}) {
+                    const double u_lo = omega * std::max(w.flight_lo, q_.tau + s_lo),
+                                 u_hi = omega * std::min(w.flight_hi, q_.tau + s_hi);
+                    if (!(u_hi >= u_lo) || !(u_hi > 0.0)) continue;
+                    for (const double u : flight_form_roots(s_.slices_.at_throw(t_e), u_lo, u_hi,
+                                                            u_lo > 0.0, &s_.evaluations))
+                        consider(t_e, u / omega);
+                }
+            }
+            return best;
+        }
+
+        /// The objective's derivative along the branch, d value / ds, from an evaluation on it.
+        [[nodiscard]] double derivative(const ThrowEvaluation& ev) const {
+            return by_te_ ? ev.d_value[0] - ev.d_value[1] * ev.d_c1bar[0] / ev.d_c1bar[1]
+                         : ev.d_value[1] - ev.d_value[0] * ev.d_c1bar[1] / ev.d_c1bar[0];
+        }
+
+      private:
         // Where the prediction is too far off for solve_near, the slice's exact roots stand in:
         // the one nearest the prediction, within link_radians (else the branch has ended), found
         // on that stretch of the slice alone (flights_near, throws_near).
-        auto nearest = [](const std::vector<double>& roots, double x0, double& x) {
+        static bool nearest(const std::vector<double>& roots, double x0, double& x) {
             double d = link_radians;
             bool found = false;
             for (const double r : roots)
@@ -480,63 +728,43 @@ class Search {
                     found = true;
                 }
             return found;
-        };
-        // The points of the branch solved so far, (s, the other coordinate: u on slices of
+        }
+        // The other coordinate is first predicted along the branch's tangent at q, so that
+        // solve_near's short reach (1.3e-4 rad) follows the branch over long steps too. The
+        // points of the branch solved so far are (s, the other coordinate: u on slices of
         // constant t_e, ω (t_e − q.t_e) on slices of constant τ). Past the first steps the
         // prediction is the secant through the two solved points nearest s, which is far better
         // than q's tangent where the walk has gone far (the bisection for a branch's end).
-        std::vector<std::pair<double, double>> known{{0.0, by_te ? omega_ * q.tau : 0.0}};
-        auto predict = [&](double s) {
-            if (known.size() < 3) return known.front().second + omega_ * slope * s;
+        [[nodiscard]] double predict(double s) const {
+            if (known_.size() < 3) return known_.front().second + s_.omega_ * slope_ * s;
             std::size_t i1 = 0, i2 = 1;
-            if (std::abs(known[i2].first - s) < std::abs(known[i1].first - s)) std::swap(i1, i2);
-            for (std::size_t i = 2; i < known.size(); ++i) {
-                const double d = std::abs(known[i].first - s);
-                if (d < std::abs(known[i1].first - s)) {
+            if (std::abs(known_[i2].first - s) < std::abs(known_[i1].first - s)) std::swap(i1, i2);
+            for (std::size_t i = 2; i < known_.size(); ++i) {
+                const double d = std::abs(known_[i].first - s);
+                if (d < std::abs(known_[i1].first - s)) {
                     i2 = i1;
                     i1 = i;
-                } else if (d < std::abs(known[i2].first - s)) {
+                } else if (d < std::abs(known_[i2].first - s)) {
                     i2 = i;
                 }
             }
-            const auto [s1, x1] = known[i1];
-            const auto [s2, x2] = known[i2];
+            const auto [s1, x1] = known_[i1];
+            const auto [s2, x2] = known_[i2];
             return x1 + (x1 - x2) / (s1 - s2) * (s - s1);
-        };
-        auto solve = [&](double s) -> std::optional<Point> {
-            double t_e = q.t_e, tau = q.tau, x;
-            const double x0 = predict(s);
-            // Newton from the prediction on the slice's closed form first (a few evaluations),
-            // then solve_near's bracketing, then the slice's roots near the prediction
-            if (by_te) {
-                t_e += s;
-                if (const auto r = flight_form_root_near(slices_.at_throw(t_e), x0, near_reach,
-                                                         &evaluations)) {
-                    x = *r;
-                } else if (!solve_near(flight_residual(t_e), x0, x) &&
-                           !nearest(flights_near(t_e, x0), x0, x)) {
-                    return std::nullopt;
-                }
-                tau = x / omega_;
-            } else {
-                tau += s;
-                const double th = slices_.theta(t_e);
-                auto gt = [&, g = throw_residual(tau)](double y) { return g(t_e + y / omega_); };
-                if (const auto r = sin_linear_root_near(slices_.at(FlightTrig(omega_ * tau)),
-                                                        th + x0, near_reach, &evaluations)) {
-                    x = *r - th;
-                } else if (!solve_near(gt, x0, x)) {
-                    std::vector<double> ys;
-                    for (const double r : throws_near(tau, t_e + x0 / omega_))
-                        ys.push_back(omega_ * (r - t_e));
-                    if (!nearest(ys, x0, x)) return std::nullopt;
-                }
-                t_e += x / omega_;
-            }
-            std::optional<Point> r = accept(t_e, tau);
-            if (r) known.emplace_back(s, x);
-            return r;
-        };
+        }
+
+        Search& s_;
+        Point q_;
+        bool by_te_;
+        double slope_;
+        std::vector<std::pair<double, double>> known_;
+    };
+
+    /// One-dimensional descent along the branch through q (Walk), from steps of 1e-7 T.
+    Point descend(const Point& q) {
+        const ThrowEvaluation ev = eval(q.t_e, q.tau);
+        Walk walk(*this, q, ev);
+        auto solve = [&](double s) { return walk.solve(s); };
         // at(s) once per s: the walk asks again for points it has (its first steps, the ends of
         // the bisection and of the golden section)
         std::vector<std::pair<double, std::optional<Point>>> seen;
@@ -657,13 +885,15 @@ class Search {
 
     std::size_t evaluations = 0;
     std::size_t local_solves = 0;
-    std::size_t corrected = 0; ///< SLSQP results improved by the descent along the branch
+    std::size_t on_branch = 0; ///< local solves done by minimize_on_branch, not SLSQP
+    std::size_t corrected = 0; ///< refined points improved by the descent along the branch
     const ExchangeProblem& p_;
     Objective o_;
     SearchWindow w_;
     double omega_, period_;
     DriftStopSlices slices_;
     DriftStopNlp nlp_;
+    ThrowEvaluator evaluator_;
 };
 
 /// Samples of one family of slices, linked into branches: next[i] / prev[i] index samples.
@@ -819,7 +1049,8 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     // Starts are refined best sample first. A window of one period has up to ~12 starts (the
     // 360 random windows of optimize_test); paper-3 has 5 in one period, 14 in 2, 31 in 4, and
     // from 5 periods on the cap binds: only the 32 best samples are refined and the list of
-    // local optima is incomplete. A start costs 10-100 SLSQP points and a descent. With 2,
+    // local optima is incomplete. A start costs 5-20 points along its branch (10-100 SLSQP
+    // points where SLSQP refines it) and a descent. With 2,
     // optimize_test's brute-force and time-shift tests fail.
     constexpr std::size_t max_starts = 32;
     for (std::size_t i = 0; i < starts.size() && i < max_starts; ++i) {
@@ -877,6 +1108,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     }
     res.evaluations = search.evaluations;
     res.local_solves = search.local_solves;
+    res.slsqp_solves = search.local_solves - search.on_branch;
     res.corrected = search.corrected;
     return res;
 }

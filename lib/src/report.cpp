@@ -706,9 +706,13 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
         j["samples"] = r.samples;
         j["evaluations"] = r.evaluations;
         j["local_solves"] = r.local_solves;
-        j["slsqp_corrected"] = r.corrected;
-        j["solver"] = "NLopt LD_SLSQP (analytic gradients) from every local minimum of a dense "
-                      "sampling of C1bar = 0, projected onto C1bar = 0";
+        j["slsqp_solves"] = r.slsqp_solves;
+        j["corrected"] = r.corrected;
+        j["solver"] = "C1bar = 0 solved exactly on slices of constant t_e and of constant flight "
+                      "time; every local minimum along a branch refined along it (regula falsi on "
+                      "the objective's derivative along C1bar = 0), or by NLopt LD_SLSQP (analytic "
+                      "gradients) where that does not apply; each result verified by a walk along "
+                      "its branch";
         return finish(std::move(j), json_out);
     }
     if (f == Format::csv) {
@@ -756,8 +760,8 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                                scenario_safety(sc, o.exchange, safety_revs).min_distance.distance);
         }
     }
-    out += fmt::format("  {} branch(es) of C1bar = 0, {} feasible samples, {} evaluations, {} local solves\n",
-                       r.branches, r.samples, r.evaluations, r.local_solves);
+    out += fmt::format("  {} branch(es) of C1bar = 0, {} feasible samples, {} evaluations, {} local solves ({} by SLSQP)\n",
+                       r.branches, r.samples, r.evaluations, r.local_solves, r.slsqp_solves);
     return out;
 }
 

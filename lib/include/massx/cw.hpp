@@ -60,6 +60,12 @@ void check_mean_motion(double omega, const char* where);
 /// d(impulse_map)/dt.
 [[nodiscard]] ImpulseMap impulse_map_rate(double t, double omega);
 
+/// impulse_map(t) and impulse_map_rate(t) together, from one sine and cosine (the same values).
+struct ImpulseMaps {
+    ImpulseMap map, rate;
+};
+[[nodiscard]] ImpulseMaps impulse_maps(double t, double omega);
+
 /// A state at an absolute time.
 struct Sample {
     double t; ///< s

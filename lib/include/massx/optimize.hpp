@@ -9,10 +9,14 @@
 /// constant τ and of constant t_e, 48 of each per period of the window, window edges included
 /// (slice.hpp: on each slice g has a closed form whose monotone pieces are known, so every root
 /// on a slice is bracketed and none is missed). The roots are linked into branches, every
-/// discrete local minimum along a branch is refined with an equality-constrained local solver
-/// (nlp.hpp, NLopt LD_SLSQP with analytic gradients), projected back onto C̄1 = 0 to machine
-/// precision and verified, then checked along its branch (a walk downhill along C̄1 = 0,
-/// repeated until the point has no better neighbour). The result lists every local optimum
+/// discrete local minimum along a branch is refined along its branch: the objective's
+/// derivative along C̄1 = 0 (implicit differentiation, closed form) is bracketed by a walk
+/// downhill and its zero solved by regula falsi, every point of the walk exactly on C̄1 = 0
+/// (its slice's root). Where that does not apply (a separation bound; the walk leaves a speed
+/// limit; the branch does not behave as one curve) an equality-constrained local solver
+/// refines it instead (nlp.hpp, NLopt LD_SLSQP with analytic gradients), projected back onto
+/// C̄1 = 0 to machine precision. Every result is verified, then checked along its branch (a
+/// walk downhill along C̄1 = 0, repeated until the point has no better neighbour). The result lists every local optimum
 /// found. With a separation bound (w.min_separation), only samples that keep it count, SLSQP
 /// holds it as an inequality and the walk along the branch stops where the branch leaves it.
 /// What is exact and what is still sampled: docs/performance.md, "Why no branch is missed".
@@ -109,8 +113,10 @@ struct OptimizeResult {
     std::size_t samples = 0;     ///< feasible roots found on the slices
     std::size_t evaluations = 0; ///< residual and exchange evaluations (a slice's closed form
                                  ///< counts once per point; one per distinct point SLSQP asks for)
-    std::size_t local_solves = 0;
-    std::size_t corrected = 0;   ///< SLSQP results that the check along the branch improved
+    std::size_t local_solves = 0; ///< start points refined (along the branch or by SLSQP)
+    std::size_t slsqp_solves = 0; ///< of those, refined by SLSQP (the one-dimensional
+                                  ///< refinement along the branch did not apply)
+    std::size_t corrected = 0;   ///< refined points that the check along the branch improved
 };
 
 /// Solves the problem globally over the window.

@@ -36,14 +36,17 @@ const ExchangeProblem p21 = paper(62, -0.1254);
 void run_optimize(benchmark::State& state, Objective o, double flight_lo) {
     SearchWindow w = default_window(p3);
     w.flight_lo = flight_lo;
-    std::size_t evaluations = 0;
+    std::size_t evaluations = 0, throws = 0;
     for (auto _ : state) {
         OptimizeResult r = optimize(p3, o, w);
         evaluations = r.evaluations;
+        throws = r.throw_evaluations;
         benchmark::DoNotOptimize(r);
     }
-    // residual and exchange evaluations of one search (issue 16 reports them before and after)
+    // residual and exchange evaluations of one search (issue 16 reports them before and after),
+    // and of those the full throws
     state.counters["evaluations"] = static_cast<double>(evaluations);
+    state.counters["throws"] = static_cast<double>(throws);
 }
 
 /// configs/campaign-reshape.json: paper-3 to A = B = 100 m, no drift, two exchanges (issue 14).

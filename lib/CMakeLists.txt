@@ -5,6 +5,7 @@ add_library(massx_core
   src/throw.cpp
   src/exchange.cpp
   src/drift_stop.cpp
+  src/trig_forms.cpp
   src/slice.cpp
   src/validity.cpp
   src/safety.cpp

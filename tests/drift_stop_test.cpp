@@ -146,6 +146,44 @@ TEST(drift_stop, every_root_stops_the_drift_and_none_is_missed) {
     EXPECT_GT(total_roots, 1000);
 }
 
+TEST(drift_stop, roots_at_the_window_edges_and_windows_not_from_zero) {
+    // Roots found exactly (no scan): a root at either end of the window is found once and at
+    // the end; a window that starts just past a root does not list it; a window that starts
+    // anywhere lists the same roots as the wide one, from there on.
+    std::mt19937 rng(test::seed + 21);
+    std::uniform_real_distribution<double> ut(-3.0, 3.0);
+    int edges = 0;
+    for (int i = 0; i < 200; ++i) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const double w = p.omega, T = period(w), te = p.epoch + ut(rng) * T;
+        const DriftStopResult all = solve_drift_stop(p, te, 100, 4 * T);
+        if (all.solutions.size() < 3) continue;
+        const double f1 = all.solutions[1].t_m - te, f2 = all.solutions[2].t_m - te;
+        DriftStopOptions o;
+        o.max_roots = 100;
+        o.flight_lo = f1;
+        o.flight_hi = f2;
+        const DriftStopResult both = solve_drift_stop(p, te, o);
+        ASSERT_EQ(both.solutions.size(), 2u) << test::describe(p) << " te=" << te;
+        EXPECT_NEAR(both.solutions[0].t_m - te, f1, 1e-9 * T);
+        EXPECT_NEAR(both.solutions[1].t_m - te, f2, 1e-9 * T);
+        o.flight_lo = f1 + 1e-6 * T;
+        const DriftStopResult past = solve_drift_stop(p, te, o);
+        ASSERT_EQ(past.solutions.size(), 1u) << test::describe(p) << " te=" << te;
+        EXPECT_NEAR(past.solutions[0].t_m - te, f2, 1e-9 * T);
+        // from the middle of the first gap, open-ended: the wide window's roots from there on
+        DriftStopOptions mid;
+        mid.max_roots = all.solutions.size() - 1;
+        mid.flight_lo = 0.5 * (all.solutions[0].t_m + all.solutions[1].t_m) - te;
+        const DriftStopResult from_mid = solve_drift_stop(p, te, mid);
+        ASSERT_EQ(from_mid.solutions.size(), all.solutions.size() - 1);
+        for (std::size_t k = 0; k < from_mid.solutions.size(); ++k)
+            EXPECT_NEAR(from_mid.solutions[k].t_m, all.solutions[k + 1].t_m, 1e-9 * T);
+        ++edges;
+    }
+    EXPECT_GT(edges, 100);
+}
+
 TEST(drift_stop, poles_are_not_roots) {
     // Paper 2.1 in a window around the Δ = 0 pole near u ≈ 8.6 (tan(u/2) = 3u/8): the only zero
     // of C̄1 in (0, 2.9π] is the root s = 4.4386, not the pole.

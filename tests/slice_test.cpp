@@ -215,6 +215,9 @@ TEST(slice, coefficients_equal_the_residual_evaluated_directly) {
             EXPECT_NEAR(g(theta), direct, 1e-12 * scale) << "u=" << u << " " << test::describe(p);
             // the other orientation: g(u) at this t_e
             EXPECT_NEAR(slices.at_throw(t_e)(u), direct, 1e-12 * scale) << "u=" << u << " " << test::describe(p);
+            // ... and from the states at t_e, as solve-drift-stop takes it
+            const FlightForm f = drift_stop_flight_form(thrower_state(p, t_e), catcher_state(p, t_e), dvx, p.omega);
+            EXPECT_NEAR(f(u), direct, 1e-12 * scale) << "u=" << u << " " << test::describe(p);
             EXPECT_NEAR(slices.time(slices.theta(t_e)), t_e, 1e-12 * (1.0 + std::abs(t_e)));
         }
         // d = 3 sin u (C1_c − C1_t), the secular along-track term alone

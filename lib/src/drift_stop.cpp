@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 
 namespace massx {
@@ -50,27 +51,51 @@ double drift_stop_residual(const State& thrower_te, const State& catcher_te, dou
     return -(s * wx + 2.0 * omc * wz) - f.delta * (thrower_te[3] + dvx_star) / omega;
 }
 
+FlightForm drift_stop_flight_form(const State& thrower_te, const State& catcher_te,
+                                  double dvx_star, double omega) {
+    const double dx = catcher_te[0] - thrower_te[0], dz = catcher_te[2] - thrower_te[2];
+    const double q = ((catcher_te[3] - thrower_te[3]) - dvx_star) / omega;
+    return {-14.0 * dz - 8.0 * q, -dx, 6.0 * dz + 3.0 * q};
+}
+
 std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, const RootWindow& w,
-                                       std::size_t max_roots, double step, std::size_t* rejected,
+                                       std::size_t max_roots, std::size_t* rejected,
                                        const std::function<bool(double)>& keep) {
     if (rejected) *rejected = 0;
     std::vector<double> roots;
+    if (!std::isfinite(w.lo) || !std::isfinite(w.hi) || w.hi < w.lo)
+        throw std::invalid_argument(fmt::format(
+            "drift_stop_flights: the window [{}, {}] must be finite and not end before it starts",
+            w.lo, w.hi));
     if (max_roots == 0) return roots;
     const State xt = thrower_state(p, t_e), xc = catcher_state(p, t_e);
-    const double dvx = drift_stop_dvx(p);
     const double om = p.omega;
-    // One scan over the whole window: each zero of g is seen once, in order. Zeros where the
-    // throw is singular (Δ = 0 there too) are not drift-stopping throws and are skipped, and
-    // the scan goes on until max_roots regular (and kept) roots are found.
-    (void)scan_roots([&](double u) { return drift_stop_residual(xt, xc, dvx, u, om); }, w, step,
-                     [&](double u) {
-                         if (solve_throw(xt, xc, u / om, om).status != ThrowStatus::ok) {
-                             if (rejected) ++*rejected;
-                         } else if (!keep || keep(u)) {
-                             roots.push_back(u);
-                         }
-                         return roots.size() < max_roots;
-                     });
+    const FlightForm g = drift_stop_flight_form(xt, xc, drift_stop_dvx(p), om);
+    // roots.hpp's rules: a root a hair outside an included end counts, at the end; a root within
+    // root_tolerance of an excluded end does not; roots closer than root_tolerance are one.
+    const double lo = w.include_lo ? w.lo - root_tolerance(w.lo) : w.lo;
+    const double hi = w.hi + root_tolerance(w.hi);
+    std::optional<double> last;
+    // Zeros where the throw is singular (Δ = 0 there too) are not drift-stopping throws and are
+    // skipped; the search goes on, a period of u at a time, until max_roots regular (and kept)
+    // roots are found.
+    for (double a = lo;;) {
+        const double b = std::min(hi, a + 2.0 * pi);
+        for (const double r : flight_form_roots(g, a, b, a == lo && w.include_lo)) {
+            const double u = std::clamp(r, w.lo, w.hi);
+            if (!w.include_lo && !(u > w.lo + root_tolerance(w.lo))) continue;
+            if (last && !(u - *last > root_tolerance(u))) continue;
+            last = u;
+            if (solve_throw(xt, xc, u / om, om).status != ThrowStatus::ok) {
+                if (rejected) ++*rejected;
+            } else if (!keep || keep(u)) {
+                roots.push_back(u);
+                if (roots.size() >= max_roots) return roots;
+            }
+        }
+        if (!(b < hi)) break;
+        a = b;
+    }
     return roots;
 }
 
@@ -140,7 +165,7 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, const DriftStopOpt
     };
     const RootWindow uw{w * res.flight_lo, w * res.flight_hi, res.flight_lo > 0.0};
     std::size_t rej = 0;
-    (void)drift_stop_flights(p, t_e, uw, o.max_roots, drift_stop_step, &rej, keep);
+    (void)drift_stop_flights(p, t_e, uw, o.max_roots, &rej, keep);
     res.rejected_singular += rej;
     if (res.open_ended && res.solutions.size() >= o.max_roots && !res.solutions.empty()) {
         // Searched up to the last root; say so in whole periods from the window's start (the

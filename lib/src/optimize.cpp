@@ -357,6 +357,7 @@ class Search {
 
     ThrowEvaluation eval(double t_e, double tau) {
         ++evaluations;
+        ++throw_evaluations;
         return evaluator_(t_e, tau);
     }
 
@@ -555,6 +556,7 @@ class Search {
         }
         const NlpResult r = solve_local(nlp_, nlp_.to_x(start.t_e, start.tau), LocalOptions{});
         evaluations += static_cast<std::size_t>(r.evaluations);
+        throw_evaluations += static_cast<std::size_t>(r.evaluations);
         // x → times loses the last bit: snap onto the window, then onto C̄1 = 0
         double t_e = std::clamp(w_.te_lo + r.x[0] / omega_, w_.te_lo, w_.te_hi);
         double tau = std::clamp(r.x[1] / omega_, w_.flight_lo, w_.flight_hi);
@@ -884,6 +886,7 @@ class Search {
     }
 
     std::size_t evaluations = 0;
+    std::size_t throw_evaluations = 0; ///< of those, full throws (evaluate(), SLSQP's points)
     std::size_t local_solves = 0;
     std::size_t on_branch = 0; ///< local solves done by minimize_on_branch, not SLSQP
     std::size_t corrected = 0; ///< refined points improved by the descent along the branch
@@ -1003,6 +1006,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
                                                       : "") +
                          "; bound search.flight_time from below or set search.max_throw_speed";
             res.evaluations = search.evaluations;
+            res.throw_evaluations = search.throw_evaluations;
             return res;
         }
     }
@@ -1069,6 +1073,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
                           " keeping the satellites at least " + num(*w.min_separation) + " m apart (over " +
                           num(w.separation_revs) + " revolutions after the catch)";
         res.evaluations = search.evaluations;
+        res.throw_evaluations = search.throw_evaluations;
         return res;
     }
     std::sort(found.begin(), found.end(),
@@ -1107,6 +1112,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
         res.reason = "no throw in the window stops the relative drift to the required precision";
     }
     res.evaluations = search.evaluations;
+    res.throw_evaluations = search.throw_evaluations;
     res.local_solves = search.local_solves;
     res.slsqp_solves = search.local_solves - search.on_branch;
     res.corrected = search.corrected;

@@ -705,6 +705,7 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
         j["branches"] = r.branches;
         j["samples"] = r.samples;
         j["evaluations"] = r.evaluations;
+        j["throw_evaluations"] = r.throw_evaluations;
         j["local_solves"] = r.local_solves;
         j["slsqp_solves"] = r.slsqp_solves;
         j["corrected"] = r.corrected;

@@ -5,9 +5,35 @@
 /// (exchange.hpp). δẋ(t_m) has poles where Δ = 0, so roots are bracketed on the smooth
 /// function g(u) = Δ(u)·(δẋ(u) − δẋ*)/ω (m), which has no poles; zeros of g where the throw is
 /// singular (Δ = 0 too) are not roots and are counted as rejected.
+///
+/// Derivation. drift_stop_residual (below) is, with s = sin u, Δ = 3u s − 8(1 − cos u),
+///     g = −s w_x − 2(1 − cos u) w_z − Δ (ẋ_t + δẋ*)/ω,
+///     w_x = δx + 6(s − u) δz + (4s − 3u) ẋ_c/ω − 2(1 − cos u) ż_c/ω,
+///     w_z = (1 + 3(1 − cos u)) δz + 2(1 − cos u) ẋ_c/ω + s ż_c/ω,
+/// where δx, δz, δẋ are the catcher's position and velocity less the thrower's at t_e. With
+/// s² = (1 − cos 2u)/2 and (1 − cos u)² = 3/2 − 2 cos u + (cos 2u)/2 the terms in cos 2u and in
+/// ż_c cancel, and what is left depends on the relative state alone:
+///     g = −s δx + (6u s − 14(1 − cos u)) δz + Δ q,   q = (δẋ − δẋ*)/ω.          (*)
+/// (slice.hpp: on slices of constant flight time this is a + b sin θ + c cos θ + d θ in the
+/// throw time.)
+///
+/// Slices of constant throw time (t_e fixed, u varies: solve-drift-stop's orientation). By (*)
+///     g(u) = α (1 − cos u) + β sin u + γ u sin u,
+///     α = −14 δz − 8 q,  β = −δx,  γ = 6 δz + 3 q,
+/// and g(0) = 0. Its slope g' = (α + γ) sin u + (β + γ u) cos u has no closed-form zeros, but
+/// h = g'/cos u = (α + γ) tan u + β + γ u has h' = (α + γ)/cos² u + γ, which vanishes only where
+/// cos² u = −(α + γ)/γ: closed form. Between two neighbouring poles u = π/2 + kπ and zeros of
+/// h', h is monotone and cos u has one sign, so g' has at most one zero there, bracketed by a
+/// sign change of g' (finite everywhere); between neighbouring zeros of g', g is monotone. So
+/// every root of g on such a slice is bracketed exactly, at two levels. flight_form_roots
+/// (trig_forms.hpp) refines a zero u* of g' only where it can matter: where g changes sign over
+/// a level-2 piece it has exactly one root there, and where g has one sign at both ends and u*
+/// is an extremum away from 0, none. drift_stop_flights (solve-drift-stop) finds the roots of a
+/// throw time this way: nothing is sampled.
 
 #include "massx/exchange.hpp"
 #include "massx/roots.hpp"
+#include "massx/trig_forms.hpp"
 
 #include <cstddef>
 #include <functional>
@@ -30,20 +56,28 @@ struct FlightTrig {
 [[nodiscard]] double drift_stop_residual(const State& thrower_te, const State& catcher_te,
                                          double dvx_star, const FlightTrig& flight, double omega);
 
+/// The residual on the slice of throw time t_e, as a function of u, in closed form (above):
+/// α (1 − cos u) + β sin u + γ u sin u with α = −14 δz − 8 q, β = −δx, γ = 6 δz + 3 q (δ the
+/// catcher less the thrower at t_e, q = (δẋ − δẋ*)/ω). Equal to drift_stop_residual of the same
+/// states up to rounding, m.
+[[nodiscard]] FlightForm drift_stop_flight_form(const State& thrower_te, const State& catcher_te,
+                                                double dvx_star, double omega);
+
 /// Flights u (rad) in the window w of a throw at t_e whose exchange has C̄1 = 0 and whose
-/// throw is not singular, strictly increasing, at most max_roots of them (roots.hpp's rules).
-/// `step` is the scan step in u (rad). `rejected`, when given, receives the number of zeros of
-/// g dropped as singular throws. `keep`, when given, decides whether a regular root counts
-/// towards max_roots (the speed limit); it is called once per regular root, in order.
+/// throw is not singular, strictly increasing, at most max_roots of them, with roots.hpp's
+/// rules (each root once, a root a hair outside an included end reported at the end). Every
+/// root of g on the window is found exactly (drift_stop_flight_form, flight_form_roots), one
+/// period of u at a time until max_roots are found. `rejected`, when given, receives the
+/// number of zeros of g dropped as singular throws. `keep`, when given, decides whether a
+/// regular root counts towards max_roots (the speed limit); it is called once per regular root,
+/// in order. Throws std::invalid_argument for a window that is not finite or ends before it
+/// starts.
 [[nodiscard]] std::vector<double> drift_stop_flights(
-    const ExchangeProblem& p, double t_e, const RootWindow& w, std::size_t max_roots, double step,
+    const ExchangeProblem& p, double t_e, const RootWindow& w, std::size_t max_roots,
     std::size_t* rejected = nullptr, const std::function<bool(double)>& keep = {});
 
 /// Longest window accepted for a search (drift stop, optimisation, scenario files), in periods.
 inline constexpr double max_window_periods = 100.0;
-
-/// Default scan step in u, rad.
-inline constexpr double drift_stop_step = 2.0 * pi / 256.0;
 
 /// True when thrower and catcher coincide in the orbit plane (they differ only cross-track):
 /// then every throw has C̄1 = 0 and the drift-stop condition constrains nothing.

@@ -113,6 +113,8 @@ struct OptimizeResult {
     std::size_t samples = 0;     ///< feasible roots found on the slices
     std::size_t evaluations = 0; ///< residual and exchange evaluations (a slice's closed form
                                  ///< counts once per point; one per distinct point SLSQP asks for)
+    std::size_t throw_evaluations = 0; ///< of those, full throws (a throw solved with its
+                                       ///< gradients; about 25 times a slice point's cost)
     std::size_t local_solves = 0; ///< start points refined (along the branch or by SLSQP)
     std::size_t slsqp_solves = 0; ///< of those, refined by SLSQP (the one-dimensional
                                   ///< refinement along the branch did not apply)

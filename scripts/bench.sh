@@ -158,7 +158,8 @@ three = sum(t.values())
 def verdict(ok): return "met" if ok else "NOT met"
 for n in names:
     print(f"{n:28s} {t[n] * 1e3:7.3f} ms  (target <= 0.1 ms: {verdict(t[n] <= 1e-4)}), "
-          f"{med[n].get('evaluations', float('nan')):.0f} evaluations per search")
+          f"{med[n].get('evaluations', float('nan')):.0f} evaluations per search "
+          f"({med[n].get('throws', float('nan')):.0f} of them full throws)")
 print(f"massx library, the three problems together: {three * 1e3:.3f} ms (target <= 0.3 ms: {verdict(three <= 3e-4)})")
 print(f"optimize baseline / massx = {base / three:.0f}x   (target >= 3000x: {verdict(base / three >= 3000)})")
 PY

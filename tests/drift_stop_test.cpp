@@ -184,6 +184,37 @@ TEST(drift_stop, roots_at_the_window_edges_and_windows_not_from_zero) {
     EXPECT_GT(edges, 100);
 }
 
+TEST(drift_stop, the_singular_zeros_at_whole_periods_are_counted_whatever_the_window_start) {
+    // g(2πk) = 0 exactly for every problem (1 − cos u = sin u = 0) and the throw is singular
+    // there (Δ = 0): each whole period of flight in the window is one rejected zero, whether the
+    // window starts at 0 (excluded) or just after it. The search takes a period of u at a time,
+    // so these zeros sit on its chunks' shared ends (a review found them dropped there).
+    std::mt19937 rng(test::seed + 22);
+    std::uniform_real_distribution<double> uw(1.2, 9.7);
+    for (int i = 0; i < 100; ++i) {
+        const ExchangeProblem p = test::random_problem(rng);
+        const double T = period(p.omega), window = uw(rng) * T;
+        const auto periods = static_cast<std::size_t>(std::floor(window / T));
+        for (const double lo : {0.0, 1e-6 * T}) {
+            DriftStopOptions o;
+            o.max_roots = 1000;
+            o.flight_lo = lo;
+            o.flight_hi = window;
+            const DriftStopResult r = solve_drift_stop(p, p.epoch, o);
+            EXPECT_EQ(r.rejected_singular, periods) << "lo=" << lo << " " << test::describe(p);
+        }
+    }
+}
+
+TEST(drift_stop, flight_times_beyond_max_time_are_refused) {
+    // a period of u no longer advances a double there: refused, not searched forever
+    DriftStopOptions o;
+    o.flight_lo = 1e20;
+    o.flight_hi = 1e20 + 3e5;
+    EXPECT_THROW((void)solve_drift_stop(paper21(), 0.0, o), InputError);
+    EXPECT_THROW((void)solve_drift_stop(paper21(), 1e20, 3, 1000.0), InputError);
+}
+
 TEST(drift_stop, poles_are_not_roots) {
     // Paper 2.1 in a window around the Δ = 0 pole near u ≈ 8.6 (tan(u/2) = 3u/8): the only zero
     // of C̄1 in (0, 2.9π] is the root s = 4.4386, not the pole.

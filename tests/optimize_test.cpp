@@ -174,11 +174,15 @@ TEST(optimize, evaluate_is_its_building_blocks_to_the_bit) {
             EXPECT_EQ(e.d_c1bar[0], dc_te[0]);
             EXPECT_EQ(e.d_c1bar[1], dc_tau[0]);
             EXPECT_EQ(e.speed2, th.dv.squaredNorm());
+            EXPECT_EQ(e.d_speed2[0], 2.0 * th.dv.dot(d_te));
+            EXPECT_EQ(e.d_speed2[1], 2.0 * th.dv.dot(th.ddv_dtm));
             if (o == Objective::closest) {
                 const Shape s0 = shape(thrower_constants(p) - catcher_constants(p));
                 const double a = std::hypot(cbar[1], cbar[2]), b = std::hypot(cbar[4], cbar[5]);
                 EXPECT_EQ(e.value, (a - s0.A) * (a - s0.A) + (b - s0.B) * (b - s0.B));
+                // (its gradient: gradients_match_finite_differences)
             } else {
+                EXPECT_TRUE(e.d_value == (o == Objective::min_dv ? e.d_speed2 : Eigen::Vector2d(0.0, 1.0)));
                 EXPECT_EQ(e.value, o == Objective::min_dv ? th.dv.squaredNorm() : tau);
             }
             ++checked;

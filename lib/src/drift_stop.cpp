@@ -80,8 +80,11 @@ std::vector<double> drift_stop_flights(const ExchangeProblem& p, double t_e, con
     // skipped; the search goes on, a period of u at a time, until max_roots regular (and kept)
     // roots are found.
     for (double a = lo;;) {
-        const double b = std::min(hi, a + 2.0 * pi);
-        for (const double r : flight_form_roots(g, a, b, a == lo && w.include_lo)) {
+        // (a + 2π > a for every window prepare() accepts: |u| ≤ ω max_time)
+        const double b = a + 2.0 * pi > a ? std::min(hi, a + 2.0 * pi) : hi;
+        // each chunk's low end is included, so that a root that rounding puts on the shared end
+        // is not lost between two chunks; the repeat is dropped below
+        for (const double r : flight_form_roots(g, a, b, a != lo || w.include_lo)) {
             const double u = std::clamp(r, w.lo, w.hi);
             if (!w.include_lo && !(u > w.lo + root_tolerance(w.lo))) continue;
             if (last && !(u - *last > root_tolerance(u))) continue;
@@ -106,7 +109,17 @@ std::string seconds(double x) { return fmt::format("{:.10g}", x); }
 /// Checks the options and fills in the window that will be searched.
 DriftStopResult prepare(const ExchangeProblem& p, double t_e, const DriftStopOptions& o) {
     validate(p);
-    if (!std::isfinite(t_e)) throw InputError("solve_drift_stop: t_e must be finite");
+    if (!std::isfinite(t_e) || !(std::abs(t_e) <= max_time))
+        throw InputError(fmt::format("solve_drift_stop: t_e must be finite and within {} s, got {}",
+                                     max_time, t_e));
+    // beyond max_time a period of u no longer advances a double (a fuzz-like review finding:
+    // a window starting at 1e20 s would not end)
+    for (const auto& [name, v] : {std::pair{"start", o.flight_lo},
+                                  std::pair{"end", o.flight_hi.value_or(0.0)}})
+        if (std::isfinite(v) && std::abs(v) > max_time)
+            throw InputError(fmt::format(
+                "solve_drift_stop: the flight-time window must {} within {} s, got {} s",
+                name, max_time, seconds(v)));
     const double per = period(p.omega);
     if (!std::isfinite(o.flight_lo) || o.flight_lo < 0.0)
         throw InputError("solve_drift_stop: the flight-time window must start at a finite "

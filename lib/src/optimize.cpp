@@ -270,6 +270,13 @@ class DriftStopNlp final : public NlpProblem {
         }
     }
 
+    // evaluator_ refers to this object's own p_: a copy would refer to the original's
+    DriftStopNlp(const DriftStopNlp&) = delete;
+    DriftStopNlp& operator=(const DriftStopNlp&) = delete;
+    DriftStopNlp(DriftStopNlp&&) = delete;
+    DriftStopNlp& operator=(DriftStopNlp&&) = delete;
+    ~DriftStopNlp() override = default;
+
     [[nodiscard]] std::size_t dim() const override { return 2; }
     [[nodiscard]] NlpBounds bounds() const override {
         return {{0.0, omega_ * w_.flight_lo},
@@ -451,10 +458,13 @@ class Search {
     /// On C̄1 = 0, parametrised by s (Walk), the objective Φ(s) has the derivative
     ///   Φ'(s) = ∂Φ/∂s + ∂Φ/∂o · do/ds,   do/ds = −(∂C̄1/∂s)/(∂C̄1/∂o)
     /// (o the other coordinate; implicit differentiation), in closed form from evaluate()'s
-    /// gradients. From q the walk steps downhill (steps of T/256, doubling, at most T/96, half
-    /// the slices' spacing, so that a minimum and the maximum after it cannot both fall within
-    /// one step unseen by the values) until Φ' changes sign, then solves Φ' = 0 in that
-    /// bracket by regula falsi (Illinois), to 1e-12 T in s. Each point costs a root on its
+    /// gradients. From q the walk steps downhill (a first step of T/256; each next one a quarter
+    /// past the zero of the secant of Φ' through the last two points, at most 4 times the last
+    /// and at most 8 slice spacings) until Φ' changes sign, then solves Φ' = 0 in that bracket by
+    /// regula falsi (Illinois), to 1e-12 T in s. The values must fall at every step. A minimum
+    /// and the maximum after it that both lie within one step are not seen: such minima are
+    /// closer together than the slices resolve (docs/performance.md, "Why no branch is
+    /// missed"). Each point costs a root on its
     /// slice (Newton from the walk's prediction) and one evaluate(), where an SLSQP point costs
     /// an evaluate() and NLopt's quadratic subproblem, and SLSQP zig-zags across C̄1 = 0.
     std::optional<Point> minimize_on_branch(const Point& q) {
@@ -462,6 +472,12 @@ class Search {
         const ThrowEvaluation e0 = eval(q.t_e, q.tau);
         if (!e0.ok) return std::nullopt;
         Walk walk(*this, q, e0);
+        // ∂C̄1/∂o, the implicit derivative's denominator, changes sign only across a fold of the
+        // branch in s, where the parametrisation fails: a point beyond one is no bracket
+        const int o_idx = walk.by_te() ? 1 : 0;
+        auto same_side = [&](const ThrowEvaluation& e) {
+            return (e.d_c1bar[o_idx] > 0.0) == (e0.d_c1bar[o_idx] > 0.0) && e.d_c1bar[o_idx] != 0.0;
+        };
         const double d0 = walk.derivative(e0);
         if (!std::isfinite(d0)) return std::nullopt;
         if (d0 == 0.0) return q;
@@ -484,7 +500,7 @@ class Search {
                 // minimum if the objective still falls there, else Φ' = 0 is bracketed before it
                 double se = 0.0;
                 const std::optional<Point> e = walk.edge_between(a, b, &se, &eb);
-                if (!e || !(e->value < pa.value)) return std::nullopt;
+                if (!e || !(e->value < pa.value) || !same_side(eb)) return std::nullopt;
                 db = walk.derivative(eb);
                 if (!std::isfinite(db)) return std::nullopt;
                 if (db * dir < 0.0) return e;
@@ -494,14 +510,14 @@ class Search {
                 break;
             }
             db = walk.derivative(eb);
-            if (!std::isfinite(db)) return std::nullopt;
+            if (!std::isfinite(db) || !same_side(eb)) return std::nullopt;
             pb = *r;
             if (db * dir >= 0.0) {
                 bracketed = true;
             } else {
                 if (!(r->value < pa.value)) return std::nullopt; // not one smooth branch
                 // the next step: past the zero of the secant of Φ' through a and b by a quarter,
-                // at most 4 times this step and at most the slices' spacing
+                // at most 4 times this step and at most 8 slice spacings
                 double next = 2.0 * step;
                 if (std::abs(db) < std::abs(da))
                     next = std::clamp(1.25 * std::abs(b - a) * db / (da - db), 0.5 * step, 4.0 * step);
@@ -524,7 +540,7 @@ class Search {
             const std::optional<Point> r = walk.solve(s, &es);
             if (!r) return std::nullopt;
             const double ds = walk.derivative(es);
-            if (!std::isfinite(ds)) return std::nullopt;
+            if (!std::isfinite(ds) || !same_side(es)) return std::nullopt;
             if (ds == 0.0) return r;
             if ((ds < 0.0) == (da < 0.0)) {
                 a = s;

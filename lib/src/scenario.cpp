@@ -647,6 +647,9 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
         }
         if (se.has("flight_time")) {
             sc.search.flight_time = bounded("flight_time");
+            if (std::abs(sc.search.flight_time->lo) > max_time ||
+                std::abs(sc.search.flight_time->hi) > max_time)
+                fail(sc.source, se.at("flight_time"), fmt::format("times beyond {} s", max_time));
             if (sc.search.flight_time->lo < 0.0)
                 fail(sc.source, se.at("flight_time") + "/0",
                      fmt::format("flight time cannot be negative, got {}",

@@ -1,9 +1,11 @@
 #pragma once
 /// Root finding on an interval: one scan, every root once, in increasing order.
 ///
-/// Generic numerics (it knows nothing of orbits): the drift-stop search, the optimiser's slices
-/// and the error budget's exact bounds all find zeros of a smooth function of one variable on
-/// a window. The scan samples f on a uniform grid that contains both ends of the window,
+/// Generic numerics (it knows nothing of orbits): the safety analysis's closest approaches, the
+/// optimiser's along-track passes and the error budget's exact bounds find zeros of a smooth
+/// function of one variable on a window this way. (The drift-stop roots and the optimiser's
+/// slices have closed forms whose roots are bracketed exactly instead, trig_forms.hpp, under the
+/// same rules for window ends and repeated roots.) The scan samples f on a uniform grid that contains both ends of the window,
 /// brackets every sign change between neighbouring samples and refines it with TOMS 748
 /// (Boost.Math). Where |f| has a local minimum at a sample without a sign change, a
 /// golden-section search looks for a double crossing between the neighbouring samples. The

@@ -53,8 +53,11 @@ double drift_stop_residual(const State& thrower_te, const State& catcher_te, dou
 
 FlightForm drift_stop_flight_form(const State& thrower_te, const State& catcher_te,
                                   double dvx_star, double omega) {
-    const double dx = catcher_te[0] - thrower_te[0], dz = catcher_te[2] - thrower_te[2];
-    const double q = ((catcher_te[3] - thrower_te[3]) - dvx_star) / omega;
+    return drift_stop_flight_form(catcher_te[0] - thrower_te[0], catcher_te[2] - thrower_te[2],
+                                  ((catcher_te[3] - thrower_te[3]) - dvx_star) / omega);
+}
+
+FlightForm drift_stop_flight_form(double dx, double dz, double q) {
     return {-14.0 * dz - 8.0 * q, -dx, 6.0 * dz + 3.0 * q};
 }
 

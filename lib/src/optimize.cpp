@@ -89,8 +89,7 @@ class ThrowEvaluator {
         : p_(p), o_(o), dc0_(thrower_constants(p) - catcher_constants(p)) {
         const double m = p.payload_mass;
         mu_ = m / (p.catcher.mass + m);
-        kt_ = m / p.thrower.mass;
-        scale_ = m / p.thrower.mass + m / (p.catcher.mass + m);
+        kick_ = m / p.thrower.mass + mu_;
         if (o == Objective::closest) s0_ = shape(dc0_);
     }
 
@@ -106,9 +105,9 @@ class ThrowEvaluator {
         const Vec3 d_te = th.ddv_dte + th.ddv_dtm; // at fixed τ
         const Vec3& d_tau = th.ddv_dtm;
         const ImpulseMaps g = impulse_maps(t_e, w);
-        const Constants cbar = (1.0 - mu_) * dc0_ - (kt_ + mu_) * (g.map * dv);
-        const Constants dc_te = -scale_ * (g.rate * dv + g.map * d_te);
-        const Constants dc_tau = -scale_ * (g.map * d_tau);
+        const Constants cbar = (1.0 - mu_) * dc0_ - kick_ * (g.map * dv);
+        const Constants dc_te = -kick_ * (g.rate * dv + g.map * d_te);
+        const Constants dc_tau = -kick_ * (g.map * d_tau);
         ev.c1bar = cbar[0];
         ev.d_c1bar << dc_te[0], dc_tau[0];
         ev.speed2 = dv.squaredNorm();
@@ -141,7 +140,8 @@ class ThrowEvaluator {
     const ExchangeProblem& p_;
     Objective o_;
     Constants dc0_;
-    double mu_ = 0.0, kt_ = 0.0, scale_ = 0.0;
+    /// m/(M_c + m), and m/M_t + m/(M_c + m): how much of a throw δv the relative constants feel
+    double mu_ = 0.0, kick_ = 0.0;
     Shape s0_{};
 };
 

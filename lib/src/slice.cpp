@@ -32,8 +32,7 @@ SinLinear DriftStopSlices::at(const FlightTrig& f) const {
 FlightForm DriftStopSlices::at_throw(double t_e) const {
     const double th = theta(t_e);
     const Eigen::Vector4d basis(1.0, std::sin(th), std::cos(th), th);
-    const double dx = drx_.dot(basis), dz = drz_.dot(basis), q = q_.dot(basis);
-    return {-14.0 * dz - 8.0 * q, -dx, 6.0 * dz + 3.0 * q};
+    return drift_stop_flight_form(drx_.dot(basis), drz_.dot(basis), q_.dot(basis));
 }
 
 } // namespace massx

@@ -62,6 +62,8 @@ struct FlightTrig {
 /// states up to rounding, m.
 [[nodiscard]] FlightForm drift_stop_flight_form(const State& thrower_te, const State& catcher_te,
                                                 double dvx_star, double omega);
+/// The same from δx, δz and q = (δẋ − δẋ*)/ω of the relative state at t_e, m.
+[[nodiscard]] FlightForm drift_stop_flight_form(double dx, double dz, double q);
 
 /// Flights u (rad) in the window w of a throw at t_e whose exchange has C̄1 = 0 and whose
 /// throw is not singular, strictly increasing, at most max_roots of them, with roots.hpp's

@@ -9,6 +9,8 @@ add_library(massx_core
   src/slice.cpp
   src/validity.cpp
   src/safety.cpp
+  src/truth_model.cpp
+  src/flight.cpp
   src/truth.cpp
   src/oem.cpp
   src/nlp.cpp

@@ -60,15 +60,26 @@ def table(massx, root):
             two, _ = run(massx, "truth", path, *how, "--gravity", "two-body", "--json")
             j2, _ = run(massx, "truth", path, *how, "--gravity", "j2", "--retarget", "--json")
             rt = j2["retarget"]
+            # the same J2 flight had the mechanism caught anything within 1 km (a what-if: the
+            # payload's momentum delivered to the catcher wherever the payload is at t_m)
+            net = dict(sc, errors=dict(sc.get("errors", {}), capture_radius=1000.0))
+            net_path = path + ".net.json"
+            with open(net_path, "w") as f:
+                json.dump(net, f)
+            caught, _ = run(massx, "truth", net_path, *how, "--gravity", "j2", "--json")
+
+            def drift(d):  # the drift of what really flies: after a miss, without the payload
+                t = d["truth"]
+                return f"{t['drift_per_rev']:.3f}" + ("" if t["captured"] else " (lost)")
             rows.append(f"| {label} | {inc} | {j2['plan']['t_m'] - j2['plan']['t_e']:.1f} | "
                         f"{j2['plan']['dv_norm']:.4f} | {fmt0(j2['cw']['drift_per_rev'], '.4f')} | "
-                        f"{two['truth']['miss_norm']:.3f} | {two['truth']['drift_per_rev']:.3f} | "
-                        f"{j2['truth']['miss_norm']:.3f} | {j2['truth']['drift_per_rev']:.3f} | "
+                        f"{two['truth']['miss_norm']:.3f} | {drift(two)} | "
+                        f"{j2['truth']['miss_norm']:.3f} | {drift(j2)} | {caught['truth']['drift_per_rev']:.3f} | "
                         f"{rt['status']} | {rt['t_m_change']:+.3f} | {rt['dv_change_norm']:.2e} | "
                         f"{below(rt['miss_norm'], 1e-5)} | {below(rt['drift_per_rev'], 1e-3)} |")
     head = ("| plan | i [deg] | flight [s] | \\|dv\\| [m/s] | CW drift [m/rev] | two-body miss [m] | "
-            "two-body drift [m/rev] | J2 miss [m] | J2 drift [m/rev] | retarget | Δt_m [s] | "
-            "\\|Δdv\\| [m/s] | final miss [m] | final drift [m/rev] |\n|" + "---|" * 14)
+            "two-body drift [m/rev] | J2 miss [m] | J2 drift [m/rev] | J2 drift if caught [m/rev] | "
+            "retarget | Δt_m [s] | \\|Δdv\\| [m/s] | final miss [m] | final drift [m/rev] |\n|" + "---|" * 15)
     return head + "\n" + "\n".join(rows) + "\n"
 
 

@@ -262,10 +262,16 @@ def check_oem(path, created, bodies, radius_km, what):
 
 
 # one segment per body, and a new one at each impulse: the thrower's recoil, the payload's launch
-# and catch, the catcher's merge
+# and catch, the catcher's merge. The CW plan misses by 10 m in truth: no merge, the payload flies
+# on (issue 23); the retargeted plan is caught
+segments, _ = check_oem(oem, "2026-12-13T10:00:00.000000", ["thrower", "catcher", "payload"], 6906.385, "truth")
+check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segments] == ["thrower", "catcher", "payload"],
+      "truth OEM of a missed plan: no segment at the catch, nobody merges (the throw is at the epoch)")
+rc, out, err = run("truth", iss_path, "--plan", "drift-stop", "--revs", 2, "--retarget", "--oem", oem)
+check(rc == 0, f"truth --retarget --oem: exit {rc} {err}")
 segments, _ = check_oem(oem, "2026-12-13T10:00:00.000000", ["thrower", "catcher", "payload"], 6906.385, "truth")
 check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segments] == ["thrower", "catcher", "catcher", "payload", "payload"],
-      "truth OEM: a new segment at the catch for the catcher and the payload (the throw is at the epoch)")
+      "truth --retarget OEM: a new segment at the catch for the catcher and the payload (the throw is at the epoch)")
 oem_rules = os.path.join(os.path.dirname(os.path.abspath(__file__)), "oem_rules.py")
 rules = subprocess.run([sys.executable, oem_rules, oem], capture_output=True, text=True)
 check(rules.returncode == 0 and "WARN W04" not in rules.stdout,

@@ -318,8 +318,11 @@ TEST(truth, extended_precision_flies_the_plan_as_double_does) {
     const Approach cb = truth_min_distance(x, p, 0.0, 8070.0, ex.thrown.dv, 2.0);
     EXPECT_NEAR(ca.distance, cb.distance, 1e-5);
     EXPECT_NEAR(ca.t, cb.t, 1e-3);
-    const auto ta = truth_trajectory(m, p, 0.0, 8070.0, ex.thrown.dv, 1, 60.0);
-    const auto tb = truth_trajectory(x, p, 0.0, 8070.0, ex.thrown.dv, 1, 60.0);
+    TruthOutputs want;
+    want.trajectory_step = 60.0;
+    want.trajectory_end = 8070.0 + period(m.reference.omega());
+    const auto ta = trajectory_samples(fly_plan(m, p, TruthPlan{0.0, 8070.0, ex.thrown.dv}, want).trajectory);
+    const auto tb = trajectory_samples(fly_plan(x, p, TruthPlan{0.0, 8070.0, ex.thrown.dv}, want).trajectory);
     ASSERT_EQ(ta.size(), tb.size());
     for (std::size_t k = 0; k < ta.size(); ++k) {
         ASSERT_EQ(ta[k].t, tb[k].t);

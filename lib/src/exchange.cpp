@@ -182,6 +182,32 @@ std::vector<BodySample> exchange_trajectory(const ExchangeProblem& p, const Exch
     return out;
 }
 
+namespace {
+
+/// The rest of an exchange once the throw is known: the recoil, the catch (when captured) and
+/// the orbits after.
+void finish_exchange(const ExchangeProblem& p, ExchangeResult& r) {
+    const double m = p.payload_mass, mt = p.thrower.mass, mc = p.catcher.mass;
+    r.payload_release.head<3>() = r.thrower_before.head<3>();
+    r.payload_release.tail<3>() = r.thrown.payload_velocity;
+    r.thrower_after = r.thrower_before;
+    r.thrower_after.tail<3>() -= (m / mt) * r.thrown.dv;
+
+    r.payload_arrival = r.thrown.arrival;
+    r.catcher_before = catcher_state(p, r.t_m);
+    r.catcher_after.head<3>() = r.catcher_before.head<3>();
+    if (r.captured)
+        r.catcher_after.tail<3>() =
+            (mc * r.catcher_before.tail<3>() + m * r.payload_arrival.tail<3>()) / (mc + m);
+    else r.catcher_after = r.catcher_before;
+
+    r.thrower = constants_from_state(r.thrower_after, r.t_e, p.omega);
+    r.catcher = constants_from_state(r.catcher_after, r.t_m, p.omega);
+    r.relative = r.thrower - r.catcher;
+}
+
+} // namespace
+
 ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m) {
     validate(p);
     if (!std::isfinite(t_e) || !std::isfinite(t_m))
@@ -196,23 +222,39 @@ ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m) {
     check_domain(catcher_state(p, t_m), t_m, "catcher");
     r.thrown = solve_throw(r.thrower_before, catcher_at_te, t_m - t_e, p.omega);
     if (!r.ok()) return r;
-
-    const double m = p.payload_mass, mt = p.thrower.mass, mc = p.catcher.mass;
-    r.payload_release.head<3>() = r.thrower_before.head<3>();
-    r.payload_release.tail<3>() = r.thrown.payload_velocity;
-    r.thrower_after = r.thrower_before;
-    r.thrower_after.tail<3>() -= (m / mt) * r.thrown.dv;
-
-    r.payload_arrival = r.thrown.arrival;
-    r.catcher_before = catcher_state(p, t_m);
-    r.catcher_after.head<3>() = r.catcher_before.head<3>();
-    r.catcher_after.tail<3>() =
-        (mc * r.catcher_before.tail<3>() + m * r.payload_arrival.tail<3>()) / (mc + m);
-
-    r.thrower = constants_from_state(r.thrower_after, t_e, p.omega);
-    r.catcher = constants_from_state(r.catcher_after, t_m, p.omega);
-    r.relative = r.thrower - r.catcher;
+    finish_exchange(p, r);
     return r;
 }
+
+ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m, const Vec3& dv, double capture_radius) {
+    validate(p);
+    if (!std::isfinite(t_e) || !std::isfinite(t_m) || !dv.allFinite())
+        throw std::invalid_argument("exchange: t_e, t_m and dv must be finite");
+    if (!(t_m > t_e)) throw std::invalid_argument("exchange: t_m must be later than t_e");
+    ExchangeResult r;
+    r.t_e = t_e;
+    r.t_m = t_m;
+    r.given = true;
+    r.thrower_before = thrower_state(p, t_e);
+    check_domain(r.thrower_before, t_e, "thrower");
+    check_domain(catcher_state(p, t_e), t_e, "catcher");
+    check_domain(catcher_state(p, t_m), t_m, "catcher");
+    ThrowSolution& th = r.thrown;
+    th.status = ThrowStatus::ok;
+    th.u = p.omega * (t_m - t_e);
+    th.delta = 3.0 * th.u * std::sin(th.u) - 8.0 * (1.0 - std::cos(th.u));
+    th.dv = dv;
+    th.payload_velocity = r.thrower_before.tail<3>() + dv;
+    State release = r.thrower_before;
+    release.tail<3>() = th.payload_velocity;
+    th.arrival = propagate(release, t_m - t_e, p.omega);
+    check_domain(th.arrival, t_m, "payload");
+    r.miss = th.arrival.head<3>() - catcher_state(p, t_m).head<3>();
+    r.captured = r.miss.norm() <= capture_radius;
+    finish_exchange(p, r);
+    return r;
+}
+
+
 
 } // namespace massx

@@ -86,7 +86,6 @@ class Keeper {
         : m_(m), p_(p), o_(o), T_(period(m.reference.omega())), dt_(T_ / keep_samples_per_rev),
           end_(p.epoch + o.duration) {
         mass_ = {p.thrower.mass, p.catcher.mass};
-        if (m.drag) cda_ = {m.drag->thrower.cd * m.drag->thrower.area, m.drag->catcher.cd * m.drag->catcher.area};
     }
 
     KeepResult run(const KeepProgress& progress) {
@@ -126,7 +125,7 @@ class Keeper {
         r.final1 = s.x[1];
         r.holder = s.holder;
         // satellite 0 as the "thrower" of the along-track separation, as in the box
-        r.final_drift_per_rev = truth_drift(m_, s.x[0], s.x[1], bc(0, s.holder), bc(1, s.holder), t, o_.drift_revs).drift_per_rev;
+        r.final_drift_per_rev = truth_drift(m_, bodies(s), 0, 1, t, o_.drift_revs).drift_per_rev;
         // violations: runs of samples outside the box
         bool open = false;
         for (const KeepSample& k : r.samples) {
@@ -156,26 +155,62 @@ class Keeper {
     }
 
   private:
-    /// c_d A / m of satellite k, with the payload when it holds it.
-    [[nodiscard]] double bc(int k, int holder) const {
-        if (!m_.drag) return 0.0;
-        const auto i = static_cast<std::size_t>(k);
-        return cda_[i] / (mass_[i] + (k == holder ? p_.payload_mass : 0.0));
-    }
-
     [[nodiscard]] static Vec3 relative(const Pair& s) { return relative_state(s.x[0], s.x[1]).head<3>(); }
 
+    /// The flight's bodies in the state s: the two satellites and the payload (aboard its
+    /// holder, or in flight with `payload`'s state).
+    [[nodiscard]] std::vector<FlightBody> bodies(const Pair& s, const Inertial& payload = Inertial::Zero()) const {
+        std::vector<FlightBody> b(3);
+        b[0] = {"satellite 0", mass_[0], m_.drag ? m_.drag->thrower : DragBody{}, s.x[0], -1};
+        b[1] = {"satellite 1", mass_[1], m_.drag ? m_.drag->catcher : DragBody{}, s.x[1], -1};
+        b[2] = {"payload", p_.payload_mass, m_.drag ? m_.drag->payload : DragBody{}, payload, s.holder};
+        return b;
+    }
+
+    /// The relative motion at the nodes of a flight: t0 + k·dt for k ≥ 1, before t1, and t1.
+    class Nodes : public FlightObserver {
+      public:
+        /// Nodes at origin + k·dt for k ≥ k0 while before t1, and at t1.
+        Nodes(double origin, std::size_t k0, double t1, double dt, std::vector<Node>& out) : out_(out) {
+            for (std::size_t k = k0;; ++k) {
+                const double tk = std::min(t1, origin + dt * static_cast<double>(k));
+                times_.push_back(tk);
+                if (tk >= t1) break;
+            }
+        }
+        [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
+        void sample(const FlightSample& f) override {
+            const FlightState& st = f.state();
+            Node n;
+            n.t = f.t();
+            n.s.x = {st.x[0], st.x[1]};
+            n.s.holder = st.aboard[2];
+            // satellite 0 about 1 from their separation, interpolated as such
+            Inertial x0 = st.x[1];
+            x0 += f.relative(0, 1);
+            n.rho = relative_state(x0, st.x[1]).head<3>();
+            out_.push_back(n);
+        }
+
+      private:
+        std::vector<double> times_;
+        std::vector<Node>& out_;
+    };
+
     /// Flies the pair from t0 to t1 (no event between), appending a node at every t0 + k·dt
-    /// before t1 and at t1; returns the pair at t1.
+    /// before t1 and at t1; returns the pair at t1. One flight per revolution (80 nodes), so
+    /// that the node at each revolution's end, where the keep may start again, is a flight's
+    /// end and not an interpolation.
     Pair coast(Pair s, double t0, double t1, std::vector<Node>& out) const {
-        const std::vector<double> bcs{bc(0, s.holder), bc(1, s.holder)};
+        const std::size_t per = keep_samples_per_rev;
         double t = t0;
-        for (std::size_t k = 1; t < t1; ++k) {
-            const double tk = std::min(t1, t0 + dt_ * static_cast<double>(k));
-            const auto y = fly(m_, {s.x[0], s.x[1]}, t, tk, bcs);
-            s.x = {y[0], y[1]};
-            t = tk;
-            out.push_back({t, s, relative(s)});
+        for (std::size_t j = 1; t < t1; ++j) {
+            const double tj = std::min(t1, t0 + dt_ * static_cast<double>(per * j));
+            Nodes at(t0, per * (j - 1) + 1, tj, dt_, out);
+            const FlightResult r = fly(m_, bodies(s), {}, t, tj, {&at});
+            s.x = {r.end.x[0], r.end.x[1]};
+            out.back().s = s; // the flight's end, exact
+            t = tj;
         }
         return s;
     }
@@ -195,8 +230,7 @@ class Keeper {
         std::vector<Node> flight, after; ///< (t, t_m] and (t_m, t_m + lookahead]
     };
 
-    [[nodiscard]] Flown fly_exchange(const TruthModel& mm, const ExchangeProblem& q, const Pair& s, double t,
-                                     const Retarget& rt) const {
+    [[nodiscard]] Flown fly_exchange(const TruthModel& mm, const Pair& s, double t, const Retarget& rt) const {
         Flown f;
         const int h = s.holder, c = 1 - h;
         const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
@@ -206,29 +240,27 @@ class Keeper {
         x.t_e = rt.t_e;
         x.t_m = rt.t_m;
         x.dv = rt.dv;
-        const Mat3 ee = reference_axes(mm.reference, rt.t_e);
-        x.dv_inertial = rt.dv[2] * ee.col(0) + rt.dv[0] * ee.col(1) + rt.dv[1] * ee.col(2);
-        x.miss_norm = rt.miss_norm;
+        x.dv_inertial = to_inertial(mm.reference, rt.t_e, rt.dv);
         x.drift_per_rev = rt.drift_per_rev;
         x.retarget_status = rt.status;
-        Pair a = s;
-        if (rt.t_e > t) a = coast(s, t, rt.t_e, f.flight);
-        // the throw: the holder recoils, the payload flies alone (truth.hpp's bookkeeping)
-        x.dv_from = -(q.payload_mass / q.thrower.mass) * x.dv_inertial;
-        a.x[hi].tail<3>() += x.dv_from;
-        a.holder = -1;
-        (void)coast(a, rt.t_e, rt.t_m, f.flight); // the samples of the flight; the catch is fly_plan's
-        // the catch as the truth model flies it (the retargeted plan's own flight)
-        const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, 0);
-        x.dv_to = fl.catcher_after.tail<3>() - fl.catcher_before.tail<3>();
+        // the exchange flown from t: the throw at t_e and the catch at t_m, the nodes along it
+        const std::vector<FlightEvent> ev{throw_event(hi, 2, rt.t_e, x.dv_inertial),
+                                          catch_event(2, ci, rt.t_m, o_.capture_radius)};
+        Nodes at(t, 1, rt.t_m, dt_, f.flight);
+        const FlightResult fr = fly(m_, bodies(s), ev, t, rt.t_m, {&at});
+        const EventRecord& thrown = fr.events[0];
+        const EventRecord& caught = fr.events[1];
+        x.dv_from = thrown.after.x[hi].tail<3>() - thrown.before.x[hi].tail<3>();
+        x.dv_to = caught.after.x[ci].tail<3>() - caught.before.x[ci].tail<3>();
+        x.miss_norm = caught.miss_norm;
+        x.caught = caught.happened;
         Pair b;
-        b.holder = c;
-        b.x[hi] = fl.thrower_after;
-        b.x[ci] = fl.catcher_after;
+        b.holder = fr.end.aboard[2];
+        b.x = {fr.end.x[0], fr.end.x[1]};
         f.flight.back().s = b;
         x.states_planned = s.x;
         x.states_after = b.x;
-        x.after = constants_from_state(relative_state(b.x[0], b.x[1]), 0.0, q.omega);
+        x.after = constants_from_state(relative_state(b.x[0], b.x[1]), 0.0, mm.reference.omega());
         const Shape sh = shape(x.after);
         x.A = sh.A;
         x.B = sh.B;
@@ -304,7 +336,12 @@ class Keeper {
                                   rt.dv.norm(), o_.max_throw_speed);
                 continue;
             }
-            Flown f = fly_exchange(mm, q, s, t, rt);
+            Flown f = fly_exchange(mm, s, t, rt);
+            if (!f.x.caught) {
+                why = fmt::format("candidate {}: retargeted, its payload misses the catcher by {:.3e} m (capture "
+                                  "radius {} m) in the keep's flight", i + 1, f.x.miss_norm, o_.capture_radius);
+                continue;
+            }
             f.x.planned_at = t;
             f.x.exit_at = exit_at;
             f.x.dv_cw = e.thrown.dv;
@@ -327,7 +364,7 @@ class Keeper {
     const ExchangeProblem& p_;
     const KeepOptions& o_;
     double T_, dt_, end_;
-    std::array<double, 2> mass_{}, cda_{};
+    std::array<double, 2> mass_{};
     double fail_t_ = std::numeric_limits<double>::infinity();
 };
 
@@ -400,94 +437,25 @@ TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& 
 }
 
 std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProblem& p,
-                                         const std::vector<TruthEvent>& events, double t_end, double step) {
+                                         const std::vector<TruthEvent>& events, double t_end, double step,
+                                         double capture_radius) {
     if (!(step > 0.0) || !std::isfinite(step) || !std::isfinite(t_end) || (t_end - p.epoch) / step > 2e6)
         throw std::invalid_argument("campaign_states: step must be positive and give at most 2e6 samples");
     double last = p.epoch;
+    std::vector<FlightEvent> ev;
     for (const TruthEvent& e : events) {
         if (!(e.t_e >= last) || !(e.t_m > e.t_e) || !(e.t_m <= t_end))
             throw std::invalid_argument("campaign_states: events out of order or beyond t_end");
+        if (e.from != 0 && e.from != 1) throw std::invalid_argument("campaign_states: a thrower is satellite 0 or 1");
         last = e.t_m;
+        const auto from = static_cast<std::size_t>(e.from);
+        ev.push_back(throw_event(from, plan_payload, e.t_e, e.dv_inertial));
+        ev.push_back(catch_event(plan_payload, 1 - from, e.t_m, capture_radius));
     }
-    const ReferenceOrbit& ref = m.reference;
-    std::array<Inertial, 3> x{cw_to_inertial(ref, p.epoch, p.thrower.state),
-                              cw_to_inertial(ref, p.epoch, p.catcher.state), Inertial::Zero()};
-    const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
-    std::array<double, 2> cda{};
-    double bc_payload = 0.0;
-    if (m.drag) {
-        cda = {m.drag->thrower.cd * m.drag->thrower.area, m.drag->catcher.cd * m.drag->catcher.area};
-        bc_payload = m.drag->payload.cd * m.drag->payload.area / p.payload_mass;
-    }
-    int holder = 0;
-    bool flying = false;
-    std::array<std::vector<TruthSample>, 3> out;
-    auto now = [&](std::size_t i) { return i < 2 ? x[i] : flying ? x[2] : x[static_cast<std::size_t>(holder)]; };
-    // a sample of every body at t (samples closer than 1 µs, an OEM epoch's resolution, are one)
-    auto record = [&](double t) {
-        for (std::size_t i = 0; i < 3; ++i) {
-            const TruthSample row{t, i == 0 ? "thrower" : i == 1 ? "catcher" : "payload", now(i)};
-            if (!out[i].empty() && t - out[i].back().t < 1e-6) out[i].back() = row;
-            else out[i].push_back(row);
-        }
-    };
-    // after an event at t: a second sample at t of each body whose state jumped (an OEM segment
-    // ends before an impulse and the next begins after it)
-    auto record_after = [&](double t) {
-        for (std::size_t i = 0; i < 3; ++i) {
-            std::vector<TruthSample>& v = out[i];
-            if (now(i) == v.back().state) continue;
-            // an impulse where a segment begins (a throw at the epoch or at the catch): no segment
-            // of a single point, the state after it replaces the one before
-            const bool starts = v.size() == 1 || v[v.size() - 1].t - v[v.size() - 2].t < 1e-6;
-            if (starts) v.back().state = now(i);
-            else v.push_back({t, v.back().body, now(i)});
-        }
-    };
-    auto fly_to = [&](double t0, double t1) {
-        std::vector<double> bcs;
-        for (std::size_t k = 0; k < 2; ++k)
-            bcs.push_back(m.drag ? cda[k] / (mass[k] + (!flying && static_cast<int>(k) == holder ? p.payload_mass : 0.0))
-                                 : 0.0);
-        if (flying) bcs.push_back(bc_payload);
-        double t = t0;
-        for (std::size_t k = 1; t < t1; ++k) {
-            const double tk = std::min(t1, t0 + step * static_cast<double>(k));
-            std::vector<Inertial> b{x[0], x[1]};
-            if (flying) b.push_back(x[2]);
-            b = fly(m, b, t, tk, bcs);
-            for (std::size_t i = 0; i < b.size(); ++i) x[i] = b[i];
-            t = tk;
-            if (t < t1) record(t);
-        }
-    };
-    record(p.epoch);
-    double t = p.epoch;
-    for (const TruthEvent& e : events) {
-        if (e.from != holder) throw std::invalid_argument("campaign_states: thrown by a satellite without the payload");
-        const auto h = static_cast<std::size_t>(holder), c = 1 - h;
-        fly_to(t, e.t_e);
-        record(e.t_e);
-        x[2] = x[h];
-        x[2].tail<3>() += e.dv_inertial;
-        x[h].tail<3>() -= (p.payload_mass / mass[h]) * e.dv_inertial;
-        flying = true;
-        record_after(e.t_e);
-        fly_to(e.t_e, e.t_m);
-        record(e.t_m);
-        x[c].tail<3>() = (mass[c] * x[c].tail<3>() + p.payload_mass * x[2].tail<3>()) / (mass[c] + p.payload_mass);
-        flying = false;
-        holder = static_cast<int>(c);
-        record_after(e.t_m);
-        t = e.t_m;
-    }
-    if (t_end > t) {
-        fly_to(t, t_end);
-        record(t_end);
-    }
-    std::vector<TruthSample> all;
-    for (const auto& v : out) all.insert(all.end(), v.begin(), v.end());
-    return all;
+    const std::vector<FlightBody> bodies = plan_bodies(m, p);
+    TrajectoryRecorder rec(p.epoch, t_end, step, bodies.size());
+    (void)fly(m, bodies, ev, p.epoch, t_end, {&rec});
+    return trajectory_samples(rec.rows());
 }
 
 KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o, const KeepProgress& progress) {

@@ -86,6 +86,13 @@ json throw_json(const Scenario& sc, const ExchangeResult& r) {
         t["catcher_dv"] = vec(own.catcher);
         t["catcher_dv_norm"] = own.catcher.norm();
     }
+    if (r.given) {
+        t["aimed"] = false;
+        t["miss"] = vec(from_paper(r.miss, sc.frame));
+        t["miss_norm"] = r.miss.norm();
+        t["captured"] = r.captured;
+        t["payload"] = r.captured ? "caught" : "lost";
+    }
     return t;
 }
 
@@ -162,6 +169,9 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double sa
     if (sc.show_revs)
         out += fmt::format("  t_e = {:.4f} rev, t_m = {:.4f} rev after the epoch\n", (r.t_e - sc.problem.epoch) / T,
                            (r.t_m - sc.problem.epoch) / T);
+    if (r.given)
+        out += fmt::format("  the throw as given, not aimed: at t_m the payload is {:.6f} m from the catcher: {}\n",
+                           r.miss.norm(), r.captured ? "captured" : "MISSED, the payload is lost (the catcher keeps its orbit)");
     out += fmt::format("  dv = {} m/s [{} frame], |dv| = {:.6f} m/s (the payload's velocity "
                        "relative to the thrower)\n",
                        v3(dv), frame_name(sc.frame), dv.norm());

@@ -178,7 +178,7 @@ constexpr std::array<std::string_view, 6> orbit_keys{"mean_motion", "radius", "m
                                                      "raan_deg", "arg_latitude_deg"};
 constexpr std::array<std::string_view, 3> body_keys{"mass", "position", "velocity"};
 constexpr std::array<std::string_view, 1> payload_keys{"mass"};
-constexpr std::array<std::string_view, 2> throw_keys{"t_e", "t_m"};
+constexpr std::array<std::string_view, 3> throw_keys{"t_e", "t_m", "dv"};
 constexpr std::array<std::string_view, 4> search_keys{"t_e", "flight_time", "max_throw_speed",
                                                      "min_separation"};
 
@@ -628,6 +628,14 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
                                        std::pair{sc.throw_spec.t_m, "/throw/t_m"}})
             if (v && std::abs(*v) > max_time)
                 fail(sc.source, where, fmt::format("{} s is beyond {} s", *v, max_time));
+        if (th.has("dv")) {
+            const Vec3 dv = th.vector("dv");
+            for (int i = 0; i < 3; ++i)
+                if (std::abs(dv[i]) > max_velocity)
+                    fail(sc.source, "/throw/dv", fmt::format("component {} = {} m/s is beyond {} m/s", i, dv[i],
+                                                             max_velocity));
+            sc.throw_spec.dv = to_paper(dv, sc.frame);
+        }
     }
     if (top.has("search")) {
         const Reader se = top.child("search", search_keys);

@@ -50,6 +50,7 @@ struct PropagateOptions {
 struct ExchangeOptions {
     CommonOptions common;
     std::optional<double> te, tm; ///< s, absolute
+    std::vector<double> dv; ///< --dv VX VY VZ: the throw as given (scenario frame, m/s); empty: aimed
 };
 
 struct DriftStopCommandOptions {
@@ -80,6 +81,7 @@ struct TruthOptions {
     bool retarget = false;
     std::optional<int> revs;
     std::string oem; ///< --oem FILE: the bodies' inertial motion, CCSDS OEM 2.0 (KVN)
+    std::vector<double> dv; ///< --dv VX VY VZ: the throw flown as given (scenario frame, m/s); empty: aimed
 };
 
 struct CampaignOptions {

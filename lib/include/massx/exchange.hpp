@@ -116,12 +116,23 @@ struct ExchangeResult {
     Constants thrower = Constants::Zero();  ///< thrower's constants after the throw
     Constants catcher = Constants::Zero();  ///< catcher's (with payload) after the catch
     Constants relative = Constants::Zero(); ///< thrower − catcher after the exchange
+    bool given = false;               ///< δv given (not aimed at the catcher)
+    Vec3 miss = Vec3::Zero();         ///< payload − catcher at t_m (0 for an aimed throw), m
+    bool captured = true;             ///< merged at t_m (a given throw within the capture radius)
     [[nodiscard]] bool ok() const { return thrown.status == ThrowStatus::ok; }
 };
 
 /// The whole exchange for a throw at t_e caught at t_m (absolute times, s). Throws
 /// std::invalid_argument when a satellite is farther than max_separation at t_e or t_m.
 [[nodiscard]] ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m);
+
+/// The exchange of a given throw: δv (paper frame, relative to the thrower) at t_e, no aiming.
+/// At t_m the payload is miss away from the catcher; within capture_radius it merges (as
+/// above, at the catcher's position), else it is lost and the catcher keeps its orbit
+/// (catcher_after = catcher_before; relative is the thrower's minus the catcher's own).
+/// Throws std::invalid_argument like exchange(), and for a non-finite δv.
+[[nodiscard]] ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m, const Vec3& dv,
+                                      double capture_radius);
 
 /// Constants of the relative orbit after an exchange whose ejection velocity is δv at t_e, by
 /// linearity of eq. (4): C̄ = (1 − μ)(C_t0 − C_c0) − (m/M_t + μ) G(t_e) δv, μ = m/(M_c + m),

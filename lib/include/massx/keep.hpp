@@ -81,6 +81,8 @@ struct KeepOptions {
     /// the default) or closest (the relative orbit's size kept as it is at the planning time).
     Objective objective = Objective::min_dv;
     std::size_t max_exchanges = max_keep_exchanges; ///< the keep fails when it needs more
+    /// A catch merges within this distance (m); a candidate whose payload misses is not flown.
+    double capture_radius = 1.0;
 };
 
 /// Throws std::invalid_argument naming the field on an empty box axis, a non-positive or too
@@ -97,7 +99,8 @@ struct KeepExchange {
     Vec3 dv_inertial = Vec3::Zero(); ///< the same, inertial
     Vec3 dv_cw = Vec3::Zero();       ///< the CW plan's, before retargeting
     Vec3 dv_from = Vec3::Zero(), dv_to = Vec3::Zero(); ///< the satellites' velocity changes, inertial
-    double miss_norm = 0.0;      ///< truth, after retargeting, m
+    double miss_norm = 0.0;      ///< truth, after retargeting, in the keep's flight, m
+    bool caught = true;          ///< within capture_radius (a keep flies only caught exchanges)
     double drift_per_rev = 0.0;  ///< truth, over drift_revs after the catch, m/rev
     std::string retarget_status; ///< "ok" or why the retargeting did not converge
     Constants after = Constants::Zero(); ///< relative orbit (satellite 0 − 1) at the catch, CW
@@ -190,18 +193,19 @@ struct TruthEvent {
 };
 
 /// The three bodies' inertial motion through the exchanges, flown again from the problem's
-/// states at its epoch to t_end (the payload's bookkeeping as in keep()), every `step` s and at
-/// each event, where a body whose state jumps (the thrower's recoil, the payload's launch and
-/// catch, the catcher's merge) has two samples, before and after (render_oem starts a new
-/// segment there; samples closer than 1 µs, an OEM epoch's resolution, are otherwise one):
-/// "thrower" and "catcher" (the problem's satellites),
-/// "payload" (aboard its holder, the holder's state, between flights), grouped by body,
-/// time-ordered, for OEM files. Over a month its states differ from the planning flight's by
-/// about a millimetre (a different step sequence; keep_test measures the floor). Throws
-/// std::invalid_argument when the events are out of order or the samples would exceed 2e6.
+/// states at its epoch to t_end as one flight (flight.hpp; a catch merges within
+/// capture_radius, else the payload flies on), every `step` s and at each event, where a body
+/// whose state jumps (the thrower's recoil, the payload's launch and catch, the catcher's
+/// merge) has two samples, before and after (render_oem starts a new segment there):
+/// "thrower" and "catcher" (the problem's satellites), "payload" (aboard its holder, the
+/// holder's state, between flights), grouped by body, time-ordered, for OEM files. Over a month
+/// its states differ from the planning flight's by about a millimetre (a different step
+/// sequence; keep_test measures the floor). Throws std::invalid_argument when the events are
+/// out of order or the samples would exceed 2e6.
 [[nodiscard]] std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProblem& p,
                                                        const std::vector<TruthEvent>& events, double t_end,
-                                                       double step);
+                                                       double step,
+                                                       double capture_radius = std::numeric_limits<double>::infinity());
 
 /// The circular Kepler reference through a body's inertial state at t: radius |r|, the plane of
 /// r × v, argument of latitude of r, epoch t; mu of the model.

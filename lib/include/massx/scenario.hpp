@@ -10,7 +10,8 @@
 ///   thrower      {"mass" [kg, without payload], "position" [m] ×3, "velocity" [m/s] ×3}
 ///   catcher      same keys, each optional: defaults to rest at the origin, thrower's mass
 ///   payload      {"mass" [kg]}
-///   throw        {"t_e" [s], "t_m" [s]}, both optional
+///   throw        {"t_e" [s], "t_m" [s], "dv" [m/s] ×3}, all optional (dv: the throw flown as
+///                given, the payload's velocity relative to the thrower, instead of aiming it)
 ///   search       {"t_e": [lo, hi] s, "flight_time": [lo, hi] s, "max_throw_speed": m/s,
 ///                 "min_separation": m (optimize only)}
 ///   errors       {"capture_radius" m (default 1), "throw_time_sigma" s,
@@ -58,6 +59,7 @@ struct SearchSpec {
 
 struct ThrowSpec {
     std::optional<double> t_e, t_m; ///< absolute s
+    std::optional<Vec3> dv; ///< the payload's velocity relative to the thrower, paper frame, m/s: flown as given
 };
 
 /// The reference orbit's orientation (degrees), for the truth model; the inclination is needed

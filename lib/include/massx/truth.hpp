@@ -1,194 +1,113 @@
 #pragma once
-/// The truth model: a CW plan flown in two-body (+ J2) gravity, its miss and drift measured,
-/// and the plan re-targeted so that it really hits and really stops the drift.
-///
-/// Reference orbit. The CW reference point moves on the circular Kepler orbit of radius r with
-/// inclination i, right ascension of the ascending node Ω and argument of latitude
-/// u(t) = u0 + ω (t − epoch), ω = sqrt(μ/r³). Its unit vectors (inertial, EME2000-like axes):
-///   P = (cos Ω, sin Ω, 0), Q = (−sin Ω cos i, cos Ω cos i, sin i), e_n = (sin Ω sin i, −cos Ω sin i, cos i),
-///   e_r = cos u P + sin u Q (radial), e_t = −sin u P + cos u Q (along-track).
-/// From CW to inertial (rectilinear): with ρ = z e_r + x e_t + y e_n (paper frame: x along-track,
-/// y orbit normal, z radial),
-///   r = r_ref + ρ,   v = v_ref + ż e_r + ẋ e_t + ẏ e_n + ω e_n × ρ.
-/// The exchange is the same momentum bookkeeping as in CW: at t_e the payload leaves with the
-/// thrower's inertial velocity plus δv (δv in the reference axes at t_e), the thrower recoils by
-/// −(m/M_t) δv; at t_m the payload merges with the catcher, inelastically, at the catcher's
-/// position. The miss is the payload's position minus the catcher's at t_m.
-///
-/// Drift in truth (same sign as CW's drift_per_rev = 6π C1): after the catch, thrower and catcher
-/// are flown for `revs` revolutions; the along-track separation is the catcher's radius times the
-/// signed angle from the catcher's position to the thrower's about the catcher's orbit normal,
-/// sampled 40 times per revolution; a least-squares fit of a constant, a line and the first two
-/// harmonics of the orbital period gives its slope; drift_per_rev = −slope · period.
-///
-/// Integration: Boost.Odeint's Runge–Kutta–Fehlberg 7(8), controlled, relative tolerance rtol
-/// and absolute tolerance rtol · r; all bodies of a phase in one system, so that they share the
-/// step sequence and their differences are accurate far below a millimetre.
-///
-/// Precision: in double the absolute position stops improving at about 1.5e-6 m after 10
-/// revolutions (rtol ≲ 1e-15: the rounding of 7e6 m positions, ulp 1e-9 m, over the steps).
-/// TruthModel::extended integrates on long double states instead (x86-64: the 80-bit x87
-/// format, 64-bit significand, ulp 2048 times finer; where long double is double, as with MSVC,
-/// it changes nothing): the state, the time, the RKF78 coefficients and the tolerances, in fly,
-/// drift_samples (fly_plan's drift), truth_min_distance and truth_trajectory. Inputs and outputs
-/// stay double (Inertial). Against Kepler's equation it reaches 7.9e-7 m at rtol 3e-16 and
-/// 3.2e-7 m at 1e-16 (docs/truth.md, "Precision"), at 5–9 times double's cost. fly_with_stm stays in double whatever the model says: its STM is only
-/// the Jacobian of retarget's Newton steps, whose convergence is checked by a fly_plan.
+/// A CW plan flown in the truth model (truth_model.hpp) as one flight (flight.hpp): its miss and
+/// drift measured, its closest approach and its trajectory, and the plan re-targeted so that it
+/// really hits and really stops the drift.
 
-#include "massx/exchange.hpp"
-#include "massx/safety.hpp"
+#include "massx/flight.hpp"
 
+#include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace massx {
 
-/// Earth, as the truth model's defaults (IERS 2010 / EGM2008).
-inline constexpr double earth_mu = 3.986004418e14;      ///< m³/s²
-inline constexpr double earth_equatorial_radius = 6378136.3; ///< m
-inline constexpr double earth_j2 = 1.0826266835e-3;
-
-/// Most revolutions flown after the catch to measure the drift.
-inline constexpr int max_truth_revs = 1000;
-
-struct ReferenceOrbit {
-    double radius = 0.0;      ///< m
-    double mu = earth_mu;     ///< m³/s²
-    double inclination = 0.0; ///< rad
-    double raan = 0.0;        ///< rad
-    double arg_latitude = 0.0; ///< at the epoch, rad
-    double epoch = 0.0;       ///< s
-    [[nodiscard]] double omega() const;
+/// A plan: the throw at t_e with δv (the payload's velocity relative to the thrower, in the
+/// reference axes at t_e: paper frame), the catch at t_m, made when the payload is within
+/// capture_radius of the catcher (else it is lost and flies on by itself).
+struct TruthPlan {
+    double t_e = 0.0, t_m = 0.0;
+    Vec3 dv = Vec3::Zero();
+    double capture_radius = std::numeric_limits<double>::infinity(); ///< m
 };
 
-/// Earth's rotation rate (IERS), rad/s: the atmosphere co-rotates with it.
-inline constexpr double earth_rotation_rate = 7.292115e-5;
+/// The plan's bodies in a flight: the thrower (holding the payload), the catcher, the payload.
+inline constexpr std::size_t plan_thrower = 0, plan_catcher = 1, plan_payload = 2;
 
-/// Cannonball drag of one body: a = −½ ρ(h) (c_d A / m) |v_r| v_r, v_r = v − ω_E × r.
-struct DragBody {
-    double cd = 0.0;   ///< drag coefficient
-    double area = 0.0; ///< m²
+/// The plan's three bodies at the problem's epoch (inertial, from its CW states; masses without
+/// the payload; drag bodies of the model's DragModel).
+[[nodiscard]] std::vector<FlightBody> plan_bodies(const TruthModel& m, const ExchangeProblem& p);
+
+/// Its two events, the throw and the catch. Throws InputError for t_e before the epoch, t_m <= t_e
+/// or a non-finite δv.
+[[nodiscard]] std::vector<FlightEvent> plan_events(const TruthModel& m, const ExchangeProblem& p,
+                                                   const TruthPlan& plan);
+
+/// A vector in the reference axes at t (paper frame) to inertial axes, and back.
+[[nodiscard]] Vec3 to_inertial(const ReferenceOrbit& ref, double t, const Vec3& v);
+[[nodiscard]] Vec3 to_reference_axes(const ReferenceOrbit& ref, double t, const Vec3& v);
+
+/// What a caller wants from a plan's flight, all from the one integration.
+struct TruthOutputs {
+    int revs = 0;             ///< revolutions of drift measured after the catch (0: none)
+    double safety_revs = 0.0; ///< the closest approach from t_e to that many revolutions after t_m (0: none)
+    double trajectory_step = 0.0; ///< every body's state every step s from the epoch (0: none)
+    double trajectory_end = 0.0;  ///< s, with a trajectory: its end, after t_m
+    bool with_stm = false;    ///< ∂miss/∂δv
 };
-
-/// The drag model: per body, the thrower (holding the payload before the throw, with mass
-/// M_t + m), the payload in flight, and the catcher (holding it after the catch, M_c + m).
-struct DragModel {
-    DragBody thrower, payload, catcher;
-    double rotation_rate = earth_rotation_rate; ///< of the atmosphere, rad/s, about +z
-};
-
-/// The exponential atmosphere of Vallado (Fundamentals of Astrodynamics, table 8-4):
-/// ρ = ρ0 exp(−(h − h0)/H) in the band holding the altitude h = |r| − R_E (m), kg/m³; 0 above
-/// 1000 km's band (the table's last band, extended).
-[[nodiscard]] double atmosphere_density(double altitude);
-
-struct TruthModel {
-    ReferenceOrbit reference;
-    bool j2 = true;                       ///< false: two-body
-    double earth_radius = earth_equatorial_radius;
-    double j2_coefficient = earth_j2;
-    double rtol = 1e-12;
-    bool extended = false;                ///< long double states (see "Precision" above)
-    std::optional<DragModel> drag;        ///< none: no atmosphere
-};
-
-/// The tightest rtol a scenario may ask for, per precision: below 1e-14 double's rounding
-/// dominates and RKF78 only takes more steps; long double's goes ~2000 times further.
-inline constexpr double min_rtol_double = 1e-14;
-inline constexpr double min_rtol_extended = 1e-17;
-
-/// Position and velocity, inertial, m and m/s.
-using Inertial = State;
-
-/// The reference point's inertial state at t, and its axes (columns e_r, e_t, e_n).
-[[nodiscard]] Inertial reference_state(const ReferenceOrbit& ref, double t);
-[[nodiscard]] Mat3 reference_axes(const ReferenceOrbit& ref, double t);
-
-/// A CW state (paper frame) at t to inertial, and back (the map above and its inverse).
-[[nodiscard]] Inertial cw_to_inertial(const ReferenceOrbit& ref, double t, const State& cw);
-[[nodiscard]] State inertial_to_cw(const ReferenceOrbit& ref, double t, const Inertial& x);
-
-/// The state of `body` relative to `origin` in the origin's own CW frame (paper frame: x along
-/// its velocity's transverse direction, y along its orbit normal, z radial), rectilinear, with
-/// the origin's instantaneous rate |h|/r². The relative orbit of two bodies in truth.
-[[nodiscard]] State relative_state(const Inertial& body, const Inertial& origin);
-
-/// Gravitational acceleration at r: −μ r/|r|³, plus J2 when the model has it.
-[[nodiscard]] Vec3 gravity(const TruthModel& m, const Vec3& r);
-
-/// Drag acceleration of a body with ballistic coefficient bc = c_d A / m (m²/kg).
-[[nodiscard]] Vec3 drag_acceleration(const TruthModel& m, const Inertial& x, double bc);
-
-/// Flies several bodies from t0 to t1 together (one step sequence); ballistic[k] = c_d A / m of
-/// body k (empty: none; at most three; used only when the model has drag). Throws std::invalid_argument for
-/// t1 < t0 or non-finite input.
-[[nodiscard]] std::vector<Inertial> fly(const TruthModel& m, std::vector<Inertial> bodies,
-                                        double t0, double t1,
-                                        const std::vector<double>& ballistic = {});
-
-/// One body with its 6×6 state transition matrix over [t0, t1].
-struct FlightWithStm {
-    Inertial state;
-    Mat6 stm;
-};
-[[nodiscard]] FlightWithStm fly_with_stm(const TruthModel& m, const Inertial& x0, double t0,
-                                         double t1, double ballistic = 0.0);
 
 /// What one plan does in the truth model.
 struct TruthFlight {
     Vec3 miss = Vec3::Zero();   ///< payload − catcher at t_m, reference axes at t_m (paper frame), m
     double miss_norm = 0.0;
+    bool captured = false;      ///< the payload within the capture radius at t_m: merged
     Inertial thrower_after;     ///< at t_m (after its recoil at t_e)
-    Inertial catcher_after;     ///< at t_m, with the payload
+    Inertial catcher_after;     ///< at t_m, with the payload when captured
     Inertial catcher_before;    ///< at t_m, just before the catch
     Inertial payload_release;   ///< at t_e
+    EventRecord throw_event, catch_event; ///< every body's state before and after each
     Mat3 miss_from_dv = Mat3::Zero(); ///< ∂miss/∂δv (inertial), s, when asked for
     double drift_per_rev = 0.0; ///< after the catch, m per revolution (0 when revs = 0)
     double A = 0.0, B = 0.0;    ///< the relative orbit's CW size in the catcher's frame at t_m
     std::vector<double> sample_t, sample_along; ///< the drift samples, s and m
+    std::optional<Approach> closest; ///< thrower–catcher, with TruthOutputs::safety_revs
+    std::vector<std::vector<TrajectoryRecorder::Row>> trajectory; ///< per body, with a trajectory
+    std::vector<TrajectoryRecorder::PairRow> trajectory_relative; ///< thrower about catcher
 };
 
-/// The drift of two bodies flown together from t0 for revs revolutions (the header's definition:
-/// the along-track separation sampled 40 times a revolution, fitted with a constant, a line and
-/// two harmonics; drift_per_rev = −slope per revolution); bc_* = c_d A / m. fly_plan's drift
-/// after the catch is this. Throws InputError when revs is not in [1, max_truth_revs].
+/// The drift of body a from body b of `bodies`, all flown together from t0 for revs
+/// revolutions (the header's definition: the along-track separation sampled 40 times a
+/// revolution, fitted with a constant, a line and two harmonics; drift_per_rev = −slope per
+/// revolution). fly_plan's drift after the catch is this. Throws InputError when revs is not in
+/// [1, max_truth_revs].
 struct TruthDrift {
     double drift_per_rev = 0.0;
     std::vector<double> sample_t, sample_along;
 };
-[[nodiscard]] TruthDrift truth_drift(const TruthModel& m, const Inertial& thrower, const Inertial& catcher,
-                                     double bc_thrower, double bc_catcher, double t0, int revs);
+[[nodiscard]] TruthDrift truth_drift(const TruthModel& m, const std::vector<FlightBody>& bodies, std::size_t a,
+                                     std::size_t b, double t0, int revs);
 
-/// Flies the plan (throw at t_e with δv in the reference axes at t_e, catch at t_m). revs > 0
-/// measures the drift after the catch; with_stm fills miss_from_dv.
+/// Flies the plan once (flight.hpp: its three bodies through its throw and its catch, from the
+/// problem's epoch) with what `want` asks for. After a missed catch the drift and the closest
+/// approach are those of the two satellites without the payload. Throws InputError for a plan
+/// plan_events() refuses, revs outside [0, max_truth_revs] or a safety horizon outside
+/// (0, max_safety_revs] (or a flight longer than it).
+[[nodiscard]] TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, const TruthPlan& plan,
+                                   const TruthOutputs& want);
+
+/// The plan with a catch that always merges: its drift over revs (> 0) and, with_stm, ∂miss/∂δv.
 [[nodiscard]] TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, double t_e,
                                    double t_m, const Vec3& dv, int revs, bool with_stm = false);
 
 /// The closest thrower–catcher approach of the plan in truth, from the throw t_e to revs
-/// revolutions after the catch t_m (the thrower recoiled at t_e; the catcher with the payload
-/// from t_m): what Safety::min_distance is in CW. The two bodies are flown together and their
-/// states kept every T/200 (T the reference period; the throw, the catch and the horizon's end
-/// are nodes); on each interval where ρ·ρ̇ turns from negative to positive, the minimum of |ρ|
-/// on the cubic Hermite interpolant of ρ is found by golden section (interpolation error about
-/// |ρ| (2π/200)⁴/384 = 2.5e-9 |ρ|). Throws InputError like fly_plan, and when revs is not in
-/// (0, max_safety_revs].
+/// revolutions after the catch t_m: what Safety::min_distance is in CW (fly_plan's
+/// ClosestApproach: every T/200, T the reference period; the throw and the catch are nodes;
+/// the minimum of |ρ| on the cubic Hermite interpolant of ρ where ρ·ρ̇ turns from negative to
+/// positive, an interpolation error of about |ρ| (2π/200)⁴/384 = 2.5e-9 |ρ|).
 [[nodiscard]] Approach truth_min_distance(const TruthModel& m, const ExchangeProblem& p, double t_e,
                                           double t_m, const Vec3& dv, double revs);
 
-/// One body's inertial state at one time, for trajectory files.
+/// One body's inertial state at one time, for OEM files.
 struct TruthSample {
     double t;
-    const char* body; ///< "thrower", "payload" or "catcher"
+    const char* body; ///< "thrower", "catcher" or "payload"
     Inertial state;
 };
 
-/// The three bodies' inertial motion from the epoch through revs revolutions after the catch,
-/// every `step` seconds and at t_e and t_m (the payload between t_e and t_m only), strictly
-/// time-ordered per body (at an event, the state just after it): thrower, payload, catcher.
-[[nodiscard]] std::vector<TruthSample> truth_trajectory(const TruthModel& m, const ExchangeProblem& p,
-                                                        double t_e, double t_m, const Vec3& dv,
-                                                        int revs, double step);
+/// A plan's (or a campaign's) TrajectoryRecorder rows, bodies plan_thrower, plan_catcher and
+/// plan_payload, as samples grouped by body in that order.
+[[nodiscard]] std::vector<TruthSample> trajectory_samples(const std::vector<std::vector<TrajectoryRecorder::Row>>& rows);
 
 struct Retarget {
     std::string status = "ok"; ///< ok | no_convergence_hit | no_convergence_drift

@@ -114,13 +114,14 @@ json warnings_json(const std::vector<Warning>& ws) {
 void write_oem(const CampaignOptions& o, const Scenario& sc, const TruthModel& m, const std::vector<TruthEvent>& ev,
                double t_end) {
     const double step = period(m.reference.omega()) / 40.0;
-    write_file_atomically(o.oem, render_oem(sc.name, campaign_states(m, sc.problem, ev, t_end, step), sc.problem.epoch,
+    write_file_atomically(o.oem, render_oem(sc.name, campaign_states(m, sc.problem, ev, t_end, step, sc.errors.capture_radius), sc.problem.epoch,
                                             sc.epoch_utc.value_or(0.0)));
 }
 
 /// The goal keep: the formation held in its box in the truth model (keep.hpp).
 Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpec& cs) {
-    const KeepOptions& k = *cs.keep;
+    KeepOptions k = *cs.keep;
+    k.capture_radius = sc.errors.capture_radius; // a catch merges within it (flight.hpp)
     const TruthModel m = truth_model(sc);
     KeepProgress progress;
     if (o.progress)

@@ -159,6 +159,19 @@ PlannedTimes plan_times(const Scenario& sc, const std::string& plan, std::option
     return with_exchange();
 }
 
+CLI::Option* add_dv(CLI::App& app, std::vector<double>& into, const std::string& help) {
+    return app.add_option("--dv", into, help)->expected(3)->type_name("VX VY VZ");
+}
+
+Vec3 dv_option(const Scenario& sc, const std::vector<double>& dv) {
+    if (dv.size() != 3) throw InputError(fmt::format("--dv: needs three components VX VY VZ, got {}", dv.size()));
+    for (std::size_t i = 0; i < 3; ++i)
+        if (!std::isfinite(dv[i]) || std::abs(dv[i]) > max_velocity)
+            throw InputError(fmt::format("--dv: component {} = {} m/s must be finite and within {} m/s", i, dv[i],
+                                         max_velocity));
+    return to_paper(Vec3(dv[0], dv[1], dv[2]), sc.frame);
+}
+
 Outcome unanswered(const Scenario& sc, std::string reason) {
     Outcome out;
     out.answered = false;

@@ -16,6 +16,10 @@ void setup_exchange(CLI::App& app, ExchangeOptions& o) {
     add_time(*c, "--tm", o.tm, "Catch time, absolute [s] (default: throw.t_m)");
     add_trajectory(*c, o.common,
                    "Write the bodies' motion through the exchange and one period after it (CSV)");
+    add_dv(*c, o.dv,
+           "The throw as given, not aimed: the payload's velocity relative to the thrower at t_e "
+           "[m/s], scenario frame (default: throw.dv); --tm is where the miss is measured, and "
+           "the payload is caught within errors.capture_radius");
 }
 
 } // namespace commands
@@ -23,7 +27,9 @@ void setup_exchange(CLI::App& app, ExchangeOptions& o) {
 Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const ThrowTimes t = resolve_throw_times(sc, o.te, o.tm);
-    const ExchangeResult r = exchange(sc.problem, t.t_e, t.t_m);
+    const std::optional<Vec3> dv = o.dv.empty() ? sc.throw_spec.dv : commands::dv_option(sc, o.dv);
+    const ExchangeResult r = dv ? exchange(sc.problem, t.t_e, t.t_m, *dv, sc.errors.capture_radius)
+                                : exchange(sc.problem, t.t_e, t.t_m);
     if (r.ok()) commands::write_trajectory(o.common, sc, r);
     Outcome out;
     out.warnings = exchange_warnings(sc, r);

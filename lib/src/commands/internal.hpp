@@ -28,6 +28,13 @@ void add_revs(CLI::App& app, CommonOptions& c);
 /// --csv: one row per solution (not with --json).
 void add_csv(CLI::App& app, CommonOptions& c);
 
+/// --dv VX VY VZ into `into` (three numbers).
+CLI::Option* add_dv(CLI::App& app, std::vector<double>& into, const std::string& help);
+
+/// The --dv value checked (finite, each component within max_velocity), in the paper frame.
+/// Throws InputError naming --dv.
+[[nodiscard]] Vec3 dv_option(const Scenario& sc, const std::vector<double>& dv);
+
 /// --trajectory FILE.csv.
 void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help);
 

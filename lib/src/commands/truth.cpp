@@ -7,7 +7,9 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
+#include <string_view>
 
 namespace massx {
 
@@ -35,6 +37,10 @@ void setup_truth(CLI::App& app, TruthOptions& o) {
     c->add_option("--oem", o.oem,
                   "Write the three bodies' inertial motion as a CCSDS OEM 2.0 file (KVN, EME2000, "
                   "UTC from epoch_utc, km and km/s)");
+    commands::add_dv(*c, o.dv,
+                     "Fly this throw as given, not aimed: the payload's velocity relative to the "
+                     "thrower at t_e [m/s], scenario frame (default: throw.dv); needs t_m")
+        ->excludes("--plan");
     c->add_option_function<int>("--revs", [&o](const int& v) { o.revs = v; },
                                 "Revolutions flown after the catch to measure the drift (default: "
                                 "truth.revs, else 10)")
@@ -88,32 +94,71 @@ TruthModel truth_model(const Scenario& sc, const std::string& gravity) {
 namespace {
 
 /// The truth motion as a trajectory CSV in the scenario's frame: each body in CW coordinates
-/// about the (Keplerian) reference point, and after the catch the relative motion (thrower
-/// about the catcher, in the catcher's own frame).
-std::string truth_csv(const Scenario& sc, const TruthModel& m, const std::vector<TruthSample>& rows,
-                      double t_e, double t_m) {
+/// about the (Keplerian) reference point while it flies on its own (the payload between its
+/// throw and its catch, or to the end when it is lost), and from the catch the relative motion
+/// (the thrower about the catcher, in the catcher's own frame). At an event, the state after it.
+std::string truth_csv(const Scenario& sc, const TruthModel& m, const TruthFlight& f, double t_e, double t_m) {
     std::string out = fmt::format(
         "# massx truth trajectory of scenario {}; frame {} (bodies: CW coordinates about the "
         "Keplerian reference point, which J2 and drag move them all away from; relative: the "
-        "thrower about the catcher in the catcher's frame); units s, m, m/s; {} gravity{}; events: throw t_e = {} s, catch t_m = {} s\n"
+        "thrower about the catcher in the catcher's frame); units s, m, m/s; {} gravity{}; events: throw t_e = {} s, catch t_m = {} s{}\n"
         "t,body,x,y,z,vx,vy,vz\n",
         sc.name, frame_name(sc.frame), m.j2 ? "two-body + J2" : "two-body", m.drag ? " + drag" : "",
-        t_e, t_m);
-    std::vector<std::pair<double, Inertial>> thrower_after, catcher_after;
+        t_e, t_m, f.captured ? "" : " (missed: the payload is lost and flies on)");
     auto line = [&](double t, const char* body, const State& s) {
-        const State f = from_paper(s, sc.frame);
-        out += fmt::format("{},{},{},{},{},{},{},{}\n", t, body, f[0], f[1], f[2], f[3], f[4], f[5]);
+        const State fs = from_paper(s, sc.frame);
+        out += fmt::format("{},{},{},{},{},{},{},{}\n", t, body, fs[0], fs[1], fs[2], fs[3], fs[4], fs[5]);
     };
-    for (const TruthSample& r : rows) {
-        const State s = inertial_to_cw(m.reference, r.t, r.state);
-        line(r.t, r.body, s);
-        if (r.t >= t_m && std::string_view(r.body) == "thrower") thrower_after.emplace_back(r.t, r.state);
-        if (r.t >= t_m && std::string_view(r.body) == "catcher") catcher_after.emplace_back(r.t, r.state);
+    static constexpr std::array<std::size_t, 3> order{plan_thrower, plan_payload, plan_catcher};
+    static constexpr std::array<const char*, 3> names{"thrower", "catcher", "payload"};
+    for (std::size_t k : order) {
+        std::vector<TrajectoryRecorder::Row> rows;
+        for (const TrajectoryRecorder::Row& r : f.trajectory[k]) {
+            if (k == plan_payload && !r.free) continue;
+            if (!rows.empty() && r.t - rows.back().t < 1e-6) rows.back() = r; // after the event
+            else rows.push_back(r);
+        }
+        for (const TrajectoryRecorder::Row& r : rows) line(r.t, names[k], inertial_to_cw(m.reference, r.t, r.state));
     }
-    for (std::size_t k = 0; k < thrower_after.size() && k < catcher_after.size(); ++k)
-        line(thrower_after[k].first, "relative",
-             relative_state(thrower_after[k].second, catcher_after[k].second));
+    for (const TrajectoryRecorder::PairRow& r : f.trajectory_relative)
+        if (r.t >= t_m) line(r.t, "relative", relative_state(Inertial(r.b_state + r.separation), r.b_state));
     return out;
+}
+
+json state_json(const Scenario& sc, const TruthModel& m, double t, const Inertial& x) {
+    const State cw = from_paper(inertial_to_cw(m.reference, t, x), sc.frame);
+    return {{"inertial", json::array({x[0], x[1], x[2], x[3], x[4], x[5]})},
+            {"cw", json::array({cw[0], cw[1], cw[2], cw[3], cw[4], cw[5]})}};
+}
+
+/// The flight that --trajectory and --oem write: its plan and every body's state before and
+/// after each event (inertial, m and m/s; and CW about the reference point, scenario frame).
+json flight_json(const Scenario& sc, const TruthModel& m, const char* which, const TruthPlan& plan,
+                 const TruthFlight& f) {
+    static constexpr std::array<const char*, 3> names{"thrower", "catcher", "payload"};
+    json events = json::array();
+    for (const EventRecord* e : {&f.throw_event, &f.catch_event}) {
+        json states = json::object();
+        for (std::size_t k = 0; k < names.size(); ++k)
+            states[names[k]] = {{"before", state_json(sc, m, e->event.t, e->before.x[k])},
+                                {"after", state_json(sc, m, e->event.t, e->after.x[k])}};
+        json ev{{"event", e->event.kind == EventKind::throw_payload ? "throw" : "catch"}, {"t", e->event.t},
+                {"happened", e->happened}};
+        if (e->event.kind == EventKind::catch_payload) {
+            ev["miss_norm"] = e->miss_norm;
+            ev["capture_radius"] = plan.capture_radius;
+        }
+        ev["states"] = std::move(states);
+        events.push_back(std::move(ev));
+    }
+    return {{"plan", which}, {"t_e", plan.t_e}, {"t_m", plan.t_m}, {"dv", vec(from_paper(plan.dv, sc.frame))},
+            {"payload", f.captured ? "caught" : "lost"}, {"events", std::move(events)}};
+}
+
+/// The dv given with --dv or the scenario's throw.dv, in the paper frame.
+std::optional<Vec3> given_dv(const Scenario& sc, const std::vector<double>& cli) {
+    if (!cli.empty()) return commands::dv_option(sc, cli);
+    return sc.throw_spec.dv;
 }
 
 } // namespace
@@ -123,8 +168,23 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     if (!o.oem.empty()) check_writable(o.oem);
     const TruthModel m = truth_model(sc, o.gravity);
     const int revs = o.revs.value_or(sc.truth.revs);
-    const commands::PlannedTimes pt = commands::plan_times(sc, o.plan, o.te, o.tm);
-    if (!pt.answered) return commands::unanswered(sc, pt.reason);
+    const std::optional<Vec3> dv_given = given_dv(sc, o.dv);
+    if (dv_given && !o.plan.empty())
+        throw InputError(fmt::format("--plan {}: plans the throw; {} gives it (use one)", o.plan,
+                                     o.dv.empty() ? sc.source + ": /throw/dv" : std::string("--dv")));
+    const double R = sc.errors.capture_radius;
+    commands::PlannedTimes pt;
+    if (dv_given) {
+        pt.times = resolve_throw_times(sc, o.te, o.tm);
+        pt.source = o.dv.empty() ? "scenario (throw.dv)" : "options (--dv)";
+        if (pt.times.t_e < sc.problem.epoch)
+            throw InputError(fmt::format("--te: the truth model flies forward from the epoch {} s; "
+                                         "t_e = {} s is before it", sc.problem.epoch, pt.times.t_e));
+        pt.exchange = exchange(sc.problem, pt.times.t_e, pt.times.t_m, *dv_given, R);
+    } else {
+        pt = commands::plan_times(sc, o.plan, o.te, o.tm);
+        if (!pt.answered) return commands::unanswered(sc, pt.reason);
+    }
     const ThrowTimes t = pt.times;
     const std::string& source = pt.source;
     if (t.t_e < sc.problem.epoch)
@@ -134,29 +194,22 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     Outcome out;
     out.warnings = sc.warnings;
     for (Warning& w : cw_validity(sc.problem, ex, m.reference.radius)) out.warnings.push_back(std::move(w));
-    if (!o.common.trajectory.empty() || !o.oem.empty()) {
-        // 200 samples per period, coarser for long spans
-        const double T = period(m.reference.omega());
-        const double span = t.t_m + revs * T - sc.problem.epoch;
-        const auto rows = truth_trajectory(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs,
-                                           std::max(T / 200.0, span / 2e5));
-        if (!o.common.trajectory.empty())
-            write_file_atomically(o.common.trajectory, truth_csv(sc, m, rows, t.t_e, t.t_m));
-        if (!o.oem.empty()) {
-            // the plan as a campaign of one exchange: the payload aboard the thrower before it,
-            // aboard the catcher after it, and a new segment at each impulse (keep.hpp)
-            const Mat3 ee = reference_axes(m.reference, t.t_e);
-            const Vec3 dv = ex.thrown.dv;
-            const std::vector<TruthEvent> ev{{0, t.t_e, t.t_m, dv[2] * ee.col(0) + dv[0] * ee.col(1) + dv[1] * ee.col(2)}};
-            write_file_atomically(o.oem, render_oem(sc.name,
-                                                    campaign_states(m, sc.problem, ev, t.t_m + revs * T,
-                                                                    std::max(T / 200.0, span / 2e5)),
-                                                    sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
-        }
-    }
-    const TruthFlight f = fly_plan(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
+    const double T = period(m.reference.omega());
+    const bool files = !o.common.trajectory.empty() || !o.oem.empty();
+    // the files' samples: 200 per period, coarser for long spans
+    auto with_files = [&](TruthOutputs& want, double t_m) {
+        want.trajectory_end = t_m + revs * T;
+        want.trajectory_step = std::max(T / 200.0, (want.trajectory_end - sc.problem.epoch) / 2e5);
+    };
+    // the plan flown once: the report's miss, drift, closest approach and (without --retarget)
+    // the files
+    const TruthPlan plan{t.t_e, t.t_m, ex.thrown.dv, R};
+    TruthOutputs want;
+    want.revs = revs;
+    want.safety_revs = o.common.safety_revs;
+    if (files && !o.retarget) with_files(want, t.t_m);
+    const TruthFlight f = fly_plan(m, sc.problem, plan, want);
     const Shape cw_rel = shape(ex.relative);
-    const double R = sc.errors.capture_radius;
     json j{{"scenario", sc.name}, {"frame", std::string(frame_name(sc.frame))},
            {"warnings", json::array()}};
     for (const Warning& w : out.warnings)
@@ -164,6 +217,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                                  {"message", w.message}});
     j["plan"] = {{"t_e", t.t_e}, {"t_m", t.t_m}, {"dv", vec(from_paper(ex.thrown.dv, sc.frame))},
                  {"dv_norm", ex.thrown.dv.norm()}, {"source", source}};
+    if (ex.given) j["plan"]["aimed"] = false;
     j["model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"mu", m.reference.mu},
                   {"earth_radius", m.earth_radius}, {"j2", m.j2 ? m.j2_coefficient : 0.0},
                   {"drag", drag_json(m)}, {"rtol", m.rtol},
@@ -172,33 +226,43 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                                  {"inclination_deg", *sc.orientation.inclination_deg},
                                  {"raan_deg", sc.orientation.raan_deg},
                                  {"arg_latitude_deg", sc.orientation.arg_latitude_deg}}}};
-    j["cw"] = {{"miss_norm", 0.0}, {"drift_per_rev", cw_rel.drift_per_rev}, {"A", cw_rel.A}, {"B", cw_rel.B}};
+    j["cw"] = {{"miss_norm", ex.miss.norm()}, {"drift_per_rev", cw_rel.drift_per_rev}, {"A", cw_rel.A}, {"B", cw_rel.B}};
+    if (ex.given) j["cw"]["captured"] = ex.captured;
     const Safety safe = scenario_safety(sc, ex, o.common.safety_revs); // of the CW plan
     j["safety"] = safety_json(safe);
-    // the same closest approach in truth, over the same horizon
-    const Approach closest = truth_min_distance(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, o.common.safety_revs);
+    const Approach closest = *f.closest; // the same horizon, the plan's own flight
+    const char* drift_of = f.captured ? "thrower and catcher, the payload aboard the catcher"
+                                      : "thrower and catcher, the payload lost";
     j["truth"] = {{"miss", vec(from_paper(f.miss, sc.frame))}, {"miss_norm", f.miss_norm},
-                  {"captured", f.miss_norm <= R}, {"capture_radius", R},
-                  {"drift_per_rev", f.drift_per_rev}, {"A", f.A}, {"B", f.B},
+                  {"captured", f.captured}, {"capture_radius", R}, {"payload", f.captured ? "caught" : "lost"},
+                  {"drift_per_rev", f.drift_per_rev}, {"drift_of", drift_of}, {"A", f.A}, {"B", f.B},
                   {"min_distance", {{"t", closest.t}, {"distance", closest.distance}}}};
     std::string text = fmt::format(
         "{}: truth ({} frame), {} gravity{}{}, reference orbit r = {:.1f} m, i = {} deg\n"
-        "  plan ({}): t_e = {:.3f} s, t_m = {:.3f} s, |dv| = {:.6f} m/s\n"
+        "  plan ({}): t_e = {:.3f} s, t_m = {:.3f} s, |dv| = {:.6f} m/s{}\n"
         "  {:>10} {:>14} {:>16} {:>12} {:>12}\n"
         "  {:>10} {:>14.6f} {:>16.6f} {:>12.4f} {:>12.4f}\n"
         "  {:>10} {:>14.6f} {:>16.6f} {:>12.4f} {:>12.4f}\n"
         "  truth miss = ({:.6f}, {:.6f}, {:.6f}) m [{} frame]: {} (capture radius {} m)\n",
         sc.name, frame_name(sc.frame), m.j2 ? "two-body + J2" : "two-body",
         m.drag ? " + drag" : "", m.extended ? ", extended precision (long double)" : "", m.reference.radius,
-        *sc.orientation.inclination_deg, source, t.t_e, t.t_m, ex.thrown.dv.norm(), "", "miss [m]",
-        "drift [m/rev]", "A [m]", "B [m]", "CW", 0.0, cw_rel.drift_per_rev, cw_rel.A, cw_rel.B,
+        *sc.orientation.inclination_deg, source, t.t_e, t.t_m, ex.thrown.dv.norm(),
+        ex.given ? " (flown as given, not aimed)" : "", "", "miss [m]",
+        "drift [m/rev]", "A [m]", "B [m]", "CW", ex.miss.norm(), cw_rel.drift_per_rev, cw_rel.A, cw_rel.B,
         "truth", f.miss_norm, f.drift_per_rev, f.A, f.B, from_paper(f.miss, sc.frame)[0],
         from_paper(f.miss, sc.frame)[1], from_paper(f.miss, sc.frame)[2], frame_name(sc.frame),
-        f.miss_norm <= R ? "captured" : "MISSED", R);
+        f.captured ? "captured" : "MISSED", R);
+    if (!f.captured)
+        text += "  the payload is lost: it flies on by itself; the truth drift is that of thrower and catcher "
+                "without it\n";
     text += safety_text(sc, safe);
     text += fmt::format("    in truth: closest thrower-catcher {:.3f} m at t = {:.3f} s (the same horizon, the "
                         "integrated motion)\n",
                         closest.distance, closest.t);
+    TruthPlan flown = plan;
+    const TruthFlight* written = &f;
+    std::optional<TruthFlight> retargeted;
+    const char* which = "plan";
     if (o.retarget) {
         const Retarget r = retarget(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
         const Vec3 change = r.dv - ex.thrown.dv;
@@ -217,7 +281,25 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         if (!r.ok()) {
             out.answered = false;
             out.reason = "--retarget: " + r.reason;
+        } else {
+            // the corrected plan flown once more: what the files and the flight block show
+            flown = {r.t_e, r.t_m, r.dv, R};
+            TruthOutputs w;
+            if (files) with_files(w, r.t_m);
+            retargeted = fly_plan(m, sc.problem, flown, w);
+            written = &*retargeted;
+            which = "retargeted";
         }
+    }
+    j["flight"] = flight_json(sc, m, which, flown, *written);
+    if (files && out.answered) {
+        if (!o.common.trajectory.empty())
+            write_file_atomically(o.common.trajectory, truth_csv(sc, m, *written, flown.t_e, flown.t_m));
+        if (!o.oem.empty())
+            write_file_atomically(o.oem, render_oem(sc.name, trajectory_samples(written->trajectory),
+                                                    sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+        if (which == std::string_view("retargeted"))
+            text += "  --trajectory and --oem: the retargeted flight\n";
     }
     if (o.common.format() == Format::json) out.json = std::move(j);
     else out.text = std::move(text);

@@ -1,0 +1,214 @@
+#pragma once
+/// One flight in the truth model: N bodies (satellites and payloads) flown through an ordered
+/// list of throws and catches, integrated once, with what callers want from it given to
+/// observers of that one integration. Every truth output of massx (truth.hpp's fly_plan, its
+/// drift, closest approach and trajectory, retarget's flights, the OEM file, a keep's coasts and
+/// exchanges, a reshape flown in truth) is a flight with observers.
+///
+/// Bodies. Each has its own mass and drag body (c_d, A). A body may start aboard another (a
+/// payload on its holder); aboard, it has no state of its own: it moves with its holder, whose
+/// mass and ballistic coefficient c_d A / (mass + the masses aboard) include it.
+///
+/// Events, in time order (equal times in list order):
+///  - throw{from, payload, t, δv}: the payload, aboard `from`, leaves it with `from`'s velocity
+///    plus δv (inertial); `from` recoils by −(m / M') δv, M' its mass after the release (its own
+///    plus what stays aboard), so that momentum is conserved.
+///  - catch{payload, to, t, R}: when the payload, in flight, is within R of `to` (|r_p − r_to|
+///    ≤ R), an inelastic merge at `to`'s position: v_to = (M v_to + m v_p) / (M + m), M `to`'s
+///    mass with what it already holds. Otherwise the payload is missed: it flies on by itself,
+///    and the event is recorded as missed. The miss r_p − r_to is recorded either way.
+/// The bookkeeping is the same for any number of bodies.
+///
+/// Integration. Between two events every free body is flown in one system (truth_model.hpp's
+/// force model; double or, with TruthModel::extended, long double states), by Boost.Odeint's
+/// RKF78, controlled with relative tolerance rtol and absolute tolerance rtol · r, its steps
+/// at most T/40 (T the reference period), each phase starting with a step of min(span, T/200).
+/// The steps do not depend on the observers.
+///
+/// Observers. A sample is every body's state at a requested time, interpolated inside a step
+/// by two-point septic Hermite interpolation (position, velocity, acceleration and jerk at
+/// both ends; the jerk's two-body part in closed form, J2's and drag's by a central
+/// difference): error r (ωh)⁸ / 1.03e7 ≤ 2.5e-7 m for a body at r = 7e6 m and steps of T/40
+/// (flight_test measures it), and for the separation of two bodies (FlightSample::relative,
+/// interpolated as such) ρ (ωh)⁸ / 1.03e7, far below the integration's own error. A sample at
+/// an event's time is taken after the event; an event gives every body's state before and
+/// after it. Orekit separates an impulse (an event) from output (a step handler) the same way.
+///
+/// Units: kg, m, m/s, s (absolute times). Inertial axes as truth_model.hpp.
+
+#include "massx/truth_model.hpp"
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace massx {
+
+/// One body of a flight.
+struct FlightBody {
+    std::string name;
+    double mass = 0.0;    ///< kg, its own (without what it holds)
+    DragBody drag;        ///< c_d and A (m²); A = 0 or a model without drag: none
+    Inertial state = Inertial::Zero(); ///< at the flight's start (ignored while aboard)
+    int aboard = -1;      ///< index of the body holding it at the start; −1: flying on its own
+};
+
+enum class EventKind { throw_payload, catch_payload };
+
+struct FlightEvent {
+    EventKind kind = EventKind::throw_payload;
+    double t = 0.0;       ///< s
+    std::size_t payload = 0;
+    std::size_t body = 0; ///< the thrower (throw) or the catcher (catch)
+    Vec3 dv = Vec3::Zero(); ///< throw: the payload's velocity relative to the thrower, inertial, m/s
+    double capture_radius = std::numeric_limits<double>::infinity(); ///< catch, m
+};
+
+[[nodiscard]] FlightEvent throw_event(std::size_t from, std::size_t payload, double t, const Vec3& dv_inertial);
+[[nodiscard]] FlightEvent catch_event(std::size_t payload, std::size_t to, double t,
+                                      double capture_radius = std::numeric_limits<double>::infinity());
+
+/// Every body's state at one time (a body aboard another: its holder's), and who holds whom.
+struct FlightState {
+    double t = 0.0;
+    std::vector<Inertial> x;
+    std::vector<int> aboard; ///< per body: its holder, −1 when free
+    [[nodiscard]] bool free(std::size_t k) const { return aboard[k] < 0; }
+};
+
+/// An event as it happened.
+struct EventRecord {
+    FlightEvent event;
+    /// A throw: the payload left (false when it was not aboard its thrower then: lost at an
+    /// earlier catch). A catch: the payload merged with the catcher (false: missed, or not in
+    /// flight).
+    bool happened = false;
+    Vec3 miss = Vec3::Zero(); ///< a catch: payload − catcher position at t, inertial, m
+    double miss_norm = 0.0;
+    FlightState before, after;
+};
+
+namespace detail {
+struct StepEnds;
+} // namespace detail
+
+/// A sample of a flight: every body's state at one time. Inside a step they are interpolated;
+/// relative() interpolates the separation of two bodies as such, which is far more accurate
+/// than the difference of two absolute states (the header's comment).
+class FlightSample {
+  public:
+    [[nodiscard]] double t() const { return state_.t; }
+    [[nodiscard]] const FlightState& state() const { return state_; }
+    /// Body a's position and velocity minus body b's, inertial.
+    [[nodiscard]] Inertial relative(std::size_t a, std::size_t b) const;
+
+  private:
+    friend class FlightRunner;
+    [[nodiscard]] Inertial absolute(std::size_t k) const;
+    FlightState state_;
+    const detail::StepEnds* ends_ = nullptr; ///< null: at a node, state_ is exact
+};
+
+/// What a caller wants from a flight. sample_times() is read once when the flight starts
+/// (increasing, within the flight's span); sample() is called at each of them, event() at each
+/// event, in time order.
+class FlightObserver {
+  public:
+    virtual ~FlightObserver() = default;
+    [[nodiscard]] virtual std::vector<double> sample_times() const { return {}; }
+    virtual void sample(const FlightSample& /*s*/) {}
+    virtual void event(const EventRecord& /*e*/) {}
+};
+
+struct FlightResult {
+    std::vector<EventRecord> events;
+    FlightState end; ///< at t_end
+};
+
+/// Flies `bodies` from t0 to t_end through `events`. Throws std::invalid_argument when the
+/// events are out of order or outside [t0, t_end], a throw's payload could not be aboard its
+/// thrower or a catch's payload could not be in flight (whatever earlier catches do), an index
+/// is out of range, a mass is not positive, or a state is not finite. An event that cannot
+/// happen because an earlier catch missed is recorded with happened = false.
+[[nodiscard]] FlightResult fly(const TruthModel& m, const std::vector<FlightBody>& bodies,
+                               const std::vector<FlightEvent>& events, double t0, double t_end,
+                               const std::vector<FlightObserver*>& observers = {});
+
+// ---- observers ----------------------------------------------------------------------------
+
+/// Every body's state on a grid (t0, t0 + step, ..., t1 and each event time, before and after
+/// it), for trajectory files and OEM: per body, time-ordered; a body aboard another is its
+/// holder's state. At an event a body whose state jumps has two rows at its time, before and
+/// after; a throw or catch at the first row replaces it (no one-point segment).
+class TrajectoryRecorder : public FlightObserver {
+  public:
+    /// `pairs`: (a, b) whose separation is also recorded at each grid time (PairRow).
+    TrajectoryRecorder(double t0, double t1, double step, std::size_t bodies,
+                       std::vector<std::pair<std::size_t, std::size_t>> pairs = {});
+    [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
+    void sample(const FlightSample& s) override;
+    void event(const EventRecord& e) override;
+    struct Row {
+        double t;
+        Inertial state;
+        bool free; ///< flying on its own (else the state is its holder's)
+    };
+    /// Body b's state and a's separation from it (interpolated as such), at a grid time.
+    struct PairRow {
+        double t;
+        std::size_t a, b;
+        Inertial b_state, separation;
+    };
+    [[nodiscard]] const std::vector<std::vector<Row>>& rows() const { return rows_; }
+    [[nodiscard]] const std::vector<PairRow>& relative_rows() const { return pair_rows_; }
+
+  private:
+    void add(std::size_t k, double t, const Inertial& x, bool free);
+    std::vector<double> times_;
+    std::vector<std::vector<Row>> rows_;
+    std::vector<std::pair<std::size_t, std::size_t>> pairs_;
+    std::vector<PairRow> pair_rows_;
+};
+
+/// The along-track separation of body a from body b (b's radius times the signed angle from b's
+/// position to a's about b's orbit normal, truth.hpp) at the given times.
+class AlongTrackRecorder : public FlightObserver {
+  public:
+    AlongTrackRecorder(std::size_t a, std::size_t b, std::vector<double> times);
+    [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
+    void sample(const FlightSample& s) override;
+    [[nodiscard]] const std::vector<double>& times() const { return times_; }
+    [[nodiscard]] const std::vector<double>& along() const { return along_; }
+
+  private:
+    std::size_t a_, b_;
+    std::vector<double> times_, along_;
+};
+
+/// The closest approach of bodies a and b over [t0, t1]: their separation sampled every
+/// ≤ `step` (events are nodes too); on each interval where ρ·ρ̇ turns from negative to
+/// positive, the minimum of |ρ| on the cubic Hermite interpolant of ρ by golden section.
+class ClosestApproach : public FlightObserver {
+  public:
+    ClosestApproach(std::size_t a, std::size_t b, double t0, double t1, double step);
+    [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
+    void sample(const FlightSample& s) override;
+    void event(const EventRecord& e) override;
+    [[nodiscard]] double t() const { return best_t_; }
+    [[nodiscard]] double distance() const { return best_; }
+
+  private:
+    void node(double t, const Inertial& rel);
+    std::size_t a_, b_;
+    double t0_, t1_;
+    std::vector<double> times_;
+    bool have_ = false;
+    double last_t_ = 0.0;
+    Inertial last_ = Inertial::Zero();
+    double best_ = std::numeric_limits<double>::infinity(), best_t_ = 0.0;
+};
+
+} // namespace massx

@@ -7,7 +7,7 @@ the "trajectory" of trajectory=True are NumPy arrays {"t": (N,), "position": (N,
 """
 
 import os
-from typing import Any, Literal, Optional, Union, overload
+from typing import Any, Literal, Optional, Sequence, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -54,7 +54,8 @@ class Scenario:
 def propagate(scenario: Scenario, *, body: Optional[Literal["thrower", "catcher"]] = None,
               to: Optional[float] = None, step: Optional[float] = None) -> Report: ...
 def exchange(scenario: Scenario, *, te: Optional[float] = None, tm: Optional[float] = None,
-             trajectory: Trajectory = None, safety_revs: Optional[float] = None) -> Report: ...
+             trajectory: Trajectory = None, safety_revs: Optional[float] = None,
+             dv: Optional[Sequence[float]] = None) -> Report: ...
 def solve_drift_stop(scenario: Scenario, *, roots: Optional[int] = None, window: Optional[float] = None,
                      te: Optional[float] = None, both_closed: bool = False,
                      trajectory: Trajectory = None, safety_revs: Optional[float] = None) -> Report: ...
@@ -66,7 +67,8 @@ def error_budget(scenario: Scenario, *, te: Optional[float] = None, tm: Optional
 def truth(scenario: Scenario, *, te: Optional[float] = None, tm: Optional[float] = None,
           plan: Optional[Plan] = None, gravity: Optional[Literal["two-body", "j2"]] = None,
           retarget: bool = False, revs: Optional[int] = None, trajectory: Trajectory = None,
-          oem: Optional[PathLike] = None, safety_revs: Optional[float] = None) -> Report: ...
+          oem: Optional[PathLike] = None, safety_revs: Optional[float] = None,
+          dv: Optional[Sequence[float]] = None) -> Report: ...
 def campaign(scenario: Scenario, *, trajectory: Trajectory = None) -> Report: ...
 def sweep(grid: Union[PathLike, dict[str, Any]], *, jobs: Optional[int] = None,
           shard: Optional[tuple[int, int]] = None, resume: bool = False,

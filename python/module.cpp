@@ -167,6 +167,15 @@ struct Words {
         }
         return *this;
     }
+    /// name followed by the three components of a sequence (None: nothing).
+    Words& vector3(const char* name, const py::object& v) {
+        if (v.is_none()) return *this;
+        if (!py::isinstance<py::sequence>(v) || py::isinstance<py::str>(v) || py::len(v) != 3)
+            throw massx::InputError(std::string(name) + ": needs three components [vx, vy, vz] (m/s)");
+        w.emplace_back(name);
+        for (const py::handle x : v) w.push_back(word(x));
+        return *this;
+    }
     Words& flag(const char* name, bool on) {
         if (on) w.emplace_back(name);
         return *this;
@@ -516,16 +525,21 @@ frame, m), A, B (m), phi, psi (rad), drift_per_rev (m), and "states" as NumPy ar
     m.def(
         "exchange",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& trajectory,
-           const py::object& safety_revs) {
+           const py::object& safety_revs, const py::object& dv) {
             return run(scenario_of(sc),
-                       Words{"exchange"}.option("--te", te).option("--tm", tm).option("--safety-revs", safety_revs),
+                       Words{"exchange"}
+                           .option("--te", te)
+                           .option("--tm", tm)
+                           .option("--safety-revs", safety_revs)
+                           .vector3("--dv", dv),
                        trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none,
-        py::arg("trajectory") = none, py::arg("safety_revs") = none,
+        py::arg("trajectory") = none, py::arg("safety_revs") = none, py::arg("dv") = none,
         R"(massx exchange: one throw at t_e caught at t_m (paper 1.2-1.3).
 
-te, tm: absolute s (default: the scenario's throw block). Returns the CLI's JSON report: the
+te, tm: absolute s (default: the scenario's throw block). dv: [vx, vy, vz] m/s, scenario frame:
+the throw as given, not aimed (the report's throw gains miss, captured). Returns the CLI's JSON report: the
 throw (dv in m/s, scenario frame), the states at each event, the orbits after. trajectory:
 a file name (written as --trajectory writes it) or True: the report gains "trajectory",
 {body: {"t", "position", "velocity"}} NumPy arrays for thrower, payload, catcher and relative
@@ -591,11 +605,12 @@ in m/s and s, capture probability). Releases the GIL.)");
         "truth",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
            const py::object& gravity, bool retarget, const py::object& revs, const py::object& trajectory,
-           const py::object& oem, const py::object& safety_revs) {
+           const py::object& oem, const py::object& safety_revs, const py::object& dv) {
             return run(scenario_of(sc),
                        Words{"truth"}
                            .option("--te", te)
                            .option("--tm", tm)
+                           .vector3("--dv", dv)
                            .option("--plan", plan)
                            .option("--gravity", gravity)
                            .flag("--retarget", retarget)
@@ -606,13 +621,16 @@ in m/s and s, capture probability). Releases the GIL.)");
         },
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none, py::arg("plan") = none,
         py::arg("gravity") = none, py::arg("retarget") = false, py::arg("revs") = none,
-        py::arg("trajectory") = none, py::arg("oem") = none, py::arg("safety_revs") = none,
+        py::arg("trajectory") = none, py::arg("oem") = none, py::arg("safety_revs") = none, py::arg("dv") = none,
         R"(massx truth: the plan flown in two-body (+ J2) gravity (docs/truth.md).
 
-te, tm: absolute s, or plan as for error_budget; gravity: "two-body" or "j2"; retarget:
-correct the plan; revs: revolutions of the drift fit (default 10); oem: a CCSDS OEM file to
-write. Needs orbit.inclination_deg. Returns the CLI's JSON report: the miss at t_m (m, the
-scenario's frame), the drift per revolution (m/rev). trajectory as for exchange.)");
+te, tm: absolute s, or plan as for error_budget; dv: [vx, vy, vz] m/s, scenario frame: fly
+that throw as given, not aimed (with te, tm; not with plan); gravity: "two-body" or "j2";
+retarget: correct the plan; revs: revolutions of the drift fit (default 10); oem: a CCSDS OEM
+file to write. Needs orbit.inclination_deg. Returns the CLI's JSON report: the miss at t_m (m,
+the scenario's frame), whether it is captured (else the payload is lost), the drift per
+revolution (m/rev), and "flight": every body's state before and after the throw and the catch
+of the flight the files show (the retarget's with retarget=True). trajectory as for exchange.)");
     m.def(
         "campaign",
         [](const py::object& sc, const py::object& trajectory) {

@@ -341,7 +341,7 @@ const std::vector<std::pair<std::string, std::string>>& result_columns(const std
         {"C1", "/C/0"}, {"A", "/A"}, {"B", "/B"}, {"drift_per_rev", "/drift_per_rev"}};
     static const std::vector<std::pair<std::string, std::string>> truth{
         {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"}, {"truth_miss_norm", "/truth/miss_norm"},
-        {"truth_drift_per_rev", "/truth/drift_per_rev"},
+        {"truth_drift_per_rev", "/truth/drift_per_rev"}, {"truth_captured", "/truth/captured"},
         {"retarget_status", "/retarget/status"}, {"retarget_t_m", "/retarget/t_m"},
         {"retarget_dv_change_norm", "/retarget/dv_change_norm"},
         {"retarget_miss_norm", "/retarget/miss_norm"},

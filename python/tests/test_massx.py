@@ -519,3 +519,38 @@ def test_stubs_name_what_the_module_has():
         obj = getattr(massx, name)
         if callable(obj) and not inspect.isclass(obj):
             assert obj.__doc__ and len(obj.__doc__) > 80, name
+
+
+def test_truth_dv_flies_the_retargeted_throw_as_the_cli_does():
+    # issue 23: the corrected throw fed back as dv reproduces the retargeted flight, and Python
+    # and the CLI report the same flight (every body's state at the throw and the catch)
+    path = os.path.join(ROOT, "configs", "paper-2.1-iss.json")
+    sc = massx.Scenario.load(path)
+    rt = massx.truth(sc, plan="drift-stop", retarget=True)
+    r = rt["retarget"]
+    assert rt["flight"]["plan"] == "retargeted" and rt["flight"]["payload"] == "caught"
+    given = massx.truth(sc, te=r["t_e"], tm=r["t_m"], dv=r["dv"])
+    c = cli("truth", path, "--te", repr(r["t_e"]), "--tm", repr(r["t_m"]), "--dv", *map(repr, r["dv"]), "--json")
+    assert c.returncode == 0, c.stderr
+    assert given == json.loads(c.stdout)
+    assert given["flight"]["events"] == rt["flight"]["events"]
+    assert abs(given["truth"]["miss_norm"] - r["miss_norm"]) < 1e-9
+    assert abs(given["truth"]["drift_per_rev"] - r["drift_per_rev"]) < 1e-9
+    # the CW plan in truth misses: the payload is lost, in Python as on the command line
+    plan = massx.truth(sc, plan="drift-stop")
+    assert plan["truth"]["captured"] is False and plan["truth"]["payload"] == "lost"
+    with pytest.raises(massx.InputError, match="--dv"):
+        massx.truth(sc, te=0.0, tm=8000.0, dv=[0.1, 0.2])
+    with pytest.raises(massx.InputError, match="--plan"):
+        massx.truth(sc, plan="drift-stop", dv=[0.1, 0.2, 0.3])
+
+
+def test_exchange_dv_is_the_cli():
+    path = os.path.join(ROOT, "configs", "paper-2.1.json")
+    sc = massx.Scenario.load(path)
+    dv = [x + 0.01 for x in massx.exchange(sc)["throw"]["dv"]]
+    c = cli("exchange", path, "--dv", *map(repr, dv), "--json")
+    assert c.returncode == 0, c.stderr
+    got = massx.exchange(sc, dv=dv)
+    assert got == json.loads(c.stdout)
+    assert got["throw"]["aimed"] is False and got["throw"]["payload"] == "lost"

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 include(GoogleTest)
 
-set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test slice_test roots_test validity_test safety_test report_test truth_test optimize_test nlp_test error_budget_test campaign_test keep_test scenario_test
+set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test slice_test roots_test validity_test safety_test report_test truth_test flight_test optimize_test nlp_test error_budget_test campaign_test keep_test scenario_test
     integration_test)
 foreach(t IN LISTS MASSX_UNIT_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -44,6 +44,11 @@ add_test(NAME determinism.all_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/
 add_test(NAME cli.safety COMMAND ${MASSX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli_safety_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 add_test(NAME cli.trust COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_trust_test.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
+
+# Issue 23: every output of a plan (report, CSV, OEM) is the one flight; a missed catch loses the
+# payload; --dv flies a given throw.
+add_test(NAME cli.flight COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_flight_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 
 # Issue 11: the CLI and a one-point sweep give the same report for every subcommand and scenario.

@@ -255,8 +255,6 @@ class FlightRunner {
                 s.ends_ = &ends;
                 s.state_.t = ts;
                 s.state_.aboard = state_.aboard;
-                s.state_.x.resize(state_.x.size());
-                for (std::size_t b = 0; b < state_.x.size(); ++b) s.state_.x[b] = s.absolute(b);
                 obs_[k]->sample(s);
                 ++cursor_[k];
             }
@@ -378,8 +376,18 @@ class FlightRunner {
     std::vector<std::size_t> cursor_;
 };
 
+const FlightState& FlightSample::state() const {
+    if (ends_ && state_.x.size() != state_.aboard.size()) {
+        std::vector<Inertial> x(state_.aboard.size());
+        for (std::size_t b = 0; b < x.size(); ++b) x[b] = absolute(b);
+        state_.x = std::move(x);
+    }
+    return state_;
+}
+
 Inertial FlightSample::absolute(std::size_t k) const {
     if (!ends_) return state_.x[k];
+    if (state_.x.size() == state_.aboard.size()) return state_.x[k]; // already interpolated
     const detail::StepEnds& e = *ends_;
     const auto j = static_cast<std::size_t>(e.slot[k]);
     const double L = e.t1 - e.t0;
@@ -430,6 +438,13 @@ FlightResult fly(const TruthModel& m, const std::vector<FlightBody>& bodies, con
     // the events' order and their bodies, checked before anything is flown; after a catch the
     // payload may be aboard its catcher or lost (-2: either)
     constexpr int either = -2;
+    // a payload is a leaf: no body that holds or catches others is thrown or caught (its load's
+    // mass and motion would have to follow it)
+    std::vector<bool> holds(n, false);
+    for (std::size_t k = 0; k < n; ++k)
+        if (bodies[k].aboard >= 0) holds[static_cast<std::size_t>(bodies[k].aboard)] = true;
+    for (const FlightEvent& e : events)
+        if (e.body < n) holds[e.body] = true;
     double last = t0;
     for (std::size_t i = 0; i < events.size(); ++i) {
         const FlightEvent& e = events[i];
@@ -442,6 +457,9 @@ FlightResult fly(const TruthModel& m, const std::vector<FlightBody>& bodies, con
                                                     e.payload, e.body, n));
         if (aboard[e.body] != -1)
             throw std::invalid_argument(fmt::format("flight: event {}: body {} is aboard another", i, e.body));
+        if (holds[e.payload])
+            throw std::invalid_argument(fmt::format("flight: event {}: body {} holds or catches others, and a "
+                                                    "payload cannot", i, e.payload));
         int& ap = aboard[e.payload];
         if (e.kind == EventKind::throw_payload) {
             if (ap != static_cast<int>(e.body) && ap != either)
@@ -532,7 +550,7 @@ AlongTrackRecorder::AlongTrackRecorder(std::size_t a, std::size_t b, std::vector
 
 void AlongTrackRecorder::sample(const FlightSample& s) {
     // b's position and velocity (they orient its frame) and a as b plus the separation
-    const Inertial c = s.state().x[b_];
+    const Inertial c = s.body(b_);
     const Vec3 rc = c.head<3>(), rt = rc + s.relative(a_, b_).head<3>();
     const Vec3 n = rc.cross(c.tail<3>()).normalized();
     along_.push_back(rc.norm() * std::atan2(rc.cross(rt).dot(n), rc.dot(rt)));

@@ -101,14 +101,17 @@ struct StepEnds;
 class FlightSample {
   public:
     [[nodiscard]] double t() const { return state_.t; }
-    [[nodiscard]] const FlightState& state() const { return state_; }
+    /// Every body's state (interpolated on first use inside a step).
+    [[nodiscard]] const FlightState& state() const;
+    /// Body k's state alone (its holder's when aboard).
+    [[nodiscard]] Inertial body(std::size_t k) const { return absolute(k); }
     /// Body a's position and velocity minus body b's, inertial.
     [[nodiscard]] Inertial relative(std::size_t a, std::size_t b) const;
 
   private:
     friend class FlightRunner;
     [[nodiscard]] Inertial absolute(std::size_t k) const;
-    FlightState state_;
+    mutable FlightState state_; ///< its x filled by state() when interpolated
     const detail::StepEnds* ends_ = nullptr; ///< null: at a node, state_ is exact
 };
 
@@ -130,7 +133,8 @@ struct FlightResult {
 
 /// Flies `bodies` from t0 to t_end through `events`. Throws std::invalid_argument when the
 /// events are out of order or outside [t0, t_end], a throw's payload could not be aboard its
-/// thrower or a catch's payload could not be in flight (whatever earlier catches do), an index
+/// thrower or a catch's payload could not be in flight (whatever earlier catches do), a
+/// payload that holds or catches others (a payload is a leaf: nothing rides on it), an index
 /// is out of range, a mass is not positive, or a state is not finite. An event that cannot
 /// happen because an earlier catch missed is recorded with happened = false.
 [[nodiscard]] FlightResult fly(const TruthModel& m, const std::vector<FlightBody>& bodies,

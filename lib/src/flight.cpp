@@ -40,78 +40,7 @@ FlightEvent catch_event(std::size_t payload, std::size_t to, double t, double ca
     return e;
 }
 
-namespace detail {
-
-/// The free bodies' states and derivatives at both ends of one step, in double, for the
-/// samples inside it.
-struct StepEnds {
-    double t0 = 0.0, t1 = 0.0;
-    std::vector<double> y0, f0, y1, f1; ///< 6 per free body
-    std::vector<double> j0, j1;         ///< jerk, 3 per free body
-    std::vector<int> slot;              ///< per body: its (or its holder's) place among the free ones
-};
-
-} // namespace detail
-
 namespace {
-
-/// The two-point septic Hermite basis on a step of length L at s in [0, 1]: position,
-/// velocity, acceleration and jerk at each end. A_k(s) = s^k/k! (1−s)⁴ Σ_{j≤3−k} C(3+j, j) s^j
-/// for the start, B_k(s) = (−1)^k A_k(1−s) for the end; value = Σ L^k (A_k f0⁽ᵏ⁾ + B_k f1⁽ᵏ⁾),
-/// its time derivative from A_k', B_k'. Error |f⁽⁸⁾| L⁸ / (8! 2⁸) at most: for an orbit of
-/// radius r, r (ωL)⁸ / 1.03e7 = 2.5e-7 m at ωL = 2π/40 and r = 7e6 m.
-struct Basis {
-    std::array<double, 4> a, b, da, db; ///< per derivative order k, already times L^k (da, db: and / L)
-    Basis(double s, double L) {
-        static constexpr std::array<std::array<double, 4>, 4> P{{{1, 4, 10, 20}, {1, 4, 10, 0}, {1, 4, 0, 0}, {1, 0, 0, 0}}};
-        static constexpr std::array<double, 4> fact{1, 1, 2, 6};
-        auto A = [](int k, double x, double& value, double& slope) {
-            const auto ku = static_cast<std::size_t>(k);
-            double p = 0.0, dp = 0.0, xj = 1.0, xj1 = 0.0; // x^j and x^(j-1)
-            for (int j = 0; j <= 3 - k; ++j) {
-                const auto ju = static_cast<std::size_t>(j);
-                dp += j * P[ku][ju] * xj1;
-                p += P[ku][ju] * xj;
-                xj1 = xj;
-                xj *= x;
-            }
-            const double u = 1.0 - x, u3 = u * u * u, u4 = u3 * u;
-            const double xk = std::pow(x, k), xk1 = k > 0 ? std::pow(x, k - 1) : 0.0;
-            value = xk * u4 * p / fact[ku];
-            slope = (k * xk1 * u4 * p - 4.0 * xk * u3 * p + xk * u4 * dp) / fact[ku];
-        };
-        double Lk = 1.0;
-        for (int k = 0; k < 4; ++k) {
-            const auto ku = static_cast<std::size_t>(k);
-            double va = 0, sa = 0, vb = 0, sb = 0;
-            A(k, s, va, sa);
-            A(k, 1.0 - s, vb, sb);
-            const double sign = k % 2 == 0 ? 1.0 : -1.0;
-            a[ku] = Lk * va;
-            da[ku] = Lk * sa / L;
-            b[ku] = Lk * sign * vb;
-            db[ku] = -Lk * sign * sb / L;
-            Lk *= L;
-        }
-    }
-};
-
-/// The Hermite interpolant of a motion given at both ends as {position, velocity, acceleration,
-/// jerk} per axis (end(end, axis)): position and velocity at the basis' point.
-template <class End> Inertial hermite(const Basis& b, End&& end) {
-    Inertial x;
-    for (int i = 0; i < 3; ++i) {
-        const std::array<double, 4> p0 = end(0, i), p1 = end(1, i);
-        double v = 0.0, d = 0.0;
-        for (std::size_t k = 0; k < 4; ++k) {
-            v += b.a[k] * p0[k] + b.b[k] * p1[k];
-            d += b.da[k] * p0[k] + b.db[k] * p1[k];
-        }
-        x[i] = v;
-        x[3 + i] = d;
-    }
-    return x;
-}
 
 /// The jerk of a body at (r, v) with acceleration a: the two-body part in closed form,
 /// d/dt(−μ r/|r|³) = −μ (v/|r|³ − 3 (r·v) r/|r|⁵), and the rest (J2, drag) by a central
@@ -130,6 +59,131 @@ Vec3 jerk(const TruthModel& m, const Vec3& r, const Vec3& v, const Vec3& a, doub
     const Vec3 fwd = perturbation(r + e * v + 0.5 * e * e * a, v + e * a);
     const Vec3 back = perturbation(r - e * v + 0.5 * e * e * a, v - e * a);
     return two_body + (fwd - back) / (2.0 * e);
+}
+
+} // namespace
+
+namespace detail {
+
+/// The free bodies' states and derivatives at both ends of one step, in double, for the
+/// samples inside it; their jerks only when a sample asks for an absolute state.
+struct StepEnds {
+    double t0 = 0.0, t1 = 0.0;
+    std::vector<double> y0, f0, y1, f1; ///< 6 per free body
+    std::vector<int> slot;              ///< per body: its (or its holder's) place among the free ones
+    const TruthModel* model = nullptr;
+    std::vector<double> bc;             ///< per free body, c_d A / m
+    mutable std::vector<double> j0, j1; ///< jerk, 3 per free body
+    mutable bool have_j0 = false, have_j1 = false;
+
+    /// A new step: its start's jerk is the last step's end's, when that was computed.
+    void next_step() {
+        have_j0 = have_j1;
+        if (have_j1) j0.swap(j1);
+        have_j1 = false;
+    }
+    void ensure_jerks() const {
+        if (!have_j0) jerks(y0, f0, j0);
+        if (!have_j1) jerks(y1, f1, j1);
+        have_j0 = have_j1 = true;
+    }
+
+  private:
+    void jerks(const std::vector<double>& y, const std::vector<double>& f, std::vector<double>& out) const {
+        out.resize(y.size() / 2);
+        for (std::size_t j = 0; 6 * j < y.size(); ++j) {
+            const Vec3 r(y[6 * j], y[6 * j + 1], y[6 * j + 2]), v(y[6 * j + 3], y[6 * j + 4], y[6 * j + 5]),
+                a(f[6 * j + 3], f[6 * j + 4], f[6 * j + 5]);
+            const Vec3 jk = jerk(*model, r, v, a, bc[j]);
+            for (std::size_t i = 0; i < 3; ++i) out[3 * j + i] = jk[static_cast<Eigen::Index>(i)];
+        }
+    }
+};
+
+} // namespace detail
+
+namespace {
+
+/// The two-point Hermite basis of order N on a step of length L at s in [0, 1]: the value and
+/// its first N derivatives at each end (N = 2: quintic, position, velocity, acceleration; N = 3:
+/// septic, and the jerk). A_k(s) = s^k/k! (1−s)^(N+1) Σ_{j≤N−k} C(N+j, j) s^j for the start,
+/// B_k(s) = (−1)^k A_k(1−s) for the end; value = Σ L^k (A_k f0⁽ᵏ⁾ + B_k f1⁽ᵏ⁾), its time
+/// derivative from A_k', B_k'. Error at most |f⁽²ᴺ⁺²⁾| L^(2N+2) / ((2N+2)! 4^(N+1)): for an orbit
+/// of radius r at ωL = 2π/40, r (ωL)⁶ / 46080 = 2.3e-3 m (N = 2) and r (ωL)⁸ / 1.03e7 =
+/// 2.5e-7 m (N = 3) at r = 7e6 m; for a separation ρ, ρ (ωL)⁶ / 46080 = 3e-10 ρ (N = 2).
+template <int N> struct Basis : detail::HermiteBasis<static_cast<std::size_t>(N) + 1> {
+    static constexpr auto n = static_cast<std::size_t>(N) + 1;
+    Basis() = default;
+    Basis(double s, double L) {
+        auto& a = this->a;
+        auto& b = this->b;
+        auto& da = this->da;
+        auto& db = this->db;
+        auto A = [](int k, double x, double& value, double& slope) {
+            double p = 0.0, dp = 0.0, xj = 1.0, xj1 = 0.0, c = 1.0; // x^j, x^(j-1), C(N+j, j)
+            for (int j = 0; j <= N - k; ++j) {
+                dp += j * c * xj1;
+                p += c * xj;
+                xj1 = xj;
+                xj *= x;
+                c = c * (N + j + 1) / (j + 1);
+            }
+            const double u = 1.0 - x;
+            double un = 1.0, xk = 1.0, xk1 = 0.0, fact = 1.0; // u^N, x^k, x^(k-1), k!
+            for (int i = 0; i < N; ++i) un *= u;
+            for (int i = 0; i < k; ++i) {
+                xk1 = xk;
+                xk *= x;
+                fact *= i + 1;
+            }
+            const double un1 = un * u;
+            value = xk * un1 * p / fact;
+            slope = (k * xk1 * un1 * p - (N + 1) * xk * un * p + xk * un1 * dp) / fact;
+        };
+        double Lk = 1.0;
+        for (int k = 0; k <= N; ++k) {
+            const auto ku = static_cast<std::size_t>(k);
+            double va = 0, sa = 0, vb = 0, sb = 0;
+            A(k, s, va, sa);
+            A(k, 1.0 - s, vb, sb);
+            const double sign = k % 2 == 0 ? 1.0 : -1.0;
+            a[ku] = Lk * va;
+            da[ku] = Lk * sa / L;
+            b[ku] = Lk * sign * vb;
+            db[ku] = -Lk * sign * sb / L;
+            Lk *= L;
+        }
+    }
+};
+
+/// The quintic basis in closed form (the general construction above, expanded: it runs at every
+/// sample of every drift and closest approach).
+template <> struct Basis<2> : detail::HermiteBasis<3> {
+    Basis(double s, double L) {
+        const double s2 = s * s, s3 = s2 * s, u = 1.0 - s, u2 = u * u, u3 = u2 * u;
+        a = {u3 * (1.0 + 3.0 * s + 6.0 * s2), u3 * s * (1.0 + 3.0 * s) * L, u3 * s2 * 0.5 * L * L};
+        b = {s3 * (10.0 - 15.0 * s + 6.0 * s2), s3 * u * (3.0 * s - 4.0) * L, s3 * u2 * 0.5 * L * L};
+        da = {-30.0 * s2 * u2 / L, 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s2 * s2,
+              (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s2 * s2) * 0.5 * L};
+        db = {30.0 * s2 * u2 / L, -12.0 * s2 + 28.0 * s3 - 15.0 * s2 * s2, (3.0 * s2 - 8.0 * s3 + 5.0 * s2 * s2) * 0.5 * L};
+    }
+};
+
+/// The Hermite interpolant of a motion given at both ends as {position, velocity, ...} per axis
+/// (end(end, axis)): position and velocity at the basis' point.
+template <std::size_t n, class End> Inertial hermite(const detail::HermiteBasis<n>& b, End&& end) {
+    Inertial x;
+    for (int i = 0; i < 3; ++i) {
+        const std::array<double, n> p0 = end(0, i), p1 = end(1, i);
+        double v = 0.0, d = 0.0;
+        for (std::size_t k = 0; k < n; ++k) {
+            v += b.a[k] * p0[k] + b.b[k] * p1[k];
+            d += b.da[k] * p0[k] + b.db[k] * p1[k];
+        }
+        x[i] = v;
+        x[3 + i] = d;
+    }
+    return x;
 }
 
 } // namespace
@@ -250,12 +304,13 @@ class FlightRunner {
         for (std::size_t k = 0; k < obs_.size(); ++k) {
             while (cursor_[k] < times_[k].size() && times_[k][cursor_[k]] < ends.t1 &&
                    times_[k][cursor_[k]] < phase_end) {
-                const double ts = times_[k][cursor_[k]];
-                FlightSample s;
-                s.ends_ = &ends;
-                s.state_.t = ts;
-                s.state_.aboard = state_.aboard;
-                obs_[k]->sample(s);
+                // one sample object for the step (its aboard list is the phase's)
+                if (sample_.state_.aboard != state_.aboard) sample_.state_.aboard = state_.aboard;
+                sample_.ends_ = &ends;
+                sample_.state_.t = times_[k][cursor_[k]];
+                sample_.state_.x.clear();
+                sample_.quintic_ready_ = false;
+                obs_[k]->sample(sample_);
                 ++cursor_[k];
             }
         }
@@ -299,7 +354,7 @@ class FlightRunner {
     template <class S>
     void integrate(S& y, double ta, double tb, const std::vector<double>& bc, const std::vector<std::size_t>& free) {
         using Real = typename S::value_type;
-        auto st = odeint::make_controlled(Real(m_.rtol * m_.reference.radius), Real(m_.rtol), Real(T_ / 40.0),
+        auto st = odeint::make_controlled(Real(m_.rtol * m_.reference.radius), Real(m_.rtol), Real(T_ / (m_.drag ? 80.0 : 40.0)),
                                           Rkf78<S>());
         const Bodies<Real> sys{&m_, bc}; // cheap to copy: odeint takes it by value
         S dydt = y, y1 = y, dydt1 = y;
@@ -314,6 +369,9 @@ class FlightRunner {
                 if (state_.aboard[k] >= 0) ends.slot[k] = ends.slot[static_cast<std::size_t>(state_.aboard[k])];
         }
         int failures = 0;
+        bool carried = false; // ends holds the last step (the one ending at t)
+        ends.model = &m_;
+        ends.bc = bc;
         while (t < Real(tb)) {
             const bool last = dt >= Real(tb) - t;
             Real h = last ? Real(tb) - t : dt, t1 = t;
@@ -328,19 +386,10 @@ class FlightRunner {
             if (last) t1 = Real(tb);
             sys(y1, dydt1, t1);
             if (sampling && wants_samples_before(static_cast<double>(t1) < tb ? static_cast<double>(t1) : tb)) {
-                auto copy = [](const S& from, std::vector<double>& to) {
-                    to.resize(from.size());
-                    for (std::size_t i = 0; i < from.size(); ++i) to[i] = static_cast<double>(from[i]);
-                };
-                ends.t0 = static_cast<double>(t);
-                ends.t1 = static_cast<double>(t1);
-                copy(y, ends.y0);
-                copy(dydt, ends.f0);
-                copy(y1, ends.y1);
-                copy(dydt1, ends.f1);
-                jerks(ends.y0, ends.f0, bc, ends.j0);
-                jerks(ends.y1, ends.f1, bc, ends.j1);
-                serve_step(ends, tb);
+                sample_step(ends, carried, static_cast<double>(t), static_cast<double>(t1), y, dydt, y1, dydt1, tb);
+                carried = true;
+            } else {
+                carried = false;
             }
             y.swap(y1);
             dydt.swap(dydt1);
@@ -348,16 +397,24 @@ class FlightRunner {
         }
     }
 
-    /// The jerk of each free body (y, f: 6 per body; bc: its ballistic coefficient).
-    void jerks(const std::vector<double>& y, const std::vector<double>& f, const std::vector<double>& bc,
-               std::vector<double>& out) const {
-        out.resize(y.size() / 2);
-        for (std::size_t j = 0; 6 * j < y.size(); ++j) {
-            const Vec3 r(y[6 * j], y[6 * j + 1], y[6 * j + 2]), v(y[6 * j + 3], y[6 * j + 4], y[6 * j + 5]),
-                a(f[6 * j + 3], f[6 * j + 4], f[6 * j + 5]);
-            const Vec3 jk = jerk(m_, r, v, a, bc[j]);
-            for (std::size_t i = 0; i < 3; ++i) out[3 * j + i] = jk[static_cast<Eigen::Index>(i)];
-        }
+    /// The samples inside one step [t, t1] (its ends copied for the interpolation). Out of line,
+    /// so that the step loop stays small enough for the stepper to be inlined into it.
+    template <class S>
+    [[gnu::noinline]] void sample_step(StepEnds& ends, bool carried, double t, double t1, const S& y, const S& dydt,
+                                       const S& y1, const S& dydt1, double tb) {
+        auto copy = [](const S& from, std::vector<double>& to) {
+            to.resize(from.size());
+            for (std::size_t i = 0; i < from.size(); ++i) to[i] = static_cast<double>(from[i]);
+        };
+        ends.t0 = t;
+        ends.t1 = t1;
+        copy(y, ends.y0);
+        copy(dydt, ends.f0);
+        copy(y1, ends.y1);
+        copy(dydt1, ends.f1);
+        if (carried) ends.next_step();
+        else ends.have_j0 = ends.have_j1 = false;
+        serve_step(ends, tb);
     }
 
     /// Whether an observer wants a sample before t (and after the last served one).
@@ -372,6 +429,7 @@ class FlightRunner {
     const std::vector<FlightObserver*>& obs_;
     double T_;
     FlightState state_;
+    FlightSample sample_; ///< the one inside steps, reused
     std::vector<std::vector<double>> times_;
     std::vector<std::size_t> cursor_;
 };
@@ -389,9 +447,10 @@ Inertial FlightSample::absolute(std::size_t k) const {
     if (!ends_) return state_.x[k];
     if (state_.x.size() == state_.aboard.size()) return state_.x[k]; // already interpolated
     const detail::StepEnds& e = *ends_;
+    e.ensure_jerks();
     const auto j = static_cast<std::size_t>(e.slot[k]);
     const double L = e.t1 - e.t0;
-    const Basis basis((state_.t - e.t0) / L, L);
+    const Basis<3> basis((state_.t - e.t0) / L, L);
     return hermite(basis, [&](int end, int i) {
         const std::vector<double>& y = end == 0 ? e.y0 : e.y1;
         const std::vector<double>& f = end == 0 ? e.f0 : e.f1;
@@ -401,20 +460,40 @@ Inertial FlightSample::absolute(std::size_t k) const {
     });
 }
 
+const detail::HermiteBasis<3>& FlightSample::quintic() const {
+    if (!quintic_ready_) {
+        const double L = ends_->t1 - ends_->t0;
+        quintic_ = Basis<2>((state_.t - ends_->t0) / L, L);
+        quintic_ready_ = true;
+    }
+    return quintic_;
+}
+
 Inertial FlightSample::relative(std::size_t a, std::size_t b) const {
     if (!ends_) return state_.x[a] - state_.x[b];
     const detail::StepEnds& e = *ends_;
     const auto ja = static_cast<std::size_t>(e.slot[a]), jb = static_cast<std::size_t>(e.slot[b]);
     if (ja == jb) return Inertial::Zero();
-    const double L = e.t1 - e.t0;
-    const Basis basis((state_.t - e.t0) / L, L);
+    const detail::HermiteBasis<3>& basis = quintic();
     return hermite(basis, [&](int end, int i) {
         const std::vector<double>& y = end == 0 ? e.y0 : e.y1;
         const std::vector<double>& f = end == 0 ? e.f0 : e.f1;
-        const std::vector<double>& jr = end == 0 ? e.j0 : e.j1;
         const auto u = static_cast<std::size_t>(i);
-        return std::array<double, 4>{y[6 * ja + u] - y[6 * jb + u], y[6 * ja + 3 + u] - y[6 * jb + 3 + u],
-                                     f[6 * ja + 3 + u] - f[6 * jb + 3 + u], jr[3 * ja + u] - jr[3 * jb + u]};
+        return std::array<double, 3>{y[6 * ja + u] - y[6 * jb + u], y[6 * ja + 3 + u] - y[6 * jb + 3 + u],
+                                     f[6 * ja + 3 + u] - f[6 * jb + 3 + u]};
+    });
+}
+
+Inertial FlightSample::axes_of(std::size_t k) const {
+    if (!ends_) return state_.x[k];
+    const detail::StepEnds& e = *ends_;
+    const auto j = static_cast<std::size_t>(e.slot[k]);
+    const detail::HermiteBasis<3>& basis = quintic();
+    return hermite(basis, [&](int end, int i) {
+        const std::vector<double>& y = end == 0 ? e.y0 : e.y1;
+        const std::vector<double>& f = end == 0 ? e.f0 : e.f1;
+        const auto u = static_cast<std::size_t>(i);
+        return std::array<double, 3>{y[6 * j + u], y[6 * j + 3 + u], f[6 * j + 3 + u]};
     });
 }
 
@@ -550,7 +629,7 @@ AlongTrackRecorder::AlongTrackRecorder(std::size_t a, std::size_t b, std::vector
 
 void AlongTrackRecorder::sample(const FlightSample& s) {
     // b's position and velocity (they orient its frame) and a as b plus the separation
-    const Inertial c = s.body(b_);
+    const Inertial c = s.axes_of(b_);
     const Vec3 rc = c.head<3>(), rt = rc + s.relative(a_, b_).head<3>();
     const Vec3 n = rc.cross(c.tail<3>()).normalized();
     along_.push_back(rc.norm() * std::atan2(rc.cross(rt).dot(n), rc.dot(rt)));

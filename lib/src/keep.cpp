@@ -180,15 +180,15 @@ class Keeper {
         }
         [[nodiscard]] std::vector<double> sample_times() const override { return times_; }
         void sample(const FlightSample& f) override {
-            const FlightState& st = f.state();
+            // satellite 0 about 1 from their separation, interpolated as such, in 1's frame (the
+            // node's states orient it; a flight's end replaces them with its exact states, and
+            // only those start a flight again)
             Node n;
             n.t = f.t();
-            n.s.x = {st.x[0], st.x[1]};
-            n.s.holder = st.aboard[2];
-            // satellite 0 about 1 from their separation, interpolated as such
-            Inertial x0 = st.x[1];
-            x0 += f.relative(0, 1);
-            n.rho = relative_state(x0, st.x[1]).head<3>();
+            const Inertial x1 = f.axes_of(1);
+            n.s.x = {Inertial(x1 + f.relative(0, 1)), x1};
+            n.s.holder = f.state().aboard[2];
+            n.rho = relative_state(n.s.x[0], x1).head<3>();
             out_.push_back(n);
         }
 

@@ -22,22 +22,28 @@
 /// Integration. Between two events every free body is flown in one system (truth_model.hpp's
 /// force model; double or, with TruthModel::extended, long double states), by Boost.Odeint's
 /// RKF78, controlled with relative tolerance rtol and absolute tolerance rtol · r, its steps
-/// at most T/40 (T the reference period), each phase starting with a step of min(span, T/200).
-/// The steps do not depend on the observers.
+/// at most T/40 (T the reference period), T/80 with drag, each phase starting with a step of
+/// min(span, T/200). The steps do not depend on the observers. With drag, the exponential
+/// atmosphere's bands are kinks in the density that RKF78's error estimate does not see; at
+/// T/40 the 30-day keep drifted 7.4 mm from keep_test's independent integration by its last
+/// catch, at T/80 1.4 mm (the earlier stop-and-go flight at T/80: 2 mm).
 ///
 /// Observers. A sample is every body's state at a requested time, interpolated inside a step
-/// by two-point septic Hermite interpolation (position, velocity, acceleration and jerk at
-/// both ends; the jerk's two-body part in closed form, J2's and drag's by a central
-/// difference): error r (ωh)⁸ / 1.03e7 ≤ 2.5e-7 m for a body at r = 7e6 m and steps of T/40
-/// (flight_test measures it), and for the separation of two bodies (FlightSample::relative,
-/// interpolated as such) ρ (ωh)⁸ / 1.03e7, far below the integration's own error. A sample at
-/// an event's time is taken after the event; an event gives every body's state before and
-/// after it. Orekit separates an impulse (an event) from output (a step handler) the same way.
+/// by two-point Hermite interpolation: a body's state by the septic one (position, velocity,
+/// acceleration and jerk at both ends; the jerk's two-body part in closed form, J2's and drag's
+/// by a central difference, computed only for steps where an absolute state is asked for):
+/// error r (ωh)⁸ / 1.03e7 ≤ 2.5e-7 m at r = 7e6 m and steps of T/40; the separation of two
+/// bodies (FlightSample::relative) by the quintic one of the separation itself: ρ (ωh)⁶ /
+/// 46080 ≤ 3e-10 ρ. Both far below the integration's own error at the default tolerance
+/// (flight_test measures them). A sample at an event's time is taken after the event; an event
+/// gives every body's state before and after it. Orekit separates an impulse (an event) from
+/// output (a step handler) the same way.
 ///
 /// Units: kg, m, m/s, s (absolute times). Inertial axes as truth_model.hpp.
 
 #include "massx/truth_model.hpp"
 
+#include <array>
 #include <cstddef>
 #include <limits>
 #include <memory>
@@ -93,6 +99,10 @@ struct EventRecord {
 
 namespace detail {
 struct StepEnds;
+/// The coefficients of a two-point Hermite interpolation at one point (flight.cpp).
+template <std::size_t n> struct HermiteBasis {
+    std::array<double, n> a{}, b{}, da{}, db{};
+};
 } // namespace detail
 
 /// A sample of a flight: every body's state at one time. Inside a step they are interpolated;
@@ -105,13 +115,19 @@ class FlightSample {
     [[nodiscard]] const FlightState& state() const;
     /// Body k's state alone (its holder's when aboard).
     [[nodiscard]] Inertial body(std::size_t k) const { return absolute(k); }
+    /// Body k's state interpolated without its jerk (quintic): about 2e-3 m at 7e6 m and steps
+    /// of T/40, enough for the axes and rate of its local frame, not for its position; cheap.
+    [[nodiscard]] Inertial axes_of(std::size_t k) const;
     /// Body a's position and velocity minus body b's, inertial.
     [[nodiscard]] Inertial relative(std::size_t a, std::size_t b) const;
 
   private:
     friend class FlightRunner;
     [[nodiscard]] Inertial absolute(std::size_t k) const;
+    [[nodiscard]] const detail::HermiteBasis<3>& quintic() const;
     mutable FlightState state_; ///< its x filled by state() when interpolated
+    mutable detail::HermiteBasis<3> quintic_; ///< the quintic interpolation's coefficients at t
+    mutable bool quintic_ready_ = false;
     const detail::StepEnds* ends_ = nullptr; ///< null: at a node, state_ is exact
 };
 

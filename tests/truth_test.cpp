@@ -293,8 +293,8 @@ TEST(truth, retargeted_plan_hits_and_stops_the_drift_in_an_integration_of_its_ow
 }
 
 TEST(truth, extended_precision_flies_the_plan_as_double_does) {
-    // every integration of a plan (fly for the flight, drift_samples for the drift after the
-    // catch, truth_min_distance, truth_trajectory) in long double: the same answers as double
+    // every integration of a plan (the flight of flight.hpp: its miss, the drift after the
+    // catch, truth_min_distance, the trajectory) in long double: the same answers as double
     // to the integration's error at rtol 1e-12 (measured: ≤ 3e-7 m; the step sequences differ),
     // far below the 1e-4 m and 1e-3 m/rev the re-targeting works to, J2 and drag included
     TruthModel m = model(true);
@@ -331,7 +331,8 @@ TEST(truth, extended_precision_flies_the_plan_as_double_does) {
 }
 
 TEST(truth, drift_samples_match_an_integration_stopped_at_each_sample) {
-    // fly_plan samples the along-track separation between its free steps (quintic Hermite);
+    // fly_plan samples the along-track separation between its free steps (quintic Hermite of
+    // the separation, flight.hpp);
     // here the thrower and catcher after the catch are flown by an integrator of our own that
     // stops at every sample time, and the separation is computed from its own formula
     const TruthModel m = model(true);

@@ -1,7 +1,9 @@
+// One flight in the truth model (flight.hpp): N bodies through throws and catches, integrated
+// once, sampled by observers.
 #include "massx/flight.hpp"
 
 #include "massx/roots.hpp"
-#include "truth_internal.hpp"
+#include "truth_model_detail.hpp"
 
 #include <fmt/format.h>
 
@@ -11,7 +13,7 @@
 #include <stdexcept>
 
 // GCC 12 warns, falsely, that odeint's RKF78 temporaries are or "may be used uninitialized"
-// (truth_internal.hpp)
+// (truth_model_detail.hpp)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"

@@ -1,6 +1,6 @@
 #include "massx/truth_model.hpp"
 
-#include "truth_internal.hpp"
+#include "truth_model_detail.hpp"
 
 #include <Eigen/QR>
 

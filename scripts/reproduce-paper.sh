@@ -43,8 +43,11 @@ plot compare "$out/fig11-3-relative-orbits.png" "$out/paper-3.1-closest.csv=3.1 
   "$out/paper-3.2-min-dv.csv=3.2 min-dv" "$out/paper-3.3-min-time.csv=3.3 min-time" \
   --title "Relative trajectories after the three optimised exchanges (Fig. 11)"
 "$massx" truth configs/paper-2.1-iss.json --plan drift-stop --trajectory "$out/paper-2.1-iss-truth.csv" >/dev/null || true
+"$massx" truth configs/paper-2.1-iss.json --plan drift-stop --retarget \
+  --trajectory "$out/paper-2.1-iss-truth-retargeted.csv" >/dev/null || true
 plot compare "$out/fig12-2.1-truth-vs-cw.png" "$out/paper-2.1-root1.csv=CW (closed)" \
-  "$out/paper-2.1-iss-truth.csv=truth, two-body + J2 at 51.6 deg (drifts)" \
+  "$out/paper-2.1-iss-truth.csv=truth, two-body + J2 at 51.6 deg (misses by 10 m: payload lost, drifts)" \
+  "$out/paper-2.1-iss-truth-retargeted.csv=truth, retargeted (caught, closed)" \
   --title "2.1, first root: the relative orbit in CW and in truth (10 revolutions)"
 "$py" scripts/truth_inclination.py --massx "$massx" --root . --out "$out/fig13-truth-miss-vs-inclination.png" >/dev/null
 echo

@@ -4,7 +4,8 @@
 Usage: truth_inclination.py --massx BIN --root DIR --out FIG.png [--rows ROWS.jsonl] [--step DEG]
 For each plan of the paper (2.1 first root, 3.1, 3.2, 3.3) runs a `massx sweep` of
 `truth --plan PLAN` (two-body + J2) over orbit.inclination_deg from 0 to 180 deg, and draws the
-payload's miss at the catch and the drift per revolution after it against the inclination, with
+payload's miss at the catch and the drift per revolution after it (had the payload been caught
+wherever it was at t_m: a 1 km capture radius) against the inclination, with
 the two-body value (which does not depend on the inclination) as a dashed line of the same colour.
 The capture radius (errors.capture_radius of the scenario) is marked on the miss panel."""
 
@@ -52,10 +53,14 @@ def main():
         with open(os.path.join(a.root, "configs", cfg)) as f:
             sc = json.load(f)
         sc["orbit"]["inclination_deg"] = 51.6  # the sweep sets it; the pointer must exist
+        capture = sc.get("errors", {}).get("capture_radius", 1.0)
+        # the drift panel is a what-if: the drift had the payload been caught wherever it is at
+        # t_m (a 1 km capture radius); with the scenario's own radius a missed payload is lost and
+        # the satellites drift apart by the thrower's recoil alone (docs/truth.md, the table)
+        sc.setdefault("errors", {})["capture_radius"] = 1000.0
         base = os.path.join(tmp, f"base-{plan}.json")
         with open(base, "w") as f:
             json.dump(sc, f)
-        capture = sc.get("errors", {}).get("capture_radius", capture)
         grid = os.path.join(tmp, f"grid-{plan}.json")
         with open(grid, "w") as f:
             json.dump({"base": os.path.basename(base), "command": ["truth", "--plan", plan],
@@ -85,7 +90,7 @@ def main():
         ax1.axhline(capture, color="k", lw=1.2, ls=":", label=f"capture radius {capture:g} m")
     ax1.set_yscale("log")
     ax1.set_ylabel("payload's miss at the catch [m]")
-    ax2.set_ylabel("drift after the catch [m/rev]")
+    ax2.set_ylabel("drift after the catch, had it been made [m/rev]")
     for ax in (ax1, ax2):
         ax.set_xlabel("inclination of the reference orbit [deg]")
         ax.set_xticks(range(0, 181, 30))

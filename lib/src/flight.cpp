@@ -210,7 +210,6 @@ class FlightRunner {
     FlightResult run(const std::vector<FlightEvent>& events, double t0, double t_end) {
         FlightResult r;
         state_.t = t0;
-        skip_before(t0);
         double t = t0;
         std::size_t i = 0;
         while (true) {
@@ -281,11 +280,6 @@ class FlightRunner {
         rec.after = state_;
         for (FlightObserver* o : obs_) o->event(rec);
         return rec;
-    }
-
-    void skip_before(double t0) {
-        for (std::size_t k = 0; k < obs_.size(); ++k)
-            while (cursor_[k] < times_[k].size() && times_[k][cursor_[k]] < t0) ++cursor_[k];
     }
 
     /// The samples at t, exactly at a node (the flight's start, an event, a phase's end).
@@ -386,6 +380,7 @@ class FlightRunner {
             failures = 0;
             dt = h; // the step size the controller suggests for the next step
             if (last) t1 = Real(tb);
+            check_bodies(y1, free, static_cast<double>(t1));
             sys(y1, dydt1, t1);
             if (sampling && wants_samples_before(static_cast<double>(t1) < tb ? static_cast<double>(t1) : tb)) {
                 sample_step(ends, carried, static_cast<double>(t), static_cast<double>(t1), y, dydt, y1, dydt1, tb);
@@ -417,6 +412,21 @@ class FlightRunner {
         if (carried) ends.next_step();
         else ends.have_j0 = ends.have_j1 = false;
         serve_step(ends, tb);
+    }
+
+    /// A body that leaves the model's domain ends the flight: a state no longer finite, or a
+    /// position below the Earth's surface (the force model has no ground).
+    template <class S> void check_bodies(const S& y, const std::vector<std::size_t>& free, double t) const {
+        for (std::size_t j = 0; j < free.size(); ++j) {
+            double r2 = 0.0;
+            bool finite = true;
+            for (std::size_t i = 0; i < 6; ++i) finite = finite && std::isfinite(static_cast<double>(y[6 * j + i]));
+            for (std::size_t i = 0; i < 3; ++i) r2 += static_cast<double>(y[6 * j + i] * y[6 * j + i]);
+            if (!finite || !(r2 > m_.earth_radius * m_.earth_radius))
+                throw InputError(fmt::format("the {} ({}) falls below the Earth's surface at t = {:.3f} s (|r| = "
+                                             "{:.1f} m, the Earth's radius {:.1f} m)",
+                                             bodies_[free[j]].name, free[j], t, std::sqrt(r2), m_.earth_radius));
+        }
     }
 
     /// Whether an observer wants a sample before t (and after the last served one).
@@ -556,6 +566,15 @@ FlightResult fly(const TruthModel& m, const std::vector<FlightBody>& bodies, con
                 throw std::invalid_argument(fmt::format("flight: event {}: the capture radius is NaN", i));
             ap = either;
         }
+    }
+    for (std::size_t k = 0; k < observers.size(); ++k) {
+        const std::vector<double> ts = observers[k]->sample_times();
+        if (!ts.empty() && (!(ts.front() >= t0) || !(ts.back() <= t_end)))
+            throw std::invalid_argument(fmt::format("flight: observer {} asks for samples in [{}, {}] s, outside the "
+                                                    "flight's [{}, {}] s", k, ts.front(), ts.back(), t0, t_end));
+        for (std::size_t i = 1; i < ts.size(); ++i)
+            if (!(ts[i] >= ts[i - 1]))
+                throw std::invalid_argument(fmt::format("flight: observer {}'s sample times decrease at {}", k, i));
     }
     FlightRunner runner(m, bodies, observers);
     return runner.run(events, t0, t_end);

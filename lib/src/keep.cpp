@@ -187,7 +187,7 @@ class Keeper {
             n.t = f.t();
             const Inertial x1 = f.axes_of(1);
             n.s.x = {Inertial(x1 + f.relative(0, 1)), x1};
-            n.s.holder = f.state().aboard[2];
+            n.s.holder = f.aboard(2);
             n.rho = relative_state(n.s.x[0], x1).head<3>();
             out_.push_back(n);
         }
@@ -415,8 +415,7 @@ TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& 
         s.t_e = rt.t_e;
         s.t_m = rt.t_m;
         s.dv = rt.dv;
-        const Mat3 ee = reference_axes(ref, rt.t_e);
-        s.dv_inertial = rt.dv[2] * ee.col(0) + rt.dv[0] * ee.col(1) + rt.dv[1] * ee.col(2);
+        s.dv_inertial = to_inertial(ref, rt.t_e, rt.dv);
         const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, drift_revs);
         x[hi] = fl.thrower_after;
         x[ci] = fl.catcher_after;
@@ -438,7 +437,7 @@ TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& 
 
 std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProblem& p,
                                          const std::vector<TruthEvent>& events, double t_end, double step,
-                                         double capture_radius) {
+                                         double capture_radius, std::vector<EventRecord>* records) {
     if (!(step > 0.0) || !std::isfinite(step) || !std::isfinite(t_end) || (t_end - p.epoch) / step > 2e6)
         throw std::invalid_argument("campaign_states: step must be positive and give at most 2e6 samples");
     double last = p.epoch;
@@ -454,7 +453,8 @@ std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProb
     }
     const std::vector<FlightBody> bodies = plan_bodies(m, p);
     TrajectoryRecorder rec(p.epoch, t_end, step, bodies.size());
-    (void)fly(m, bodies, ev, p.epoch, t_end, {&rec});
+    FlightResult r = fly(m, bodies, ev, p.epoch, t_end, {&rec});
+    if (records) *records = std::move(r.events);
     return trajectory_samples(rec.rows());
 }
 

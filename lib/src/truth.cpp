@@ -105,6 +105,7 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, const TruthP
     if (want.revs > 0) {
         along.emplace(plan_thrower, plan_catcher, drift_times(plan.t_m, T, want.revs));
         obs.push_back(&*along);
+        t_end = along->times().back(); // t_m + T·40·revs/40, which may be an ulp past t_m + revs·T
     }
     std::optional<ClosestApproach> closest;
     if (want.safety_revs > 0.0) {
@@ -189,7 +190,14 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     // Newton on δv: miss(δv + Δ) ≈ miss + Φ_rv Δ (inertial)
     auto hit = [&](double tm, Vec3& dv, double& miss) {
         for (int k = 0; k < 20; ++k) {
-            const TruthFlight f = fly_plan(m, p, t_e, tm, dv, 0, true);
+            TruthFlight f;
+            try {
+                f = fly_plan(m, p, t_e, tm, dv, 0, true);
+            } catch (const InputError& e) { // a Newton step that takes the payload out of the model
+                if (k == 0) throw;          // the plan itself: the caller's
+                out.reason = e.what();
+                return false;
+            }
             ++out.iterations;
             miss = f.miss_norm;
             if (miss < retarget_miss_tol) return true;
@@ -209,8 +217,8 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     double t0 = t_m, d0 = drift_at(t0, dv, ok);
     if (!ok) {
         out.status = "no_convergence_hit";
-        out.reason = fmt::format("Newton on dv did not bring the miss below {} m in 20 steps (miss {} m)",
-                                 retarget_miss_tol, miss);
+        out.reason = fmt::format("Newton on dv did not bring the miss below {} m in 20 steps (miss {} m){}",
+                                 retarget_miss_tol, miss, out.reason.empty() ? "" : ": " + out.reason);
         return out;
     }
     Vec3 dv_best = dv;

@@ -3,7 +3,9 @@
 /// list of throws and catches, integrated once, with what callers want from it given to
 /// observers of that one integration. Every truth output of massx (truth.hpp's fly_plan, its
 /// drift, closest approach and trajectory, retarget's flights, the OEM file, a keep's coasts and
-/// exchanges, a reshape flown in truth) is a flight with observers.
+/// exchanges, a reshape flown in truth) is a flight with observers. (retarget's Newton steps
+/// also fly the payload alone with its state transition matrix, fly_with_stm of
+/// truth_model.hpp: a Jacobian, checked by the next flight.)
 ///
 /// Bodies. Each has its own mass and drag body (c_d, A). A body may start aboard another (a
 /// payload on its holder); aboard, it has no state of its own: it moves with its holder, whose
@@ -113,6 +115,8 @@ class FlightSample {
     [[nodiscard]] double t() const { return state_.t; }
     /// Every body's state (interpolated on first use inside a step).
     [[nodiscard]] const FlightState& state() const;
+    /// Who holds body k (−1: nobody), without interpolating anything.
+    [[nodiscard]] int aboard(std::size_t k) const { return state_.aboard[k]; }
     /// Body k's state alone (its holder's when aboard).
     [[nodiscard]] Inertial body(std::size_t k) const { return absolute(k); }
     /// Body k's state interpolated without its jerk (quintic): about 2e-3 m at 7e6 m and steps
@@ -132,8 +136,8 @@ class FlightSample {
 };
 
 /// What a caller wants from a flight. sample_times() is read once when the flight starts
-/// (increasing, within the flight's span); sample() is called at each of them, event() at each
-/// event, in time order.
+/// (non-decreasing, within the flight's span: fly() refuses others); sample() is called at
+/// each of them, event() at each event, in time order.
 class FlightObserver {
   public:
     virtual ~FlightObserver() = default;
@@ -151,8 +155,11 @@ struct FlightResult {
 /// events are out of order or outside [t0, t_end], a throw's payload could not be aboard its
 /// thrower or a catch's payload could not be in flight (whatever earlier catches do), a
 /// payload that holds or catches others (a payload is a leaf: nothing rides on it), an index
-/// is out of range, a mass is not positive, or a state is not finite. An event that cannot
-/// happen because an earlier catch missed is recorded with happened = false.
+/// is out of range, a mass is not positive, or a state is not finite. Throws InputError, naming
+/// the body and the time, when a free body falls below the Earth's surface (the model's
+/// earth_radius) or its state stops being finite. A throw whose payload is not aboard its
+/// thrower then (lost at an earlier catch) is recorded with happened = false; a catch is tried
+/// on any payload in flight.
 [[nodiscard]] FlightResult fly(const TruthModel& m, const std::vector<FlightBody>& bodies,
                                const std::vector<FlightEvent>& events, double t0, double t_end,
                                const std::vector<FlightObserver*>& observers = {});

@@ -201,11 +201,13 @@ struct TruthEvent {
 /// holder's state, between flights), grouped by body, time-ordered, for OEM files. Over a month
 /// its states differ from the planning flight's by about a millimetre (a different step
 /// sequence; keep_test measures the floor). Throws std::invalid_argument when the events are
-/// out of order or the samples would exceed 2e6.
+/// out of order or the samples would exceed 2e6. `records`, when given, receives the flight's
+/// events (two per exchange: a catch that misses in this flight has happened = false).
 [[nodiscard]] std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProblem& p,
                                                        const std::vector<TruthEvent>& events, double t_end,
                                                        double step,
-                                                       double capture_radius = std::numeric_limits<double>::infinity());
+                                                       double capture_radius = std::numeric_limits<double>::infinity(),
+                                                       std::vector<EventRecord>* records = nullptr);
 
 /// The circular Kepler reference through a body's inertial state at t: radius |r|, the plane of
 /// r × v, argument of latitude of r, epoch t; mu of the model.

@@ -2,6 +2,21 @@
 /// A CW plan flown in the truth model (truth_model.hpp) as one flight (flight.hpp): its miss and
 /// drift measured, its closest approach and its trajectory, and the plan re-targeted so that it
 /// really hits and really stops the drift.
+///
+/// The plan's exchange is flight.hpp's throw and catch: at t_e the payload leaves with the
+/// thrower's inertial velocity plus δv (δv in the reference axes at t_e), the thrower recoils by
+/// −(m/M_t) δv; at t_m, when the payload is within the capture radius of the catcher, it merges
+/// with it inelastically at the catcher's position, else it is lost and flies on. The miss is
+/// the payload's position minus the catcher's at t_m.
+///
+/// Drift in truth (same sign as CW's drift_per_rev = 6π C1): after the catch, thrower and catcher
+/// are flown for `revs` revolutions; the along-track separation is the catcher's radius times the
+/// signed angle from the catcher's position to the thrower's about the catcher's orbit normal,
+/// sampled 40 times per revolution; a least-squares fit of a constant, a line and the first two
+/// harmonics of the orbital period gives its slope; drift_per_rev = −slope · period.
+///
+/// retarget's Newton steps take their Jacobian ∂miss/∂δv from fly_with_stm (the payload alone
+/// with its STM, truth_model.hpp); every flight whose result is reported is a fly_plan.
 
 #include "massx/flight.hpp"
 

@@ -2,8 +2,6 @@
 /// The truth model's forces and frames: two-body (+ J2, + drag) gravity about a circular
 /// Kepler reference orbit, the maps between its CW frame and inertial space, and plain flights
 /// of bodies without events (flight.hpp flies bodies through throws and catches).
-/// The truth model: a CW plan flown in two-body (+ J2) gravity, its miss and drift measured,
-/// and the plan re-targeted so that it really hits and really stops the drift.
 ///
 /// Reference orbit. The CW reference point moves on the circular Kepler orbit of radius r with
 /// inclination i, right ascension of the ascending node Ω and argument of latitude
@@ -13,20 +11,12 @@
 /// From CW to inertial (rectilinear): with ρ = z e_r + x e_t + y e_n (paper frame: x along-track,
 /// y orbit normal, z radial),
 ///   r = r_ref + ρ,   v = v_ref + ż e_r + ẋ e_t + ẏ e_n + ω e_n × ρ.
-/// The exchange is the same momentum bookkeeping as in CW: at t_e the payload leaves with the
-/// thrower's inertial velocity plus δv (δv in the reference axes at t_e), the thrower recoils by
-/// −(m/M_t) δv; at t_m the payload merges with the catcher, inelastically, at the catcher's
-/// position. The miss is the payload's position minus the catcher's at t_m.
-///
-/// Drift in truth (same sign as CW's drift_per_rev = 6π C1): after the catch, thrower and catcher
-/// are flown for `revs` revolutions; the along-track separation is the catcher's radius times the
-/// signed angle from the catcher's position to the thrower's about the catcher's orbit normal,
-/// sampled 40 times per revolution; a least-squares fit of a constant, a line and the first two
-/// harmonics of the orbital period gives its slope; drift_per_rev = −slope · period.
 ///
 /// Integration: Boost.Odeint's Runge–Kutta–Fehlberg 7(8), controlled, relative tolerance rtol
 /// and absolute tolerance rtol · r; all bodies of a phase in one system, so that they share the
-/// step sequence and their differences are accurate far below a millimetre.
+/// step sequence and their differences are accurate far below a millimetre. fly() here has no
+/// events and no cap on its steps (the tests' reference flights use it); the library's flights
+/// are flight.hpp's.
 ///
 /// Precision: in double the absolute position stops improving at about 1.5e-6 m after 10
 /// revolutions (rtol ≲ 1e-15: the rounding of 7e6 m positions, ulp 1e-9 m, over the steps).

@@ -110,12 +110,22 @@ json warnings_json(const std::vector<Warning>& ws) {
     return a;
 }
 
-/// --oem: the campaign flown again in truth with its samples every 1/40 revolution.
-void write_oem(const CampaignOptions& o, const Scenario& sc, const TruthModel& m, const std::vector<TruthEvent>& ev,
-               double t_end) {
+/// --oem: the campaign flown again in truth with its samples every 1/40 revolution. When a
+/// reported catch misses in that flight (beyond errors.capture_radius: the re-flight differs
+/// from the planning flights by millimetres), no file is written and the reason is returned,
+/// rather than a file showing another campaign.
+std::string write_oem(const CampaignOptions& o, const Scenario& sc, const TruthModel& m,
+                      const std::vector<TruthEvent>& ev, double t_end) {
     const double step = period(m.reference.omega()) / 40.0;
-    write_file_atomically(o.oem, render_oem(sc.name, campaign_states(m, sc.problem, ev, t_end, step, sc.errors.capture_radius), sc.problem.epoch,
-                                            sc.epoch_utc.value_or(0.0)));
+    std::vector<EventRecord> flown;
+    const auto rows = campaign_states(m, sc.problem, ev, t_end, step, sc.errors.capture_radius, &flown);
+    for (std::size_t i = 1; i < flown.size(); i += 2)
+        if (!flown[i].happened)
+            return fmt::format("--oem: flown again from the epoch, catch {} (t_m = {:.3f} s) misses by {:.3e} m, "
+                               "beyond errors.capture_radius = {} m; no OEM written", i / 2 + 1, flown[i].event.t,
+                               flown[i].miss_norm, sc.errors.capture_radius);
+    write_file_atomically(o.oem, render_oem(sc.name, rows, sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+    return {};
 }
 
 /// The goal keep: the formation held in its box in the truth model (keep.hpp).
@@ -155,10 +165,11 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
             csv += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t, s.rho[0], s.rho[1], s.rho[2]);
         write_file_atomically(o.common.trajectory, csv);
     }
+    std::string oem_error;
     if (!o.oem.empty()) {
         std::vector<TruthEvent> ev;
         for (const KeepExchange& x : r.exchanges) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
-        write_oem(o, sc, m, ev, r.end);
+        oem_error = write_oem(o, sc, m, ev, r.end);
     }
     Outcome out;
     out.warnings = sc.warnings;
@@ -245,6 +256,11 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
     if (!r.held) {
         out.answered = false;
         out.reason = r.reason;
+    } else if (!oem_error.empty()) {
+        out.answered = false;
+        out.reason = oem_error;
+        j["reason"] = oem_error;
+        text += "  " + oem_error + "\n";
     }
     if (o.common.format() == Format::json) out.json = std::move(j);
     else out.text = std::move(text);
@@ -316,7 +332,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     // the model truth: the CW sequence flown again in truth, each throw retargeted; the answer is
     // then the truth one, the CW plan under "cw"
     std::optional<TruthCampaign> tc;
-    std::string truth_text;
+    std::string truth_text, oem_error;
     if (cs.model == "truth" && r.found) {
         const TruthModel m = truth_model(sc);
         tc = fly_campaign_in_truth(m, sc.problem, f, cs.drift_revs);
@@ -355,7 +371,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
         if (!o.oem.empty() && tc->ok) {
             std::vector<TruthEvent> ev;
             for (const TruthCampaignStep& x : tc->steps) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
-            write_oem(o, sc, m, ev, ev.back().t_m + period(m.reference.omega()));
+            oem_error = write_oem(o, sc, m, ev, ev.back().t_m + period(m.reference.omega()));
         }
         j["truth_model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"drag", m.drag.has_value()}, {"rtol", m.rtol},
                             {"drift_revs", cs.drift_revs}, {"ok", tc->ok}};
@@ -434,6 +450,11 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     } else if (tc && !tc->ok) {
         out.answered = false;
         out.reason = tc->reason;
+    } else if (!oem_error.empty()) {
+        out.answered = false;
+        out.reason = oem_error;
+        j["reason"] = oem_error;
+        text += "  " + oem_error + "\n";
     }
     if (o.common.format() == Format::json) out.json = std::move(j);
     else out.text = std::move(text);

@@ -38,6 +38,10 @@ Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc_in) {
     Scenario sc = sc_in;
     if (o.samples) sc.errors.samples = *o.samples;
     if (o.seed) sc.errors.seed = *o.seed;
+    if (sc.throw_spec.dv && o.plan.empty())
+        throw InputError(sc.source + ": /throw/dv: error-budget budgets the throw aimed at the catcher between "
+                                     "t_e and t_m, not a given one; remove throw.dv, or fly it with truth or "
+                                     "exchange");
     const commands::PlannedTimes pt = commands::plan_times(sc, o.plan, o.te, o.tm);
     if (!pt.answered) return commands::unanswered(sc, pt.reason);
     const ThrowTimes t = pt.times;

@@ -177,9 +177,10 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     if (dv_given) {
         pt.times = resolve_throw_times(sc, o.te, o.tm);
         pt.source = o.dv.empty() ? "scenario (throw.dv)" : "options (--dv)";
-        if (pt.times.t_e < sc.problem.epoch)
-            throw InputError(fmt::format("--te: the truth model flies forward from the epoch {} s; "
-                                         "t_e = {} s is before it", sc.problem.epoch, pt.times.t_e));
+        if (pt.times.t_e < sc.problem.epoch) // before exchange(), which would propagate CW back
+            throw InputError(fmt::format("{}: the truth model flies forward from the epoch {} s; t_e = {} s is "
+                                         "before it", o.te ? std::string("--te") : sc.source + ": /throw/t_e",
+                                         sc.problem.epoch, pt.times.t_e));
         pt.exchange = exchange(sc.problem, pt.times.t_e, pt.times.t_m, *dv_given, R);
     } else {
         pt = commands::plan_times(sc, o.plan, o.te, o.tm);
@@ -188,8 +189,10 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     const ThrowTimes t = pt.times;
     const std::string& source = pt.source;
     if (t.t_e < sc.problem.epoch)
-        throw InputError(fmt::format("--te: the truth model flies forward from the epoch {} s; "
-                                     "t_e = {} s is before it", sc.problem.epoch, t.t_e));
+        throw InputError(fmt::format("{}: the truth model flies forward from the epoch {} s; t_e = {} s is before it",
+                                     o.te ? std::string("--te") : o.plan.empty() ? sc.source + ": /throw/t_e"
+                                                                                 : "--plan " + o.plan,
+                                     sc.problem.epoch, t.t_e));
     const ExchangeResult& ex = pt.exchange;
     Outcome out;
     out.warnings = sc.warnings;
@@ -208,7 +211,17 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     want.revs = revs;
     want.safety_revs = o.common.safety_revs;
     if (files && !o.retarget) with_files(want, t.t_m);
-    const TruthFlight f = fly_plan(m, sc.problem, plan, want);
+    auto fly_checked = [&](const TruthPlan& pl, const TruthOutputs& w) {
+        if (!dv_given) return fly_plan(m, sc.problem, pl, w);
+        try {
+            return fly_plan(m, sc.problem, pl, w);
+        } catch (const InputError& e) { // a given throw that takes a body out of the model
+            const Vec3 d = from_paper(*dv_given, sc.frame);
+            throw InputError(fmt::format("{} = ({}, {}, {}) m/s: {}", o.dv.empty() ? sc.source + ": /throw/dv" : "--dv",
+                                         d[0], d[1], d[2], e.what()));
+        }
+    };
+    const TruthFlight f = fly_checked(plan, want);
     const Shape cw_rel = shape(ex.relative);
     json j{{"scenario", sc.name}, {"frame", std::string(frame_name(sc.frame))},
            {"warnings", json::array()}};

@@ -228,7 +228,7 @@ class ClosestApproach : public FlightObserver {
     [[nodiscard]] double distance() const { return best_; }
 
   private:
-    void node(double t, const Inertial& rel);
+    void node(double t, const Inertial& x1);
     std::size_t a_, b_;
     double t0_, t1_;
     std::vector<double> times_;

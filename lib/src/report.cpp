@@ -593,10 +593,11 @@ std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
                               const std::vector<BodySample>& rows) {
     std::string out = fmt::format(
         "# massx trajectory of scenario {}; frame {}; units: t [s], position [m], velocity [m/s]\n"
-        "# events: throw t_e = {:.17g} s, catch t_m = {:.17g} s; body relative = thrower - catcher "
+        "# events: throw t_e = {:.17g} s, {} t_m = {:.17g} s; body relative = thrower - catcher "
         "after the exchange\n"
         "t,body,x,y,z,vx,vy,vz\n",
-        sc.name, frame_name(sc.frame), r.t_e, r.t_m);
+        sc.name, frame_name(sc.frame), r.t_e,
+        r.captured ? "catch" : "catch missed (the payload is lost; its rows end where it passes)", r.t_m);
     for (const BodySample& b : rows) {
         const State x = from_paper(b.state, sc.frame);
         out += fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", b.t,

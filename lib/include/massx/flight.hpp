@@ -117,8 +117,6 @@ class FlightSample {
     [[nodiscard]] const FlightState& state() const;
     /// Who holds body k (−1: nobody), without interpolating anything.
     [[nodiscard]] int aboard(std::size_t k) const { return state_.aboard[k]; }
-    /// Body k's state alone (its holder's when aboard).
-    [[nodiscard]] Inertial body(std::size_t k) const { return absolute(k); }
     /// Body k's state interpolated without its jerk (quintic): about 2e-3 m at 7e6 m and steps
     /// of T/40, enough for the axes and rate of its local frame, not for its position; cheap.
     [[nodiscard]] Inertial axes_of(std::size_t k) const;

@@ -9,7 +9,6 @@
 
 #include <array>
 #include <cmath>
-#include <string_view>
 
 namespace massx {
 
@@ -311,7 +310,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         if (!o.oem.empty())
             write_file_atomically(o.oem, render_oem(sc.name, trajectory_samples(written->trajectory),
                                                     sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
-        if (which == std::string_view("retargeted"))
+        if (retargeted)
             text += "  --trajectory and --oem: the retargeted flight\n";
     }
     if (o.common.format() == Format::json) out.json = std::move(j);

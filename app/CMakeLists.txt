@@ -1,5 +1,4 @@
 add_executable(massx main.cpp)
-target_link_libraries(massx PRIVATE massx_core CLI11::CLI11)
-target_compile_definitions(massx PRIVATE MASSX_VERSION="${PROJECT_VERSION}")
+target_link_libraries(massx PRIVATE massx_core)
 include(GNUInstallDirs)
 install(TARGETS massx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -28,13 +28,14 @@ add_library(massx_core
   src/commands/error_budget.cpp
   src/commands/truth.cpp
   src/commands/campaign.cpp
+  src/commands/sweep.cpp
   src/sweep.cpp
 )
 target_include_directories(massx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(massx_core PUBLIC cxx_std_20)
 target_link_libraries(massx_core
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11 Boost::headers
-  PRIVATE NLopt::nlopt fmt::fmt)
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
+  PRIVATE NLopt::nlopt fmt::fmt CLI11::CLI11)
 if(MASSX_BUILD_PYTHON)
   # linked into the Python extension, a shared object
   set_target_properties(massx_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

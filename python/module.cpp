@@ -147,40 +147,65 @@ struct TempFile {
     ~TempFile() { std::remove(path.c_str()); }
 };
 
-/// A keyword argument as the command line's word: strings as they are, integers in full,
-/// other numbers as Python's repr of the float (which reads back to the same double).
-std::string word(const py::handle& v) {
-    if (py::isinstance<py::str>(v)) return v.cast<std::string>();
-    if (PyBool_Check(v.ptr())) return v.cast<bool>() ? "true" : "false";
-    if (py::hasattr(v, "__index__")) return py::str(py::int_(py::reinterpret_borrow<py::object>(v)));
-    if (py::hasattr(v, "__float__")) return py::repr(py::float_(py::reinterpret_borrow<py::object>(v)));
-    return py::str(v);
+// ---------------------------------------------------------------------------------------------
+// Keyword arguments into the subcommands' typed options (commands.hpp), checked with the rules
+// the command line declares (massx::check): the same defaults, the same values refused in the
+// same words. A value of the wrong type is refused naming the option as the command line does.
+
+[[noreturn]] void wrong_type(const char* option, const char* what, const py::handle& v) {
+    throw massx::InputError(std::string(option) + ": must be " + what + ", got " +
+                            py::repr(v).cast<std::string>());
 }
 
-struct Words {
-    std::vector<std::string> w;
-    explicit Words(std::initializer_list<std::string> first) : w(first) {}
-    Words& option(const char* name, const py::object& v) {
-        if (!v.is_none()) {
-            w.emplace_back(name);
-            w.push_back(word(v));
-        }
-        return *this;
+/// A number (int or float, not bool or str).
+double number(const char* option, const py::handle& v) {
+    if (PyBool_Check(v.ptr()) || py::isinstance<py::str>(v) || !PyNumber_Check(v.ptr()))
+        throw massx::InputError(std::string(option) + ": not a number: " + py::str(v).cast<std::string>());
+    return py::float_(py::reinterpret_borrow<py::object>(v)).cast<double>();
+}
+
+std::optional<double> opt_number(const char* option, const py::object& v) {
+    if (v.is_none()) return std::nullopt;
+    return number(option, v);
+}
+
+/// An integer of type T (None: nullopt); `ranged`: refused, as the command line refuses it,
+/// outside the option's range (integer_option_message) before it is narrowed to T.
+template <class T> std::optional<T> opt_count(const char* option, const py::object& v, bool ranged = true) {
+    if (v.is_none()) return std::nullopt;
+    if (PyBool_Check(v.ptr()) || !py::isinstance<py::int_>(v)) wrong_type(option, "an integer", v);
+    if (ranged) {
+        const auto x = static_cast<long double>(py::float_(v).cast<double>());
+        const std::string m = massx::integer_option_message(option, x, py::str(v).cast<std::string>());
+        if (!m.empty()) throw massx::InputError(std::string(option) + ": " + m);
     }
-    /// name followed by the three components of a sequence (None: nothing).
-    Words& vector3(const char* name, const py::object& v) {
-        if (v.is_none()) return *this;
-        if (!py::isinstance<py::sequence>(v) || py::isinstance<py::str>(v) || py::len(v) != 3)
-            throw massx::InputError(std::string(name) + ": needs three components [vx, vy, vz] (m/s)");
-        w.emplace_back(name);
-        for (const py::handle x : v) w.push_back(word(x));
-        return *this;
+    try {
+        return v.cast<T>();
+    } catch (const py::cast_error&) {
+        wrong_type(option, std::is_signed_v<T> ? "an integer in range" : "a non-negative integer", v);
     }
-    Words& flag(const char* name, bool on) {
-        if (on) w.emplace_back(name);
-        return *this;
-    }
-};
+}
+
+std::string text(const char* option, const py::object& v) {
+    if (!py::isinstance<py::str>(v)) wrong_type(option, "a string", v);
+    return v.cast<std::string>();
+}
+
+std::string opt_text(const char* option, const py::object& v) { return v.is_none() ? "" : text(option, v); }
+
+/// A sequence of three numbers (None: empty).
+std::vector<double> vector3(const char* option, const py::object& v) {
+    if (v.is_none()) return {};
+    if (!py::isinstance<py::sequence>(v) || py::isinstance<py::str>(v) || py::len(v) != 3)
+        throw massx::InputError(std::string(option) + ": needs three components [vx, vy, vz] (m/s)");
+    std::vector<double> out;
+    for (const py::handle x : v) out.push_back(number(option, x));
+    return out;
+}
+
+void safety_revs(massx::CommonOptions& c, const py::object& v) {
+    if (!v.is_none()) c.safety_revs = number("--safety-revs", v);
+}
 
 [[noreturn]] void raise_no_answer(const std::string& reason, const py::object& report) {
     const py::object cls = py::module_::import("massx").attr("NoAnswer");
@@ -189,18 +214,12 @@ struct Words {
     throw py::error_already_set();
 }
 
-/// Runs one subcommand given by its words on a scenario, as `massx WORDS SCENARIO --json`.
+/// Runs the command on checked options and a scenario, as `massx SUBCOMMAND SCENARIO --json`.
 /// `trajectory`: None, a file name (written as --trajectory writes it) or True (read back into
 /// the report's "trajectory" key as NumPy arrays).
-py::object run(const PyScenario& s, const Words& words, const py::object& trajectory = py::none()) {
-    massx::CommandOptions o;
-    try {
-        o = massx::parse_command_words(words.w, cores());
-    } catch (const CLI::ParseError& e) {
-        throw massx::InputError(e.what()); // the line the CLI prints
-    }
-    // the options of the subcommand given (common() names it)
-    auto& common = const_cast<massx::CommonOptions&>(std::as_const(o).common());
+py::object run(const PyScenario& s, const massx::Command& c, massx::CommandArgs& o,
+               const py::object& trajectory = py::none()) {
+    massx::CommonOptions& common = o.common;
     common.json = true;
     std::optional<TempFile> tmp;
     if (py::isinstance<py::bool_>(trajectory)) {
@@ -214,10 +233,10 @@ py::object run(const PyScenario& s, const Words& words, const py::object& trajec
     massx::Outcome out;
     {
         const py::gil_scoped_release free;
-        out = massx::run_command(o, s.sc);
+        out = massx::run_command(c, o, &s.sc);
     }
     py::object report = out.json.is_null() ? py::object(py::none()) : to_python(out.json);
-    if (o.name == "propagate" && out.json.contains("states"))
+    if (&c == &massx::propagate_command && out.json.contains("states"))
         report["states"] = states_arrays(out.json["states"]);
     if (!out.answered) raise_no_answer(out.reason, report);
     if (tmp) report["trajectory"] = read_trajectory(tmp->path);
@@ -369,9 +388,8 @@ py::object throw_dv(const py::object& scenario, const py::object& t_e, const py:
         const py::gil_scoped_release free;
         const massx::ExchangeProblem& p = sc.problem;
         for (py::ssize_t i = 0; i < te.size(); ++i) {
-            // as massx::exchange() throws (exchange.cpp), in the scenario's frame (report.cpp)
-            const massx::ThrowSolution s = massx::solve_throw(
-                massx::thrower_state(p, e[i]), massx::catcher_state(p, e[i]), m[i] - e[i], p.omega);
+            // the library's own throw, in the scenario's frame (report.cpp)
+            const massx::ThrowSolution s = massx::aimed_throw(p, e[i], m[i]);
             st[i] = static_cast<std::int8_t>(s.status);
             Eigen::Map<massx::Vec3>(o + 3 * i) =
                 s.status == massx::ThrowStatus::ok ? massx::from_paper(s.dv, sc.frame)
@@ -434,13 +452,13 @@ py::object sweep(const py::object& grid, const py::object& jobs, const py::objec
 std::vector<double> library_seconds(const py::object& scenario, const std::vector<std::string>& words,
                                     int repeats, bool parse) {
     const massx::Scenario& sc = scenario_of(scenario).sc;
-    massx::CommandOptions o = massx::parse_command_words(words, cores());
+    massx::Invocation o = massx::parse_command_words(words, cores());
     std::vector<double> out;
     const py::gil_scoped_release free;
     for (int i = 0; i < repeats; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         if (parse) o = massx::parse_command_words(words, cores());
-        const_cast<massx::CommonOptions&>(std::as_const(o).common()).json = true;
+        o.args->common.json = true;
         const massx::Outcome r = massx::run_command(o, sc);
         out.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         if (r.json.is_null()) throw std::logic_error("massx._library_seconds: no report");
@@ -513,7 +531,12 @@ Immutable: change its dict and read it again, Scenario.from_dict(d).)")
     m.def(
         "propagate",
         [](const py::object& sc, const py::object& body, const py::object& to, const py::object& step) {
-            return run(scenario_of(sc), Words{"propagate"}.option("--body", body).option("--to", to).option("--step", step));
+            massx::PropagateOptions o;
+            if (!body.is_none()) o.body = text("--body", body);
+            o.to = opt_number("--to", to);
+            o.step = opt_number("--step", step);
+            massx::check(o);
+            return run(scenario_of(sc), massx::propagate_command, o);
         },
         py::arg("scenario"), py::kw_only(), py::arg("body") = none, py::arg("to") = none, py::arg("step") = none,
         R"(massx propagate: one satellite's CW orbit, sampled (paper 1.1).
@@ -525,14 +548,14 @@ frame, m), A, B (m), phi, psi (rad), drift_per_rev (m), and "states" as NumPy ar
     m.def(
         "exchange",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& trajectory,
-           const py::object& safety_revs, const py::object& dv) {
-            return run(scenario_of(sc),
-                       Words{"exchange"}
-                           .option("--te", te)
-                           .option("--tm", tm)
-                           .option("--safety-revs", safety_revs)
-                           .vector3("--dv", dv),
-                       trajectory);
+           const py::object& sr, const py::object& dv) {
+            massx::ExchangeOptions o;
+            o.te = opt_number("--te", te);
+            o.tm = opt_number("--tm", tm);
+            safety_revs(o.common, sr);
+            o.dv = vector3("--dv", dv);
+            massx::check(o);
+            return run(scenario_of(sc), massx::exchange_command, o, trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none,
         py::arg("trajectory") = none, py::arg("safety_revs") = none, py::arg("dv") = none,
@@ -549,15 +572,15 @@ revolutions after the catch (default 10). Raises NoAnswer when no throw reaches 
     m.def(
         "solve_drift_stop",
         [](const py::object& sc, const py::object& roots, const py::object& window, const py::object& te,
-           bool both_closed, const py::object& trajectory, const py::object& safety_revs) {
-            return run(scenario_of(sc),
-                       Words{"solve-drift-stop"}
-                           .option("--roots", roots)
-                           .option("--window", window)
-                           .option("--te", te)
-                           .flag("--both-closed", both_closed)
-                           .option("--safety-revs", safety_revs),
-                       trajectory);
+           bool both_closed, const py::object& trajectory, const py::object& sr) {
+            massx::DriftStopCommandOptions o;
+            o.roots = opt_count<std::size_t>("--roots", roots).value_or(o.roots);
+            o.window = opt_number("--window", window);
+            o.te = opt_number("--te", te);
+            o.both_closed = both_closed;
+            safety_revs(o.common, sr);
+            massx::check(o);
+            return run(scenario_of(sc), massx::drift_stop_command, o, trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("roots") = none, py::arg("window") = none,
         py::arg("te") = none, py::arg("both_closed") = false, py::arg("trajectory") = none,
@@ -571,8 +594,12 @@ safety_revs as for exchange (trajectory: the first root).)");
     m.def(
         "optimize",
         [](const py::object& sc, const std::string& objective, const py::object& trajectory,
-           const py::object& safety_revs) {
-            return run(scenario_of(sc), Words{"optimize", objective}.option("--safety-revs", safety_revs), trajectory);
+           const py::object& sr) {
+            massx::OptimizeOptions o;
+            o.objective = objective;
+            safety_revs(o.common, sr);
+            massx::check(o);
+            return run(scenario_of(sc), massx::optimize_command, o, trajectory);
         },
         py::arg("scenario"), py::arg("objective"), py::kw_only(), py::arg("trajectory") = none,
         py::arg("safety_revs") = none,
@@ -585,13 +612,15 @@ trajectory and safety_revs as for exchange. Releases the GIL.)");
         "error_budget",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
            const py::object& samples, const py::object& seed, const py::object& threads) {
-            return run(scenario_of(sc), Words{"error-budget"}
-                                             .option("--te", te)
-                                             .option("--tm", tm)
-                                             .option("--plan", plan)
-                                             .option("--samples", samples)
-                                             .option("--seed", seed)
-                                             .option("--threads", threads));
+            massx::ErrorBudgetOptions o;
+            o.te = opt_number("--te", te);
+            o.tm = opt_number("--tm", tm);
+            o.plan = opt_text("--plan", plan);
+            o.samples = opt_count<std::uint64_t>("--samples", samples);
+            o.seed = opt_count<std::uint64_t>("--seed", seed, false);
+            o.threads = opt_count<unsigned>("--threads", threads).value_or(cores());
+            massx::check(o);
+            return run(scenario_of(sc), massx::error_budget_command, o);
         },
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none, py::arg("plan") = none,
         py::arg("samples") = none, py::arg("seed") = none, py::arg("threads") = none,
@@ -605,19 +634,19 @@ in m/s and s, capture probability). Releases the GIL.)");
         "truth",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
            const py::object& gravity, bool retarget, const py::object& revs, const py::object& trajectory,
-           const py::object& oem, const py::object& safety_revs, const py::object& dv) {
-            return run(scenario_of(sc),
-                       Words{"truth"}
-                           .option("--te", te)
-                           .option("--tm", tm)
-                           .vector3("--dv", dv)
-                           .option("--plan", plan)
-                           .option("--gravity", gravity)
-                           .flag("--retarget", retarget)
-                           .option("--revs", revs)
-                           .option("--oem", oem)
-                           .option("--safety-revs", safety_revs),
-                       trajectory);
+           const py::object& oem, const py::object& sr, const py::object& dv) {
+            massx::TruthOptions o;
+            o.te = opt_number("--te", te);
+            o.tm = opt_number("--tm", tm);
+            o.dv = vector3("--dv", dv);
+            o.plan = opt_text("--plan", plan);
+            o.gravity = opt_text("--gravity", gravity);
+            o.retarget = retarget;
+            o.revs = opt_count<int>("--revs", revs);
+            if (!oem.is_none()) o.common.oem = py::str(oem);
+            safety_revs(o.common, sr);
+            massx::check(o);
+            return run(scenario_of(sc), massx::truth_command, o, trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none, py::arg("plan") = none,
         py::arg("gravity") = none, py::arg("retarget") = false, py::arg("revs") = none,
@@ -634,7 +663,8 @@ of the flight the files show (the retarget's with retarget=True). trajectory as 
     m.def(
         "campaign",
         [](const py::object& sc, const py::object& trajectory) {
-            return run(scenario_of(sc), Words{"campaign"}, trajectory);
+            massx::CampaignOptions o;
+            return run(scenario_of(sc), massx::campaign_command, o, trajectory);
         },
         py::arg("scenario"), py::kw_only(), py::arg("trajectory") = none,
         R"(massx campaign: a sequence of exchanges, the scenario's campaign block (docs/campaign.md).
@@ -675,6 +705,14 @@ broadcast together), eq. (8): an array of shape broadcast(t_e, t_m).shape + (3,)
 scenario's frame, element by element exchange()'s throw.dv; NaN where no throw reaches the
 catcher. status=True also returns an int8 array: 0 ok, 1 nonpositive_flight_time,
 2 in_plane_singular, 3 out_of_plane_singular (massx.THROW_STATUS names them).)");
+    m.def(
+        "_commands",
+        [] {
+            py::list l;
+            for (const massx::Command* c : massx::command_table()) l.append(py::str(std::string(c->name)));
+            return l;
+        },
+        "The command table's names, in order (for the tests: each has a function here).");
     m.def("_library_seconds", &library_seconds, py::arg("scenario"), py::arg("words"), py::arg("repeats"), py::arg("parse") = false,
           "For bench/python_bench.py: seconds of each library call run_command(words) in C++.");
     m.attr("THROW_STATUS") = py::make_tuple("ok", "nonpositive_flight_time", "in_plane_singular", "out_of_plane_singular");

@@ -64,6 +64,8 @@ for c in "${cases[@]}"; do
     args=$(echo $c | sed "s#@#$d/#g; s#configs/#$PWD/configs/#g; s#tests/data#$PWD/tests/data#g")
     # shellcheck disable=SC2086
     (cd "$d" && timeout 300 "$bin" $args >"$d/stdout" 2>"$d/stderr"; echo $? >"$d/rc")
+    # the sweep's summary line ends with its running time
+    sed -i -E 's/^(massx sweep: .* errors, )[0-9.e+-]+ s$/\1(time) s/' "$d/stderr"
     mv "$d" "$work/$side/$n"
   done
   if ! diff -r -q "$work/old/$n" "$work/new/$n" >/dev/null; then

@@ -208,6 +208,25 @@ void finish_exchange(const ExchangeProblem& p, ExchangeResult& r) {
 
 } // namespace
 
+namespace {
+
+/// aimed_throw from the thrower's state at t_e.
+ThrowSolution aimed_throw(const ExchangeProblem& p, double t_e, double t_m, const State& thrower_at_te) {
+    const State catcher_at_te = catcher_state(p, t_e);
+    check_domain(thrower_at_te, t_e, "thrower");
+    check_domain(catcher_at_te, t_e, "catcher");
+    check_domain(catcher_state(p, t_m), t_m, "catcher");
+    return solve_throw(thrower_at_te, catcher_at_te, t_m - t_e, p.omega);
+}
+
+} // namespace
+
+ThrowSolution aimed_throw(const ExchangeProblem& p, double t_e, double t_m) {
+    if (!std::isfinite(t_e) || !std::isfinite(t_m))
+        throw std::invalid_argument("aimed_throw: t_e and t_m must be finite");
+    return aimed_throw(p, t_e, t_m, thrower_state(p, t_e));
+}
+
 ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m) {
     validate(p);
     if (!std::isfinite(t_e) || !std::isfinite(t_m))
@@ -216,11 +235,7 @@ ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m) {
     r.t_e = t_e;
     r.t_m = t_m;
     r.thrower_before = thrower_state(p, t_e);
-    const State catcher_at_te = catcher_state(p, t_e);
-    check_domain(r.thrower_before, t_e, "thrower");
-    check_domain(catcher_at_te, t_e, "catcher");
-    check_domain(catcher_state(p, t_m), t_m, "catcher");
-    r.thrown = solve_throw(r.thrower_before, catcher_at_te, t_m - t_e, p.omega);
+    r.thrown = aimed_throw(p, t_e, t_m, r.thrower_before);
     if (!r.ok()) return r;
     finish_exchange(p, r);
     return r;

@@ -185,24 +185,22 @@ std::string grid_identity(const SweepGrid& g) {
 
 } // namespace
 
-CommandOptions parse_command(const std::vector<std::string>& words, const std::string& source) {
-    CommandOptions o;
+Invocation parse_command(const std::vector<std::string>& words, const std::string& source) {
+    Invocation o;
     try {
         // the command line's own declarations; Monte Carlo threads default to 1 (the sweep runs
         // points in parallel, and the numbers do not depend on the thread count)
         o = parse_command_words(words, 1, "(each point's scenario)");
-    } catch (const CLI::ParseError& e) {
+    } catch (const UsageError& e) {
         fail(source, "/command", std::string("not a massx command: ") + e.what());
     }
-    const CommonOptions& c = o.common();
-    if (c.json || c.csv || !c.trajectory.empty() || !o.truth.oem.empty() || !o.campaign.oem.empty())
+    const CommonOptions& c = o.args->common;
+    if (c.json || c.csv || !c.trajectory.empty() || !c.oem.empty())
         fail(source, "/command",
              "--json, --csv, --trajectory and --oem do not apply to a sweep (rows are JSON or CSV by "
              "\"format\"; trajectories come from the subcommand itself)");
     // every point answers in JSON
-    o.propagate.common.json = o.exchange.common.json = o.drift_stop.common.json =
-        o.optimize.common.json = o.error_budget.common.json = o.truth.common.json =
-            o.campaign.common.json = true;
+    o.args->common.json = true;
     return o;
 }
 
@@ -299,71 +297,9 @@ std::vector<std::pair<std::string, double>> point_values(const SweepGrid& g, std
 
 namespace {
 
-/// The results columns of each subcommand: a name and the JSON pointer into the command's own
-/// JSON report (README "sweep"): the row's results are exactly those values of that report.
-const std::vector<std::pair<std::string, std::string>>& result_columns(const std::string& sub) {
-    // the throw, each satellite's own velocity change and the safety minima of an exchange
-    // whose report is at `at`
-    auto exchange_columns = [](const std::string& at, const std::string& safety_at) {
-        return std::vector<std::pair<std::string, std::string>>{
-            {"dv", at + "/dv"},
-            {"thrower_dv_norm", at + "/thrower_dv_norm"},
-            {"catcher_dv_norm", at + "/catcher_dv_norm"},
-            {"min_distance", safety_at + "/safety/min_distance/distance"},
-            {"min_radial_cross_track", safety_at + "/safety/passive/min_radial_cross_track/distance"}};
-    };
-    auto with = [](std::vector<std::pair<std::string, std::string>> a,
-                   const std::vector<std::pair<std::string, std::string>>& b) {
-        a.insert(a.end(), b.begin(), b.end());
-        return a;
-    };
-    static const std::vector<std::pair<std::string, std::string>> optimize = with(
-        {{"t_e", "/best/t_e"}, {"t_m", "/best/t_m"}, {"flight_time", "/best/flight_time"},
-         {"dv_norm", "/best/dv_norm"}, {"value", "/best/value"}, {"active_bounds", "/best/active_bounds"}},
-        exchange_columns("/best", "/best"));
-    static const std::vector<std::pair<std::string, std::string>> drift_stop = with(
-        {{"t_e", "/solutions/0/t_e"}, {"t_m", "/solutions/0/t_m"},
-         {"flight_time", "/solutions/0/flight_time"}, {"dv_norm", "/solutions/0/dv_norm"},
-         {"relative_A", "/solutions/0/after/relative/A"}, {"relative_B", "/solutions/0/after/relative/B"}},
-        exchange_columns("/solutions/0", "/solutions/0"));
-    static const std::vector<std::pair<std::string, std::string>> exchange = with(
-        {{"dv_norm", "/throw/dv_norm"}, {"relative_C1", "/after/relative/C/0"},
-         {"relative_A", "/after/relative/A"}, {"relative_B", "/after/relative/B"},
-         {"drift_per_rev", "/after/relative/drift_per_rev"}},
-        exchange_columns("/throw", ""));
-    static const std::vector<std::pair<std::string, std::string>> error_budget{
-        {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"},
-        {"timing_max_error_linear", "/timing/max_error_linear"},
-        {"velocity_worst_direction_bound", "/velocity/worst_direction_bound"},
-        {"offcenter_max_drift_per_rev", "/offcenter/max_drift_per_rev"},
-        {"capture_probability", "/monte_carlo/capture_probability"}};
-    static const std::vector<std::pair<std::string, std::string>> propagate{
-        {"C1", "/C/0"}, {"A", "/A"}, {"B", "/B"}, {"drift_per_rev", "/drift_per_rev"}};
-    static const std::vector<std::pair<std::string, std::string>> truth{
-        {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"}, {"truth_miss_norm", "/truth/miss_norm"},
-        {"truth_drift_per_rev", "/truth/drift_per_rev"}, {"truth_captured", "/truth/captured"},
-        {"retarget_status", "/retarget/status"}, {"retarget_t_m", "/retarget/t_m"},
-        {"retarget_dv_change_norm", "/retarget/dv_change_norm"},
-        {"retarget_miss_norm", "/retarget/miss_norm"},
-        {"retarget_drift_per_rev", "/retarget/drift_per_rev"},
-        {"min_distance", "/safety/min_distance/distance"},
-        {"min_radial_cross_track", "/safety/passive/min_radial_cross_track/distance"}};
-    static const std::vector<std::pair<std::string, std::string>> campaign{
-        {"met", "/met"}, {"total_dv", "/total_dv"}, {"final_A", "/final/A"}, {"final_B", "/final/B"},
-        {"final_drift_per_rev", "/final/drift_per_rev"}, {"t_e_1", "/sequence/0/t_e"},
-        {"t_m_1", "/sequence/0/t_m"}, {"t_e_2", "/sequence/1/t_e"}, {"t_m_2", "/sequence/1/t_m"}};
-    if (sub == "campaign") return campaign;
-    if (sub == "truth") return truth;
-    if (sub == "optimize") return optimize;
-    if (sub == "solve-drift-stop") return drift_stop;
-    if (sub == "exchange") return exchange;
-    if (sub == "propagate") return propagate;
-    return error_budget;
-}
-
 std::vector<std::string> result_keys(const SweepGrid& g) {
     std::vector<std::string> k;
-    for (const auto& [name, ptr] : result_columns(g.options.name)) k.push_back(name);
+    for (const SweepColumn& c : g.options.command->columns) k.emplace_back(c.name);
     return k;
 }
 
@@ -382,9 +318,9 @@ void compute(const SweepGrid& g, const Scenario& sc, json& row) {
     }
     if (o.answered) {
         json r = json::object();
-        for (const auto& [name, ptr] : result_columns(g.options.name)) {
-            const json::json_pointer jp(ptr);
-            if (o.json.contains(jp)) r[name] = o.json.at(jp);
+        for (const SweepColumn& c : g.options.command->columns) {
+            const json::json_pointer jp{std::string(c.pointer)};
+            if (o.json.contains(jp)) r[std::string(c.name)] = o.json.at(jp);
         }
         row["results"] = std::move(r);
     }

@@ -65,8 +65,23 @@ def call_from_words(words, scenario):
     while rest:
         w = rest.pop(0)
         key = w[2:].replace("-", "_")
-        kwargs[key] = True if w in flags else rest.pop(0)
+        if w in flags:
+            kwargs[key] = True
+        elif w == "--dv":
+            kwargs[key] = [typed(rest.pop(0)) for _ in range(3)]
+        else:
+            kwargs[key] = typed(rest.pop(0))
     return FUNCTIONS[sub](scenario, *args, **kwargs)
+
+
+def typed(word):
+    """A CLI word as the typed Python value a caller passes: int, float or str."""
+    for kind in (int, float):
+        try:
+            return kind(word)
+        except ValueError:
+            pass
+    return word
 
 
 def cli_argv(words, scenario_path):
@@ -123,6 +138,20 @@ def test_every_subcommand_is_compared():
     help_text = cli("--help").stdout
     for name in FUNCTIONS:
         assert name in help_text
+
+
+def test_every_command_of_the_table_has_a_function():
+    """The command table is the list: each of its commands is a function here, and the sweep
+    refuses a name that is not in it."""
+    names = massx._commands()
+    assert "sweep" in names and len(names) == len(set(names)) == len(FUNCTIONS) + 1
+    for name in names:
+        assert callable(getattr(massx, name.replace("-", "_"))), name
+    assert set(names) - {"sweep"} == set(FUNCTIONS)
+    grid = {"base": os.path.join(ROOT, "configs", "paper-3.json"), "command": ["exchang"],
+            "axes": [{"pointer": "/payload/mass", "values": [0.5]}]}
+    with pytest.raises(massx.InputError, match="not a massx command"):
+        massx.sweep(grid)
 
 
 def test_option_errors_are_the_clis():

@@ -1,21 +1,29 @@
 #pragma once
-/// The subcommands as values, shared by the command line (app/main.cpp) and the sweep.
+/// The subcommands as values: one table, iterated by the command line (app/main.cpp), the
+/// sweep and the Python module.
 ///
-/// Each subcommand has an options struct, a setup_* that declares it on a CLI11 app (options,
-/// defaults, validators) and a run_* that answers it for one scenario. The command line parses
-/// argv with these declarations; the sweep parses its grid's "command" words with the very same
-/// declarations and calls the same run_* on each point's scenario, so a point gives the answer
-/// the command line gives for that scenario (after CLI11's examples/subcom_in_files).
+/// Each subcommand is one `Command` (lib/src/commands/NAME.cpp): its name, what it does, a setup
+/// that declares its options on the command line (their defaults and validators), a run that
+/// answers it for one scenario, and the columns a sweep row takes from its JSON report. Its
+/// options are a typed struct deriving from CommandArgs, which Python fills from keyword
+/// arguments and checks with the same rules (check()). CLI11 stays inside the library: no public
+/// header includes it.
 
 #include "massx/report.hpp"
 
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
+
+namespace CLI {
+class App;
+} // namespace CLI
 
 namespace massx {
 
@@ -26,6 +34,7 @@ struct Outcome { // NOLINT(bugprone-exception-escape): ordered_json's implicit m
     nlohmann::ordered_json json;   ///< the JSON report (always built)
     std::string text;              ///< the text or CSV report (empty when json was asked for)
     std::vector<Warning> warnings; ///< also in json["warnings"]
+    std::string log; ///< lines for standard error after the warnings (the sweep's summary)
 };
 
 /// What every subcommand reading a scenario has.
@@ -34,6 +43,8 @@ struct CommonOptions {
     bool json = false;
     bool csv = false;          ///< propagate only
     std::string trajectory;    ///< --trajectory FILE.csv, where offered
+    std::string oem; ///< --oem FILE, where offered: the bodies' inertial motion, CCSDS OEM 2.0 (KVN)
+    bool progress = false; ///< a long run's progress on standard error (the command line, at a terminal)
     double safety_revs = default_safety_revs; ///< --safety-revs, where offered (safety.hpp)
     bool revs = false; ///< --show-revs: text times also in revolutions, angles also in degrees
     [[nodiscard]] Format format() const {
@@ -41,82 +52,153 @@ struct CommonOptions {
     }
 };
 
-struct PropagateOptions {
+/// The options of one subcommand: each subcommand's options struct derives from it.
+struct CommandArgs {
     CommonOptions common;
+    CommandArgs() = default;
+    CommandArgs(const CommandArgs&) = default;
+    CommandArgs(CommandArgs&&) = default;
+    CommandArgs& operator=(const CommandArgs&) = default;
+    CommandArgs& operator=(CommandArgs&&) = default;
+    virtual ~CommandArgs() = default;
+};
+
+struct PropagateOptions : CommandArgs {
     std::string body = "thrower";
     std::optional<double> to, step; ///< s
 };
 
-struct ExchangeOptions {
-    CommonOptions common;
+struct ExchangeOptions : CommandArgs {
     std::optional<double> te, tm; ///< s, absolute
     std::vector<double> dv; ///< --dv VX VY VZ: the throw as given (scenario frame, m/s); empty: aimed
 };
 
-struct DriftStopCommandOptions {
-    CommonOptions common;
+struct DriftStopCommandOptions : CommandArgs {
     std::size_t roots = 3;
     std::optional<double> window, te; ///< s
     bool both_closed = false;
 };
 
-struct OptimizeOptions {
-    CommonOptions common;
+struct OptimizeOptions : CommandArgs {
     std::string objective; ///< closest | min-dv | min-time
 };
 
-struct ErrorBudgetOptions {
-    CommonOptions common;
+struct ErrorBudgetOptions : CommandArgs {
     std::optional<double> te, tm;
     std::string plan; ///< empty: the scenario's or the options' times
     std::optional<std::uint64_t> samples, seed;
     unsigned threads = 1; ///< Monte Carlo threads: the numbers do not depend on it
 };
 
-struct TruthOptions {
-    CommonOptions common;
+struct TruthOptions : CommandArgs {
     std::optional<double> te, tm;
     std::string plan;    ///< empty: the scenario's or the options' times
     std::string gravity; ///< empty: the scenario's truth.gravity
     bool retarget = false;
     std::optional<int> revs;
-    std::string oem; ///< --oem FILE: the bodies' inertial motion, CCSDS OEM 2.0 (KVN)
     std::vector<double> dv; ///< --dv VX VY VZ: the throw flown as given (scenario frame, m/s); empty: aimed
 };
 
-struct CampaignOptions {
-    CommonOptions common;
-    std::string oem; ///< --oem FILE: the bodies' inertial motion in truth, CCSDS OEM 2.0 (KVN)
-    bool progress = false; ///< a keep's progress on standard error (the command line, at a terminal)
+struct CampaignOptions : CommandArgs {};
+
+/// `massx sweep GRID`: a grid of scenarios through one subcommand (sweep.hpp).
+struct SweepCommandOptions : CommandArgs {
+    std::string grid, out;
+    unsigned jobs = 1; ///< the command line: all cores
+    std::size_t shard = 0, shards = 1;
+    bool resume = false;
 };
 
-/// All the options of one invocation; `name` is the subcommand that was given.
-struct CommandOptions {
-    std::string name;
-    PropagateOptions propagate;
-    ExchangeOptions exchange;
-    DriftStopCommandOptions drift_stop;
-    OptimizeOptions optimize;
-    ErrorBudgetOptions error_budget;
-    TruthOptions truth;
-    CampaignOptions campaign;
-    [[nodiscard]] const CommonOptions& common() const;
+/// A sweep row's result column: its name and the JSON pointer into the command's own report.
+struct SweepColumn {
+    std::string_view name, pointer;
 };
 
-/// Declares the scenario subcommands (command_names()) on `app`, bound to `o` (which must outlive it).
-/// `threads_default` is --threads' default (the command line: the cores; the sweep: 1).
-void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default);
+/// One subcommand.
+struct Command {
+    std::string_view name;
+    /// false: the subcommand reads no scenario (sweep); run gets none.
+    bool reads_scenario = true;
+    /// Declares the subcommand on `app` with fresh options, returned; they are bound to `app`,
+    /// which must not outlive them. `threads_default` is the default of --threads where offered
+    /// (the command line: the cores; the sweep: 1).
+    std::unique_ptr<CommandArgs> (*setup)(CLI::App& app, unsigned threads_default) = nullptr;
+    /// Answers the options `setup` returned (or Python filled and checked) on a scenario.
+    Outcome (*run)(const CommandArgs& o, const Scenario* sc) = nullptr;
+    /// The results columns of a sweep row (README "sweep"); empty: not offered by the sweep.
+    std::span<const SweepColumn> columns;
+};
+
+/// The subcommands, in the order of --help.
+[[nodiscard]] std::span<const Command* const> command_table();
+
+/// The subcommand named `name`, or nullptr (no name is matched anywhere else).
+[[nodiscard]] const Command* find_command(std::string_view name);
+
+/// The names of the subcommands that take a scenario, in order.
+[[nodiscard]] const std::vector<std::string>& command_names();
+
+// The table's entries (lib/src/commands/NAME.cpp).
+extern const Command propagate_command;
+extern const Command exchange_command;
+extern const Command drift_stop_command;
+extern const Command optimize_command;
+extern const Command error_budget_command;
+extern const Command truth_command;
+extern const Command campaign_command;
+extern const Command sweep_command;
+
+/// One invocation: a command and its options.
+struct Invocation {
+    const Command* command = nullptr;
+    std::shared_ptr<CommandArgs> args;
+};
+
+/// A usage error, in CLI11's words (an unknown option, a value its validator refuses).
+class UsageError : public InputError {
+public:
+    using InputError::InputError;
+};
+
+/// What a command line asks for: an invocation to run, or (exit >= 0) text to print and an
+/// exit code (--help, --version: 0 on standard output; a usage error: 2 on standard error).
+struct CommandLine {
+    int exit = -1;
+    std::string out, err;
+    Invocation invocation;
+};
+
+/// Parses argv with the table's declarations. An unknown subcommand gets the nearest name.
+[[nodiscard]] CommandLine parse_command_line(int argc, const char* const* argv,
+                                             unsigned threads_default);
 
 /// Parses one subcommand's words as the command line does, without the scenario (e.g.
 /// {"error-budget", "--plan", "min-dv"}: the scenario positional gets `placeholder`, last), with
-/// setup_commands' declarations, defaults and validators. Throws CLI::ParseError as CLI11 words
-/// it. Shared by the sweep (a grid's "command") and the Python module (keyword arguments).
-[[nodiscard]] CommandOptions parse_command_words(const std::vector<std::string>& words,
-                                                 unsigned threads_default,
-                                                 const std::string& placeholder = "(the scenario)");
+/// the same declarations, defaults and validators. Throws UsageError in CLI11's words. For the
+/// sweep (a grid's "command").
+[[nodiscard]] Invocation parse_command_words(const std::vector<std::string>& words,
+                                             unsigned threads_default,
+                                             const std::string& placeholder = "(the scenario)");
 
-/// The subcommands that take a scenario, in order.
-[[nodiscard]] const std::vector<std::string>& command_names();
+/// Runs the command on its options and a scenario (nullptr for a command that reads none).
+[[nodiscard]] Outcome run_command(const Command& c, const CommandArgs& o, const Scenario* sc);
+[[nodiscard]] Outcome run_command(const Invocation& i, const Scenario& sc);
+
+// Each subcommand's options checked with the rules its command line declares (the same values
+// refused with the same words): for Python, which fills the structs from keyword arguments.
+// Throws InputError naming the option.
+void check(const PropagateOptions& o);
+void check(const ExchangeOptions& o);
+void check(const DriftStopCommandOptions& o);
+void check(const OptimizeOptions& o);
+void check(const ErrorBudgetOptions& o);
+void check(const TruthOptions& o);
+
+/// The words the command line refuses an integer option's value with (--roots, --samples,
+/// --threads, --revs: "Value -1 not in range 1 to 1000"), or "" when `value` is within its
+/// range: for Python, whose integers may be negative or beyond the option's type.
+[[nodiscard]] std::string integer_option_message(std::string_view option, long double value,
+                                                 const std::string& shown);
 
 [[nodiscard]] Outcome run_propagate(const PropagateOptions& o, const Scenario& sc);
 [[nodiscard]] Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc);
@@ -134,14 +216,6 @@ void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default);
 /// reference orbit lies below the Earth's surface.
 [[nodiscard]] TruthModel truth_model(const Scenario& sc, const std::string& gravity = "");
 
-/// Runs the subcommand o.name on sc.
-[[nodiscard]] Outcome run_command(const CommandOptions& o, const Scenario& sc);
-
-/// CLI11 validator: a finite number (CLI11 2.1.2's PositiveNumber and Range let NaN through).
-[[nodiscard]] const CLI::Validator& finite_number();
-
-/// CLI11 validator: a finite number > 0, with a message that says so (CLI11 2.1.2's
-/// PositiveNumber prints the whole range of a double).
-[[nodiscard]] const CLI::Validator& positive_number();
+[[nodiscard]] Outcome run_sweep_command(const SweepCommandOptions& o);
 
 } // namespace massx

@@ -126,6 +126,11 @@ struct ExchangeResult {
 /// std::invalid_argument when a satellite is farther than max_separation at t_e or t_m.
 [[nodiscard]] ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m);
 
+/// The throw of exchange(p, t_e, t_m) alone (the payload aimed at the catcher), with the same
+/// domain checks (InputError when a body is beyond where CW means anything); p is not
+/// validated (validate(p) once for many throws). For the vectorised throw_dv.
+[[nodiscard]] ThrowSolution aimed_throw(const ExchangeProblem& p, double t_e, double t_m);
+
 /// The exchange of a given throw: δv (paper frame, relative to the thrower) at t_e, no aiming.
 /// At t_m the payload is miss away from the catcher; within capture_radius it merges (as
 /// above, at the catcher's position), else it is lost and the catcher keeps its orbit

@@ -29,7 +29,7 @@ struct SweepGrid {
     std::string source;              ///< the grid file, for messages
     std::string base_text;           ///< the base scenario, JSON text
     std::vector<std::string> command; ///< subcommand and its arguments, as in the grid
-    CommandOptions options;           ///< those words parsed by the command line's declarations
+    Invocation options;               ///< those words parsed by the command line's declarations
     bool full_rows = false;           ///< "rows": "full": each row holds the whole JSON report
     std::string identity;             ///< hash of base, command, axes, rows and format: every
                                       ///< JSONL row carries it as "grid", so --resume knows it
@@ -40,8 +40,8 @@ struct SweepGrid {
 
 /// Parses a grid's command words (e.g. {"error-budget", "--plan", "min-dv"}) with the command
 /// line's own subcommand declarations; throws InputError naming `source` and /command.
-[[nodiscard]] CommandOptions parse_command(const std::vector<std::string>& words,
-                                           const std::string& source);
+[[nodiscard]] Invocation parse_command(const std::vector<std::string>& words,
+                                       const std::string& source);
 
 /// Reads and validates a grid file; throws InputError naming the field.
 [[nodiscard]] SweepGrid load_grid(const std::string& path);

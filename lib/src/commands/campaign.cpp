@@ -15,14 +15,14 @@ namespace massx {
 
 namespace commands {
 
-void setup_campaign(CLI::App& app, CampaignOptions& o) {
-    auto* c = app.add_subcommand(
+void declare_campaign(CLI::App& app, CampaignOptions& o, unsigned /*threads*/) {
+    auto* c = add_command(app, 
         "campaign", "A sequence of exchanges, the payload going back and forth: the campaign block's goal");
     add_common(*c, o.common, "Scenario file (JSON) with a campaign block");
     add_trajectory(*c, o.common,
                    "Write both satellites, the payload in flight and the relative motion from the "
                    "epoch to one period after the last catch (CSV, as for exchange)");
-    c->add_option("--oem", o.oem,
+    c->add_option("--oem", o.common.oem,
                   "Write the satellites' and the payload's inertial motion in the truth model (a keep, or "
                   "\"model\": \"truth\") as a CCSDS OEM 2.0 file (KVN, EME2000, UTC from epoch_utc, km and km/s)");
 }
@@ -124,7 +124,7 @@ std::string write_oem(const CampaignOptions& o, const Scenario& sc, const TruthM
             return fmt::format("--oem: flown again from the epoch, catch {} (t_m = {:.3f} s) misses by {:.3e} m, "
                                "beyond errors.capture_radius = {} m; no OEM written", i / 2 + 1, flown[i].event.t,
                                flown[i].miss_norm, sc.errors.capture_radius);
-    write_file_atomically(o.oem, render_oem(sc.name, rows, sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+    write_file_atomically(o.common.oem, render_oem(sc.name, rows, sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
     return {};
 }
 
@@ -134,7 +134,7 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
     k.capture_radius = sc.errors.capture_radius; // a catch merges within it (flight.hpp)
     const TruthModel m = truth_model(sc);
     KeepProgress progress;
-    if (o.progress)
+    if (o.common.progress)
         progress = [&, last = std::chrono::steady_clock::now()](double done, std::size_t n) mutable {
             const auto now = std::chrono::steady_clock::now();
             if (now - last < std::chrono::milliseconds(200) && done < k.duration) return;
@@ -166,7 +166,7 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
         write_file_atomically(o.common.trajectory, csv);
     }
     std::string oem_error;
-    if (!o.oem.empty()) {
+    if (!o.common.oem.empty()) {
         std::vector<TruthEvent> ev;
         for (const KeepExchange& x : r.exchanges) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
         oem_error = write_oem(o, sc, m, ev, r.end);
@@ -275,11 +275,11 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
                                      "limits; docs/campaign.md)");
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const CampaignSpec& cs = *sc.campaign;
-    if (!o.oem.empty()) {
+    if (!o.common.oem.empty()) {
         if (cs.model != "truth")
             throw InputError(sc.source + ": --oem: an OEM file holds inertial motion, which a reshape in CW does not "
                                          "have (\"model\": \"truth\" in the campaign block, or the goal keep)");
-        check_writable(o.oem);
+        check_writable(o.common.oem);
     }
     if (cs.keep) return run_keep(o, sc, cs);
     const ReshapeResult r = reshape(sc.problem, cs.target, cs.limits, cs.options);
@@ -368,7 +368,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
         }
         j["sequence"] = seq;
         j["total_dv"] = tc->total_dv;
-        if (!o.oem.empty() && tc->ok) {
+        if (!o.common.oem.empty() && tc->ok) {
             std::vector<TruthEvent> ev;
             for (const TruthCampaignStep& x : tc->steps) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
             oem_error = write_oem(o, sc, m, ev, ev.back().t_m + period(m.reference.omega()));
@@ -460,5 +460,17 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     else out.text = std::move(text);
     return out;
 }
+
+
+namespace {
+constexpr SweepColumn campaign_columns[] = {
+    {"met", "/met"}, {"total_dv", "/total_dv"}, {"final_A", "/final/A"}, {"final_B", "/final/B"},
+    {"final_drift_per_rev", "/final/drift_per_rev"}, {"t_e_1", "/sequence/0/t_e"},
+    {"t_m_1", "/sequence/0/t_m"}, {"t_e_2", "/sequence/1/t_e"}, {"t_m_2", "/sequence/1/t_m"}};
+} // namespace
+
+const Command campaign_command{
+    "campaign", true, commands::setup_of<CampaignOptions, commands::declare_campaign>,
+    commands::run_of<CampaignOptions, run_campaign>, campaign_columns};
 
 } // namespace massx

@@ -3,16 +3,26 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <sstream>
 
 namespace massx {
+
+namespace commands {
+
+std::string finite_message(double x, const std::string& shown) {
+    return std::isfinite(x) ? std::string() : "must be a finite number, got " + shown;
+}
+
+std::string positive_message(double x, const std::string& shown) {
+    return std::isfinite(x) && x > 0.0 ? std::string() : "must be a positive finite number, got " + shown;
+}
 
 const CLI::Validator& finite_number() {
     static const CLI::Validator v(
         [](std::string& s) -> std::string {
             double x = 0.0;
             if (!CLI::detail::lexical_cast(s, x)) return "not a number: " + s;
-            if (!std::isfinite(x)) return "must be a finite number, got " + s;
-            return {};
+            return finite_message(x, s);
         },
         "FINITE");
     return v;
@@ -22,70 +32,202 @@ const CLI::Validator& positive_number() {
     static const CLI::Validator v(
         [](std::string& s) -> std::string {
             double x = 0.0;
-            if (!CLI::detail::lexical_cast(s, x) || !std::isfinite(x) || !(x > 0.0))
-                return "must be a positive finite number, got " + s;
-            return {};
+            if (!CLI::detail::lexical_cast(s, x)) return positive_message(std::nan(""), s);
+            return positive_message(x, s);
         },
         "POSITIVE");
     return v;
 }
 
-const CommonOptions& CommandOptions::common() const {
-    if (name == "propagate") return propagate.common;
-    if (name == "exchange") return exchange.common;
-    if (name == "solve-drift-stop") return drift_stop.common;
-    if (name == "optimize") return optimize.common;
-    if (name == "truth") return truth.common;
-    if (name == "campaign") return campaign.common;
-    return error_budget.common;
+std::string ChoiceRule::message(const std::string& x) const {
+    for (const auto& n : names)
+        if (n == x) return {};
+    std::string set = "{";
+    for (std::size_t i = 0; i < names.size(); ++i) set += (i > 0 ? "," : "") + names[i];
+    return x + " not in " + set + "}";
+}
+
+void refuse(std::string_view option, const std::string& message) {
+    if (!message.empty()) throw InputError(std::string(option) + ": " + message);
+}
+
+const ChoiceRule& plan_rule() {
+    static const ChoiceRule r{{"drift-stop", "closest", "min-dv", "min-time"}};
+    return r;
+}
+
+const RangeRule<double>& safety_revs_rule() {
+    static const RangeRule<double> r{0.0, max_safety_revs};
+    return r;
+}
+
+const RangeRule<std::size_t>& roots_rule() {
+    static const RangeRule<std::size_t> r{1, 1000};
+    return r;
+}
+
+const RangeRule<std::uint64_t>& samples_rule() {
+    static const RangeRule<std::uint64_t> r{1, monte_carlo_max_samples};
+    return r;
+}
+
+const RangeRule<unsigned>& threads_rule() {
+    static const RangeRule<unsigned> r{1U, 64U};
+    return r;
+}
+
+const RangeRule<int>& revs_rule() {
+    static const RangeRule<int> r{1, max_truth_revs};
+    return r;
+}
+
+void check_common(const CommonOptions& c) {
+    refuse("--safety-revs", positive_message(c.safety_revs, shown(c.safety_revs)));
+    refuse("--safety-revs", safety_revs_rule().message(c.safety_revs, shown(c.safety_revs)));
+}
+
+void check_time(std::string_view option, const std::optional<double>& t) {
+    if (t) refuse(option, finite_message(*t, shown(*t)));
+}
+
+CLI::App* add_command(CLI::App& app, std::string_view name, const std::string& summary) {
+    return app.add_subcommand(std::string(name), summary);
+}
+
+} // namespace commands
+
+std::string integer_option_message(std::string_view option, long double value, const std::string& shown) {
+    auto within = [&](const auto& rule) {
+        return value >= static_cast<long double>(rule.lo) && value <= static_cast<long double>(rule.hi)
+                   ? std::string()
+                   : "Value " + shown + " not in range " + std::to_string(rule.lo) + " to " + std::to_string(rule.hi);
+    };
+    if (option == "--roots") return within(commands::roots_rule());
+    if (option == "--samples") return within(commands::samples_rule());
+    if (option == "--threads") return within(commands::threads_rule());
+    if (option == "--revs") return within(commands::revs_rule());
+    throw std::logic_error("integer_option_message: no rule for " + std::string(option));
+}
+
+std::span<const Command* const> command_table() {
+    static const Command* const table[] = {&propagate_command, &exchange_command,
+                                           &drift_stop_command, &optimize_command,
+                                           &error_budget_command, &truth_command,
+                                           &campaign_command, &sweep_command};
+    return table;
+}
+
+const Command* find_command(std::string_view name) {
+    for (const Command* c : command_table())
+        if (c->name == name) return c;
+    return nullptr;
 }
 
 const std::vector<std::string>& command_names() {
-    static const std::vector<std::string> names{"propagate", "exchange", "solve-drift-stop",
-                                                "optimize", "error-budget", "truth",
-                                                "campaign"};
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const Command* c : command_table())
+            if (c->reads_scenario) n.emplace_back(c->name);
+        return n;
+    }();
     return names;
 }
 
-void setup_commands(CLI::App& app, CommandOptions& o, unsigned threads_default) {
-    commands::setup_propagate(app, o.propagate);
-    commands::setup_exchange(app, o.exchange);
-    commands::setup_drift_stop(app, o.drift_stop);
-    commands::setup_optimize(app, o.optimize);
-    commands::setup_error_budget(app, o.error_budget, threads_default);
-    commands::setup_truth(app, o.truth);
-    commands::setup_campaign(app, o.campaign);
-    for (const auto& n : command_names())
-        app.get_subcommand(n)->final_callback([&o, n] { o.name = n; });
+namespace {
+
+/// The table's subcommands declared on `app`; `chosen` gets the one parsed, with its options.
+/// Commands that read no scenario are declared only when `all`.
+void declare(CLI::App& app, unsigned threads_default, bool all, Invocation& chosen,
+             std::vector<Invocation>& declared) {
+    for (const Command* c : command_table()) {
+        if (!all && !c->reads_scenario) continue;
+        declared.push_back({c, std::shared_ptr<CommandArgs>(c->setup(app, threads_default))});
+        app.get_subcommand(std::string(c->name))
+            ->final_callback([&chosen, i = declared.back()] { chosen = i; });
+    }
 }
 
-CommandOptions parse_command_words(const std::vector<std::string>& words,
-                                   unsigned threads_default, const std::string& placeholder) {
-    CommandOptions o;
+const char* const description =
+    "massx: satellite formation flying control by mass exchange.\n"
+    "One satellite throws a payload that another catches; both get an impulse.\n"
+    "Scenarios are JSON files (see README.md). Units: SI (m, m/s, s, kg, rad).\n"
+    "Exit codes: 0 ok, 1 no answer (e.g. no root in the window), 2 bad input or "
+    "usage, 3 internal error.";
+
+} // namespace
+
+CommandLine parse_command_line(int argc, const char* const* argv, unsigned threads_default) {
+    CLI::App app{description, "massx"};
+    app.set_version_flag("--version", std::string("massx ") + MASSX_VERSION);
+    app.require_subcommand(1);
+    CommandLine out;
+    std::vector<Invocation> declared;
+    declared.reserve(command_table().size());
+    declare(app, threads_default, true, out.invocation, declared);
+    try {
+        app.parse(argc, argv);
+        return out;
+    } catch (const CLI::ParseError& e) {
+        std::ostringstream o, err;
+        const bool asked = dynamic_cast<const CLI::CallForHelp*>(&e) != nullptr ||
+                           dynamic_cast<const CLI::CallForAllHelp*>(&e) != nullptr ||
+                           dynamic_cast<const CLI::CallForVersion*>(&e) != nullptr;
+        if (asked) {
+            out.exit = app.exit(e, o, err);
+            out.out = o.str();
+            out.err = err.str();
+            return out;
+        }
+        // every error starts "massx: error:", CLI11's too; a misspelled subcommand gets the
+        // nearest one
+        std::string msg = e.what();
+        if (argc > 1 && argv[1][0] != '-') {
+            const std::string_view word = argv[1];
+            if (find_command(word) == nullptr) {
+                std::vector<std::string_view> views;
+                for (const Command* c : command_table()) views.push_back(c->name);
+                msg = "unknown subcommand \"" + std::string(word) + "\"";
+                if (auto near = nearest_name(word, views)) msg += "; did you mean " + *near + "?";
+            }
+        }
+        out.exit = 2;
+        out.err = "massx: error: " + msg + "\nRun with --help for more information.\n";
+        out.invocation = {};
+        return out;
+    }
+}
+
+Invocation parse_command_words(const std::vector<std::string>& words, unsigned threads_default,
+                               const std::string& placeholder) {
+    Invocation chosen;
     CLI::App app{"massx", "massx"};
     app.require_subcommand(1);
-    setup_commands(app, o, threads_default);
+    std::vector<Invocation> declared;
+    declared.reserve(command_table().size());
+    declare(app, threads_default, false, chosen, declared);
     // CLI11 parses a vector given in reverse order
     std::vector<std::string> args(words.rbegin(), words.rend());
     args.insert(args.begin(), placeholder);
-    app.parse(args);
-    return o;
+    try {
+        app.parse(args);
+    } catch (const CLI::ParseError& e) {
+        throw UsageError(e.what());
+    }
+    return chosen;
 }
 
-Outcome run_command(const CommandOptions& o, const Scenario& sc) {
-    if (o.common().revs && !sc.show_revs) {
-        Scenario shown = sc;
+Outcome run_command(const Command& c, const CommandArgs& o, const Scenario* sc) {
+    if (sc != nullptr && o.common.revs && !sc->show_revs) {
+        Scenario shown = *sc;
         shown.show_revs = true;
-        return run_command(o, shown);
+        return c.run(o, &shown);
     }
-    if (o.name == "propagate") return run_propagate(o.propagate, sc);
-    if (o.name == "exchange") return run_exchange(o.exchange, sc);
-    if (o.name == "solve-drift-stop") return run_drift_stop(o.drift_stop, sc);
-    if (o.name == "optimize") return run_optimize(o.optimize, sc);
-    if (o.name == "error-budget") return run_error_budget(o.error_budget, sc);
-    if (o.name == "truth") return run_truth(o.truth, sc);
-    if (o.name == "campaign") return run_campaign(o.campaign, sc);
-    throw std::logic_error("run_command: no subcommand \"" + o.name + "\"");
+    return c.run(o, sc);
+}
+
+Outcome run_command(const Invocation& i, const Scenario& sc) {
+    if (i.command == nullptr || !i.args) throw std::logic_error("run_command: no command");
+    return run_command(*i.command, *i.args, &sc);
 }
 
 namespace commands {
@@ -103,7 +245,7 @@ void add_safety(CLI::App& app, CommonOptions& c) {
                                default_safety_revs, max_safety_revs))
         ->type_name("K")
         ->check(positive_number())
-        ->check(CLI::Range(0.0, max_safety_revs));
+        ->check(safety_revs_rule().validator());
     add_revs(app, c);
 }
 
@@ -191,5 +333,6 @@ void write_trajectory(const CommonOptions& c, const Scenario& sc, const Exchange
 }
 
 } // namespace commands
+
 
 } // namespace massx

@@ -5,14 +5,14 @@ namespace massx {
 
 namespace commands {
 
-void setup_drift_stop(CLI::App& app, DriftStopCommandOptions& o) {
-    auto* c = app.add_subcommand(
+void declare_drift_stop(CLI::App& app, DriftStopCommandOptions& o, unsigned /*threads*/) {
+    auto* c = add_command(app, 
         "solve-drift-stop", "Catch times that stop the relative drift (2.1) or close both orbits (2.2)");
     add_common(*c, o.common, "Scenario file (JSON)");
     add_safety(*c, o.common);
     add_csv(*c, o.common);
     c->add_option("--roots", o.roots, "How many roots, in increasing t_m (default 3)")
-        ->check(CLI::Range(1, 1000));
+        ->check(roots_rule().validator());
     add_time(*c, "--window", o.window,
              "Longest flight time t_m - t_e searched [s] (default: search.flight_time's upper "
              "bound, else until --roots are found)");
@@ -45,5 +45,28 @@ Outcome run_drift_stop(const DriftStopCommandOptions& o, const Scenario& sc) {
     }
     return out;
 }
+
+
+void check(const DriftStopCommandOptions& o) {
+    commands::check_common(o.common);
+    commands::refuse("--roots", commands::roots_rule().message(o.roots, commands::shown(o.roots)));
+    commands::check_time("--window", o.window);
+    commands::check_time("--te", o.te);
+}
+
+namespace {
+constexpr SweepColumn drift_stop_columns[] = {
+    {"t_e", "/solutions/0/t_e"}, {"t_m", "/solutions/0/t_m"},
+    {"flight_time", "/solutions/0/flight_time"}, {"dv_norm", "/solutions/0/dv_norm"},
+    {"relative_A", "/solutions/0/after/relative/A"}, {"relative_B", "/solutions/0/after/relative/B"},
+    {"dv", "/solutions/0/dv"}, {"thrower_dv_norm", "/solutions/0/thrower_dv_norm"},
+    {"catcher_dv_norm", "/solutions/0/catcher_dv_norm"},
+    {"min_distance", "/solutions/0/safety/min_distance/distance"},
+    {"min_radial_cross_track", "/solutions/0/safety/passive/min_radial_cross_track/distance"}};
+} // namespace
+
+const Command drift_stop_command{
+    "solve-drift-stop", true, commands::setup_of<DriftStopCommandOptions, commands::declare_drift_stop>,
+    commands::run_of<DriftStopCommandOptions, run_drift_stop>, drift_stop_columns};
 
 } // namespace massx

@@ -9,8 +9,8 @@ namespace massx {
 
 namespace commands {
 
-void setup_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads_default) {
-    auto* c = app.add_subcommand("error-budget", "How precise the throw must be (paper 4)");
+void declare_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads_default) {
+    auto* c = add_command(app, "error-budget", "How precise the throw must be (paper 4)");
     add_common(*c, o.common,
                "Scenario file (JSON); its errors block sets R and the Monte Carlo");
     add_time(*c, "--te", o.te, "Planned throw time, absolute [s]");
@@ -18,18 +18,18 @@ void setup_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads_d
     c->add_option("--plan", o.plan,
                   "Plan the throw first: drift-stop (first root at t_e), closest, min-dv or "
                   "min-time (optimize over the search window)")
-        ->check(CLI::IsMember({"drift-stop", "closest", "min-dv", "min-time"}))
+        ->check(plan_rule().validator())
         ->excludes(tm);
     c->add_option_function<std::uint64_t>(
          "--samples", [&o](const std::uint64_t& v) { o.samples = v; },
          "Monte Carlo samples (default: errors.samples)")
-        ->check(CLI::Range(std::uint64_t{1}, monte_carlo_max_samples));
+        ->check(samples_rule().validator());
     c->add_option_function<std::uint64_t>("--seed", [&o](const std::uint64_t& v) { o.seed = v; },
                                           "Monte Carlo seed (default: errors.seed)");
     o.threads = threads_default;
     c->add_option("--threads", o.threads,
                   "Monte Carlo threads (default: all cores); results do not depend on it")
-        ->check(CLI::Range(1u, 64u));
+        ->check(threads_rule().validator());
 }
 
 } // namespace commands
@@ -59,5 +59,30 @@ Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc_in) {
     });
     return out;
 }
+
+
+void check(const ErrorBudgetOptions& o) {
+    commands::check_common(o.common);
+    commands::check_time("--te", o.te);
+    commands::check_time("--tm", o.tm);
+    if (!o.plan.empty()) commands::refuse("--plan", commands::plan_rule().message(o.plan));
+    if (!o.plan.empty() && o.tm) throw InputError("--plan excludes --tm");
+    if (o.samples)
+        commands::refuse("--samples", commands::samples_rule().message(*o.samples, commands::shown(*o.samples)));
+    commands::refuse("--threads", commands::threads_rule().message(o.threads, commands::shown(o.threads)));
+}
+
+namespace {
+constexpr SweepColumn error_budget_columns[] = {
+    {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"},
+    {"timing_max_error_linear", "/timing/max_error_linear"},
+    {"velocity_worst_direction_bound", "/velocity/worst_direction_bound"},
+    {"offcenter_max_drift_per_rev", "/offcenter/max_drift_per_rev"},
+    {"capture_probability", "/monte_carlo/capture_probability"}};
+} // namespace
+
+const Command error_budget_command{
+    "error-budget", true, commands::setup_of<ErrorBudgetOptions, commands::declare_error_budget>,
+    commands::run_of<ErrorBudgetOptions, run_error_budget>, error_budget_columns};
 
 } // namespace massx

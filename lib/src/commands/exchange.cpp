@@ -7,8 +7,8 @@ namespace massx {
 
 namespace commands {
 
-void setup_exchange(CLI::App& app, ExchangeOptions& o) {
-    auto* c = app.add_subcommand("exchange", "One throw and catch: dv and the orbits after (1.2-1.3)");
+void declare_exchange(CLI::App& app, ExchangeOptions& o, unsigned /*threads*/) {
+    auto* c = add_command(app, "exchange", "One throw and catch: dv and the orbits after (1.2-1.3)");
     add_common(*c, o.common, "Scenario file (JSON)");
     add_safety(*c, o.common);
     add_csv(*c, o.common);
@@ -43,5 +43,26 @@ Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc) {
     }
     return out;
 }
+
+
+void check(const ExchangeOptions& o) {
+    commands::check_common(o.common);
+    commands::check_time("--te", o.te);
+    commands::check_time("--tm", o.tm);
+}
+
+namespace {
+constexpr SweepColumn exchange_columns[] = {
+    {"dv_norm", "/throw/dv_norm"}, {"relative_C1", "/after/relative/C/0"},
+    {"relative_A", "/after/relative/A"}, {"relative_B", "/after/relative/B"},
+    {"drift_per_rev", "/after/relative/drift_per_rev"}, {"dv", "/throw/dv"},
+    {"thrower_dv_norm", "/throw/thrower_dv_norm"}, {"catcher_dv_norm", "/throw/catcher_dv_norm"},
+    {"min_distance", "/safety/min_distance/distance"},
+    {"min_radial_cross_track", "/safety/passive/min_radial_cross_track/distance"}};
+} // namespace
+
+const Command exchange_command{
+    "exchange", true, commands::setup_of<ExchangeOptions, commands::declare_exchange>,
+    commands::run_of<ExchangeOptions, run_exchange>, exchange_columns};
 
 } // namespace massx

@@ -1,17 +1,74 @@
 #pragma once
-// Shared by the subcommand files: each declares its options on the app and answers them.
+// Shared by the subcommand files: each declares its options on the app, checks them with the
+// same rules (check(), for Python) and answers them. The only place, with the .cpp files beside
+// it, that includes CLI11.
 
 #include "massx/commands.hpp"
 
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
 namespace massx::commands {
 
-void setup_propagate(CLI::App& app, PropagateOptions& o);
-void setup_exchange(CLI::App& app, ExchangeOptions& o);
-void setup_drift_stop(CLI::App& app, DriftStopCommandOptions& o);
-void setup_optimize(CLI::App& app, OptimizeOptions& o);
-void setup_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads_default);
-void setup_truth(CLI::App& app, TruthOptions& o);
-void setup_campaign(CLI::App& app, CampaignOptions& o);
+// ---------------------------------------------------------------------------------------------
+// Rules of the options' values, each declared once: the command line's validator and check()
+// test the same condition and say it in the same words ("OPTION: message"); `shown` is the
+// value as the user wrote it (the command line) or as Python's float prints it.
+
+/// "must be a finite number, got X" or "" (CLI11 2.1.2's Range lets NaN through).
+[[nodiscard]] std::string finite_message(double x, const std::string& shown);
+/// "must be a positive finite number, got X" or "".
+[[nodiscard]] std::string positive_message(double x, const std::string& shown);
+
+/// CLI11 validators of the two rules above.
+[[nodiscard]] const CLI::Validator& finite_number();
+[[nodiscard]] const CLI::Validator& positive_number();
+
+/// A value within [lo, hi], as CLI11's Range says it.
+template <class T> struct RangeRule {
+    T lo, hi;
+    [[nodiscard]] CLI::Range validator() const { return CLI::Range(lo, hi); }
+    [[nodiscard]] std::string message(T x, const std::string& shown) const {
+        if (x >= lo && x <= hi) return {};
+        return "Value " + shown + " not in range " + std::to_string(lo) + " to " + std::to_string(hi);
+    }
+};
+
+/// One of `names`, as CLI11's IsMember says it.
+struct ChoiceRule {
+    std::vector<std::string> names;
+    [[nodiscard]] CLI::IsMember validator() const { return CLI::IsMember(names); }
+    [[nodiscard]] std::string message(const std::string& x) const;
+};
+
+/// The value shown as Python's float or int prints it (fmt's shortest round trip).
+template <class T> [[nodiscard]] std::string shown(T x) { return fmt::format("{}", x); }
+
+/// Throws InputError "OPTION: message" when message is not empty.
+void refuse(std::string_view option, const std::string& message);
+
+// The rules shared by several subcommands.
+[[nodiscard]] const ChoiceRule& plan_rule();   ///< --plan
+[[nodiscard]] const RangeRule<double>& safety_revs_rule(); ///< --safety-revs (and positive)
+[[nodiscard]] const RangeRule<std::size_t>& roots_rule();    ///< --roots
+[[nodiscard]] const RangeRule<std::uint64_t>& samples_rule(); ///< --samples
+[[nodiscard]] const RangeRule<unsigned>& threads_rule();     ///< --threads
+[[nodiscard]] const RangeRule<int>& revs_rule();             ///< --revs
+
+/// Checks what CommonOptions' rules govern (--safety-revs).
+void check_common(const CommonOptions& c);
+/// An optional time (--te, --tm, --to, --window): finite.
+void check_time(std::string_view option, const std::optional<double>& t);
+
+// ---------------------------------------------------------------------------------------------
+// Declarations shared by the subcommands' setups.
+
+/// The subcommand `name` on `app`, described by `summary`.
+[[nodiscard]] CLI::App* add_command(CLI::App& app, std::string_view name, const std::string& summary);
 
 /// --name VALUE stored into an optional, checked finite.
 CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<double>& into,
@@ -62,6 +119,21 @@ struct PlannedTimes {
 template <class Render> void render_into(Outcome& out, Format f, Render&& render) {
     if (f == Format::json) (void)render(Format::json, &out.json);
     else out.text = render(f, nullptr);
+}
+
+/// A Command's setup for options struct O declared by `declare(app, o, threads_default)`.
+template <class O, auto declare> std::unique_ptr<CommandArgs> setup_of(CLI::App& app, unsigned threads) {
+    auto o = std::make_unique<O>();
+    declare(app, *o, threads);
+    return o;
+}
+
+/// A Command's run for options struct O answered by `answer(o, sc)`.
+template <class O, auto answer> Outcome run_of(const CommandArgs& a, const Scenario* sc) {
+    const auto* o = dynamic_cast<const O*>(&a);
+    if (o == nullptr || sc == nullptr)
+        throw std::logic_error("run_command: the options or the scenario are not this command's");
+    return answer(*o, *sc);
 }
 
 } // namespace massx::commands

@@ -7,14 +7,19 @@ namespace massx {
 
 namespace commands {
 
-void setup_optimize(CLI::App& app, OptimizeOptions& o) {
-    auto* c = app.add_subcommand("optimize",
-                                 "Best drift-stopping throw in the scenario's search window (paper 3)");
+const ChoiceRule& objective_rule() {
+    static const ChoiceRule r{{"closest", "min-dv", "min-time"}};
+    return r;
+}
+
+void declare_optimize(CLI::App& app, OptimizeOptions& o, unsigned /*threads*/) {
+    auto* c = add_command(app, "optimize",
+                          "Best drift-stopping throw in the scenario's search window (paper 3)");
     c->add_option("objective", o.objective,
                   "closest: (Abar - A)^2 + (Bbar - B)^2 [m^2]; min-dv: |dv|^2 [(m/s)^2]; "
                   "min-time: t_m - t_e [s]")
         ->required()
-        ->check(CLI::IsMember({"closest", "min-dv", "min-time"}));
+        ->check(objective_rule().validator());
     c->add_option("scenario", o.common.scenario,
                   "Scenario file (JSON); its search block is the window")
         ->required();
@@ -56,5 +61,25 @@ Outcome run_optimize(const OptimizeOptions& o, const Scenario& sc) {
     }
     return out;
 }
+
+
+void check(const OptimizeOptions& o) {
+    commands::check_common(o.common);
+    commands::refuse("objective", commands::objective_rule().message(o.objective));
+}
+
+namespace {
+constexpr SweepColumn optimize_columns[] = {
+    {"t_e", "/best/t_e"}, {"t_m", "/best/t_m"}, {"flight_time", "/best/flight_time"},
+    {"dv_norm", "/best/dv_norm"}, {"value", "/best/value"}, {"active_bounds", "/best/active_bounds"},
+    {"dv", "/best/dv"}, {"thrower_dv_norm", "/best/thrower_dv_norm"},
+    {"catcher_dv_norm", "/best/catcher_dv_norm"},
+    {"min_distance", "/best/safety/min_distance/distance"},
+    {"min_radial_cross_track", "/best/safety/passive/min_radial_cross_track/distance"}};
+} // namespace
+
+const Command optimize_command{
+    "optimize", true, commands::setup_of<OptimizeOptions, commands::declare_optimize>,
+    commands::run_of<OptimizeOptions, run_optimize>, optimize_columns};
 
 } // namespace massx

@@ -9,11 +9,16 @@ namespace massx {
 
 namespace commands {
 
-void setup_propagate(CLI::App& app, PropagateOptions& o) {
-    auto* c = app.add_subcommand("propagate", "Propagate one satellite's CW orbit (paper 1.1)");
+const ChoiceRule& body_rule() {
+    static const ChoiceRule r{{"thrower", "catcher"}};
+    return r;
+}
+
+void declare_propagate(CLI::App& app, PropagateOptions& o, unsigned /*threads*/) {
+    auto* c = add_command(app, "propagate", "Propagate one satellite's CW orbit (paper 1.1)");
     c->add_option("scenario", o.common.scenario, "Scenario file (JSON)")->required();
     c->add_option("--body", o.body, "Which satellite: thrower or catcher")
-        ->check(CLI::IsMember({"thrower", "catcher"}));
+        ->check(body_rule().validator());
     add_time(*c, "--to", o.to, "End time, absolute [s] (default: epoch + 1 period)");
     c->add_option_function<double>("--step", [&o](const double& v) { o.step = v; },
                                    "Sampling step [s] (default: 1/24 period)")
@@ -49,5 +54,22 @@ Outcome run_propagate(const PropagateOptions& o, const Scenario& sc) {
     });
     return out;
 }
+
+
+void check(const PropagateOptions& o) {
+    commands::check_common(o.common);
+    commands::refuse("--body", commands::body_rule().message(o.body));
+    commands::check_time("--to", o.to);
+    if (o.step) commands::refuse("--step", commands::positive_message(*o.step, commands::shown(*o.step)));
+}
+
+namespace {
+constexpr SweepColumn propagate_columns[] = {
+    {"C1", "/C/0"}, {"A", "/A"}, {"B", "/B"}, {"drift_per_rev", "/drift_per_rev"}};
+} // namespace
+
+const Command propagate_command{
+    "propagate", true, commands::setup_of<PropagateOptions, commands::declare_propagate>,
+    commands::run_of<PropagateOptions, run_propagate>, propagate_columns};
 
 } // namespace massx

@@ -14,8 +14,13 @@ namespace massx {
 
 namespace commands {
 
-void setup_truth(CLI::App& app, TruthOptions& o) {
-    auto* c = app.add_subcommand(
+const ChoiceRule& gravity_rule() {
+    static const ChoiceRule r{{"two-body", "j2"}};
+    return r;
+}
+
+void declare_truth(CLI::App& app, TruthOptions& o, unsigned /*threads*/) {
+    auto* c = add_command(app, 
         "truth", "Fly the CW plan in two-body + J2 gravity: miss, drift, and a re-targeted plan");
     add_common(*c, o.common, "Scenario file (JSON); orbit.inclination_deg is required");
     add_safety(*c, o.common);
@@ -23,17 +28,17 @@ void setup_truth(CLI::App& app, TruthOptions& o) {
     auto* tm = add_time(*c, "--tm", o.tm, "Catch time, absolute [s] (default: throw.t_m)");
     c->add_option("--plan", o.plan,
                   "Plan the throw first: drift-stop, closest, min-dv or min-time (as error-budget)")
-        ->check(CLI::IsMember({"drift-stop", "closest", "min-dv", "min-time"}))
+        ->check(plan_rule().validator())
         ->excludes(tm);
     c->add_option("--gravity", o.gravity, "two-body or j2 (default: truth.gravity, else j2)")
-        ->check(CLI::IsMember({"two-body", "j2"}));
+        ->check(gravity_rule().validator());
     c->add_flag("--retarget", o.retarget,
                 "Correct dv (Newton, truth STM) until the miss < 1e-4 m, then t_m until the "
                 "drift < 1e-3 m/rev");
     add_trajectory(*c, o.common,
                    "Write the truth motion (CW coordinates of the scenario's frame about the "
                    "reference point, CSV as for exchange) from the epoch to the end of --revs");
-    c->add_option("--oem", o.oem,
+    c->add_option("--oem", o.common.oem,
                   "Write the three bodies' inertial motion as a CCSDS OEM 2.0 file (KVN, EME2000, "
                   "UTC from epoch_utc, km and km/s)");
     commands::add_dv(*c, o.dv,
@@ -43,7 +48,7 @@ void setup_truth(CLI::App& app, TruthOptions& o) {
     c->add_option_function<int>("--revs", [&o](const int& v) { o.revs = v; },
                                 "Revolutions flown after the catch to measure the drift (default: "
                                 "truth.revs, else 10)")
-        ->check(CLI::Range(1, max_truth_revs));
+        ->check(revs_rule().validator());
 }
 
 } // namespace commands
@@ -164,7 +169,7 @@ std::optional<Vec3> given_dv(const Scenario& sc, const std::vector<double>& cli)
 
 Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
-    if (!o.oem.empty()) check_writable(o.oem);
+    if (!o.common.oem.empty()) check_writable(o.common.oem);
     const TruthModel m = truth_model(sc, o.gravity);
     const int revs = o.revs.value_or(sc.truth.revs);
     const std::optional<Vec3> dv_given = given_dv(sc, o.dv);
@@ -197,7 +202,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     out.warnings = sc.warnings;
     for (Warning& w : cw_validity(sc.problem, ex, m.reference.radius)) out.warnings.push_back(std::move(w));
     const double T = period(m.reference.omega());
-    const bool files = !o.common.trajectory.empty() || !o.oem.empty();
+    const bool files = !o.common.trajectory.empty() || !o.common.oem.empty();
     // the files' samples: 200 per period, coarser for long spans
     auto with_files = [&](TruthOutputs& want, double t_m) {
         want.trajectory_end = t_m + revs * T;
@@ -307,8 +312,8 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     if (files && out.answered) {
         if (!o.common.trajectory.empty())
             write_file_atomically(o.common.trajectory, truth_csv(sc, m, *written, flown.t_e, flown.t_m));
-        if (!o.oem.empty())
-            write_file_atomically(o.oem, render_oem(sc.name, trajectory_samples(written->trajectory),
+        if (!o.common.oem.empty())
+            write_file_atomically(o.common.oem, render_oem(sc.name, trajectory_samples(written->trajectory),
                                                     sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
         if (retargeted)
             text += "  --trajectory and --oem: the retargeted flight\n";
@@ -317,5 +322,33 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     else out.text = std::move(text);
     return out;
 }
+
+
+void check(const TruthOptions& o) {
+    commands::check_common(o.common);
+    commands::check_time("--te", o.te);
+    commands::check_time("--tm", o.tm);
+    if (!o.plan.empty()) commands::refuse("--plan", commands::plan_rule().message(o.plan));
+    if (!o.plan.empty() && o.tm) throw InputError("--plan excludes --tm");
+    if (!o.plan.empty() && !o.dv.empty()) throw InputError("--dv excludes --plan");
+    if (!o.gravity.empty()) commands::refuse("--gravity", commands::gravity_rule().message(o.gravity));
+    if (o.revs) commands::refuse("--revs", commands::revs_rule().message(*o.revs, commands::shown(*o.revs)));
+}
+
+namespace {
+constexpr SweepColumn truth_columns[] = {
+    {"t_e", "/plan/t_e"}, {"t_m", "/plan/t_m"}, {"truth_miss_norm", "/truth/miss_norm"},
+    {"truth_drift_per_rev", "/truth/drift_per_rev"}, {"truth_captured", "/truth/captured"},
+    {"retarget_status", "/retarget/status"}, {"retarget_t_m", "/retarget/t_m"},
+    {"retarget_dv_change_norm", "/retarget/dv_change_norm"},
+    {"retarget_miss_norm", "/retarget/miss_norm"},
+    {"retarget_drift_per_rev", "/retarget/drift_per_rev"},
+    {"min_distance", "/safety/min_distance/distance"},
+    {"min_radial_cross_track", "/safety/passive/min_radial_cross_track/distance"}};
+} // namespace
+
+const Command truth_command{
+    "truth", true, commands::setup_of<TruthOptions, commands::declare_truth>,
+    commands::run_of<TruthOptions, run_truth>, truth_columns};
 
 } // namespace massx

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 include(GoogleTest)
 
-set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test slice_test roots_test validity_test safety_test report_test truth_test flight_test optimize_test nlp_test error_budget_test campaign_test keep_test scenario_test
+set(MASSX_UNIT_TESTS cw_test frames_test throw_test exchange_test drift_stop_test drift_stop_property_test slice_test roots_test validity_test safety_test report_test truth_test flight_test optimize_test implicit_curve_test exchange_equality_test nlp_test error_budget_test campaign_test keep_test scenario_test
     integration_test)
 foreach(t IN LISTS MASSX_UNIT_TESTS)
   add_executable(${t} ${t}.cpp)

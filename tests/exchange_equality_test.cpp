@@ -14,7 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -82,8 +84,14 @@ TEST(ExchangeEquality, TheOptimizersThrowIsTheExchangeBitForBit) {
     EXPECT_GT(compared, 600);
 }
 
+// The campaign's exchange: the throw bit for bit. Its orbit after differs from exchange()'s
+// in the last bits in about half the cases (3e-13 L at most here), and only because it carries
+// the catcher to the catch in two legs, epoch → t_e → t_m (it needs the states at each event
+// for its chain rule), where exchange() goes epoch → t_m in one: with the catcher carried the
+// same way, the orbit after is exchange()'s, bit for bit. (Carrying it in one leg in the
+// campaign would change reshape's answers in the last bits, and so its printed outputs.)
 TEST(ExchangeEquality, TheCampaignsExchangeIsTheExchangeBitForBit) {
-    int compared = 0;
+    int compared = 0, same_one_leg = 0;
     for (const Case& c : cases()) {
         const ExchangeProblem& p = c.p;
         const ExchangeResult e = exchange(p, c.t_e, c.t_m);
@@ -94,15 +102,27 @@ TEST(ExchangeEquality, TheCampaignsExchangeIsTheExchangeBitForBit) {
             if (!e.ok()) continue;
             ++compared;
             EXPECT_EQ(s.speeds[0], e.thrown.dv.norm()) << test::describe(p) << " t_e=" << c.t_e;
-            // the orbit after: the thrower's state after the throw carried to the catch, less
-            // the catcher's after it, as constants at the catch
-            const State rel = propagate(e.thrower_after, c.t_m - c.t_e, p.omega) - e.catcher_after;
-            const Constants after = constants_from_state(rel, c.t_m, p.omega);
+            const double tau = c.t_m - c.t_e, w = p.omega;
+            const State thrower_at_catch = propagate(e.thrower_after, tau, w);
+            // exchange()'s orbit after (its states after, the thrower's carried to the catch)
+            const Constants one_leg =
+                constants_from_state(State(thrower_at_catch - e.catcher_after), c.t_m, w);
+            EXPECT_LE((s.final - one_leg).cwiseAbs().maxCoeff(), 1e-12 * length_scale(p));
+            same_one_leg += s.final == one_leg ? 1 : 0;
+            // ... with the catcher carried epoch → t_e → t_m: bit for bit
+            State catcher_after = propagate(catcher_state(p, c.t_e), tau, w);
+            const double mc = p.catcher.mass, m = p.payload_mass;
+            catcher_after.tail<3>() =
+                (mc * catcher_after.tail<3>() + m * e.payload_arrival.tail<3>()) / (mc + m);
+            const Constants two_legs =
+                constants_from_state(State(thrower_at_catch - catcher_after), c.t_m, w);
             for (int i = 0; i < 6; ++i)
-                EXPECT_EQ(s.final[i], after[i]) << i << " " << test::describe(p) << " t_e=" << c.t_e;
+                EXPECT_EQ(s.final[i], two_legs[i]) << i << " " << test::describe(p) << " t_e=" << c.t_e;
         }
     }
     EXPECT_GT(compared, 400);
+    std::printf("the campaign's orbit after is exchange()'s bit for bit in %d of %d cases\n",
+                same_one_leg, compared);
 }
 
 } // namespace

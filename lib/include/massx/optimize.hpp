@@ -20,6 +20,8 @@
 /// found. With a separation bound (w.min_separation), only samples that keep it count, SLSQP
 /// holds it as an inequality and the walk along the branch stops where the branch leaves it.
 /// What is exact and what is still sampled: docs/performance.md, "Why no branch is missed".
+/// The walk along C̄1 = 0 (following, refining along and verifying along a branch) is the
+/// generic implicit_curve.hpp; optimize.cpp supplies the drift-stop curve's slices to it.
 
 #include "massx/drift_stop.hpp"
 #include "massx/nlp.hpp"

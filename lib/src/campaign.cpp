@@ -318,23 +318,33 @@ bool CampaignCheck::meets(double tolerance, double time_slack) const {
            horizon_out <= time_slack && speed_excess == 0.0;
 }
 
+CampaignCheck check_exchange(double epoch, const CampaignLimits& lim, std::optional<double> previous_catch,
+                             double t_e, double t_m, double speed) {
+    CampaignCheck c;
+    if (previous_catch) c.gap_short = std::max(0.0, lim.min_gap - (t_e - *previous_catch));
+    const double tau = t_m - t_e;
+    c.flight_out = std::max({0.0, lim.flight_lo - tau, tau - lim.flight_hi});
+    c.horizon_out = std::max({0.0, epoch - t_e, t_m - (epoch + lim.horizon)});
+    // the speed limit to 1e-9 relative: SLSQP's inequality tolerance
+    const double excess = speed - lim.max_throw_speed;
+    if (excess > 1e-9 * lim.max_throw_speed) c.speed_excess = excess;
+    return c;
+}
+
 CampaignCheck check_campaign(const ExchangeProblem& p, const CampaignFlight& f,
                              const CampaignLimits& lim, const ReshapeTarget* target) {
     CampaignCheck c;
     c.flown = f.ok;
     if (target)
         for (double r : target_residuals(*target, f.final)) c.residual = std::max(c.residual, std::abs(r));
-    const double end = p.epoch + lim.horizon;
-    double prev_catch = p.epoch;
-    for (std::size_t i = 0; i < f.steps.size(); ++i) {
-        const ExchangeResult& r = f.steps[i].result;
-        if (i > 0) c.gap_short = std::max(c.gap_short, lim.min_gap - (r.t_e - prev_catch));
-        const double tau = r.t_m - r.t_e;
-        c.flight_out = std::max({c.flight_out, lim.flight_lo - tau, tau - lim.flight_hi});
-        c.horizon_out = std::max({c.horizon_out, p.epoch - r.t_e, r.t_m - end});
-        // the speed limit to 1e-9 relative: SLSQP's inequality tolerance
-        const double excess = r.thrown.dv.norm() - lim.max_throw_speed;
-        if (excess > 1e-9 * lim.max_throw_speed) c.speed_excess = std::max(c.speed_excess, excess);
+    std::optional<double> prev_catch;
+    for (const CampaignStep& st : f.steps) {
+        const ExchangeResult& r = st.result;
+        const CampaignCheck e = check_exchange(p.epoch, lim, prev_catch, r.t_e, r.t_m, r.thrown.dv.norm());
+        c.gap_short = std::max(c.gap_short, e.gap_short);
+        c.flight_out = std::max(c.flight_out, e.flight_out);
+        c.horizon_out = std::max(c.horizon_out, e.horizon_out);
+        c.speed_excess = std::max(c.speed_excess, e.speed_excess);
         prev_catch = r.t_m;
     }
     return c;

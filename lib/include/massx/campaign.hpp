@@ -167,7 +167,17 @@ struct CampaignCheck {
 /// sums of durations, rounded.
 inline constexpr double campaign_time_slack = 1e-6;
 
-/// Checks a flight against the limits and (when given) the target.
+/// How one exchange meets the limits, thrown at t_e with |δv| = speed and caught at t_m, after
+/// the catch `previous_catch` (none for a campaign's first exchange): gap, flight time, horizon
+/// (from the epoch `epoch`) and speed, each 0 when met (residual 0, flown true). The one check
+/// of a campaign's limits: check_campaign folds it over a flight, and a campaign re-targeted in
+/// truth is checked with it again (reports.hpp).
+[[nodiscard]] CampaignCheck check_exchange(double epoch, const CampaignLimits& lim,
+                                           std::optional<double> previous_catch, double t_e,
+                                           double t_m, double speed);
+
+/// Checks a flight against the limits and (when given) the target: check_exchange of every
+/// exchange, the largest of each.
 [[nodiscard]] CampaignCheck check_campaign(const ExchangeProblem& p, const CampaignFlight& f,
                                            const CampaignLimits& lim,
                                            const ReshapeTarget* target);

@@ -19,7 +19,10 @@ add_library(massx_core
   src/campaign.cpp
   src/keep.cpp
   src/scenario.cpp
+  src/reports.cpp
   src/report.cpp
+  src/render_truth.cpp
+  src/render_campaign.cpp
   src/commands/commands.cpp
   src/commands/propagate.cpp
   src/commands/exchange.cpp

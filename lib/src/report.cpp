@@ -1,5 +1,7 @@
 #include "massx/report.hpp"
 
+#include "render_util.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
@@ -14,16 +16,14 @@
 namespace massx {
 
 using json = nlohmann::ordered_json;
+using render::consts;
+using render::finish;
+using render::fixed;
+using render::v3;
+using render::vec;
+using render::warnings_json;
 
 namespace {
-
-json vec(const Vec3& v) { return json::array({v[0], v[1], v[2]}); }
-
-json consts(const Constants& c) {
-    json a = json::array();
-    for (int i = 0; i < 6; ++i) a.push_back(c[i]);
-    return a;
-}
 
 /// A CW orbit as a motion r(θ) = offset + secular θ + cos θ · cos_part + sin θ · sin_part,
 /// θ = ω t (t absolute), every vector in frame f: eq. (5) regrouped, C1..C6 at c[0..5]
@@ -113,17 +113,6 @@ json events_json(const Scenario& sc, const ExchangeResult& r) {
                 {"catcher_before", st(r.catcher_before)}, {"catcher_after", st(r.catcher_after)}};
 }
 
-/// Fixed-point text without "-0": a value that rounds to zero prints unsigned.
-std::string fixed(double x, int prec) {
-    std::string t = fmt::format("{:.{}f}", x, prec);
-    if (t[0] == '-' && t.find_first_not_of("-0.") == std::string::npos) return t.substr(1);
-    return t;
-}
-
-std::string v3(const Vec3& v, int prec = 6) {
-    return fmt::format("({}, {}, {})", fixed(v[0], prec), fixed(v[1], prec), fixed(v[2], prec));
-}
-
 /// The drift in words: drift_per_rev = 6π C1 is minus the change of the along-track
 /// coordinate per revolution, so a positive drift falls behind (the whole phrase is frame-free).
 std::string drift_words(std::string_view who, std::string_view of, double drift) {
@@ -158,7 +147,7 @@ std::string motion_text(const Constants& c, Frame f) {
     return out;
 }
 
-std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double safety_revs) {
+std::string exchange_text(const Scenario& sc, const ExchangeResult& r, const Safety& safety) {
     std::string out;
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
     const double T = period(sc.problem.omega);
@@ -179,7 +168,7 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, double sa
     out += fmt::format("  each satellite's velocity change: thrower (recoil) {} m/s, |{:.6f}|; "
                        "catcher (catch) {} m/s, |{:.6f}|\n",
                        v3(own.thrower), own.thrower.norm(), v3(own.catcher), own.catcher.norm());
-    out += safety_text(sc, scenario_safety(sc, r, safety_revs));
+    out += safety_text(sc, safety);
     out += "  after the exchange (constants of eq. (4), paper frame):\n";
     out += orbit_line("thrower", r.thrower);
     out += orbit_line("catcher", r.catcher);
@@ -199,13 +188,12 @@ std::string exchange_csv_header(const Scenario& sc, const std::string& what, con
                        what, sc.name, frame_name(sc.frame), extra);
 }
 
-std::string exchange_csv_row(const Scenario& sc, const ExchangeResult& r, double safety_revs,
+std::string exchange_csv_row(const Scenario& sc, const ExchangeResult& r, const Safety& sf,
                              const std::string& extra) {
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
     const SatelliteDv own = satellite_dv(sc, r);
     const double thr = own.thrower.norm(), cat = own.catcher.norm();
     const Shape rel = shape(r.relative);
-    const Safety sf = scenario_safety(sc, r, safety_revs);
     return fmt::format("{}{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
                        "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
                        extra, r.t_e, r.t_m, r.t_m - r.t_e, dv[0], dv[1], dv[2], dv.norm(), thr, cat, rel.A,
@@ -213,30 +201,7 @@ std::string exchange_csv_row(const Scenario& sc, const ExchangeResult& r, double
                        sf.passive.min_radial_cross_track.distance, sf.horizon);
 }
 
-std::string dump(const json& j) { return j.dump(2) + "\n"; }
-
-/// A JSON report: into *out when the caller wants the object, else as text.
-std::string finish(json j, json* out) {
-    if (out) {
-        *out = std::move(j);
-        return {};
-    }
-    return dump(j);
-}
-
-json warnings_json(const std::vector<Warning>& ws) {
-    json a = json::array();
-    for (const Warning& w : ws)
-        a.push_back({{"quantity", w.quantity}, {"value", w.value}, {"threshold", w.threshold},
-                     {"message", w.message}});
-    return a;
-}
-
 } // namespace
-
-Safety scenario_safety(const Scenario& sc, const ExchangeResult& r, double revs) {
-    return safety(sc.problem, r, revs, sc.orientation.arg_latitude_deg * pi / 180.0);
-}
 
 json safety_json(const Safety& s) {
     // no nulls (a NaN prints as null): an approach that does not happen is {"found": false}
@@ -286,50 +251,10 @@ std::string safety_text(const Scenario& sc, const Safety& s) {
     return out;
 }
 
-std::vector<Warning> exchange_warnings(const Scenario& sc, const ExchangeResult& r,
-                                       const std::string& label) {
-    std::vector<Warning> out = sc.warnings;
-    for (Warning& w : cw_validity(sc.problem, r, sc.orbit_radius, label)) out.push_back(std::move(w));
-    return out;
-}
-
 std::string warning_lines(const std::vector<Warning>& ws) {
     std::string out;
     for (const Warning& w : ws) out += "warning: " + w.message + "\n";
     return out;
-}
-
-DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
-                                    std::optional<double> window) {
-    DriftStopRequest q;
-    q.options.max_roots = roots;
-    const double per = period(sc.problem.omega);
-    if (sc.search.flight_time) {
-        q.options.flight_lo = sc.search.flight_time->lo;
-        q.lo_source = "search.flight_time";
-    }
-    if (window) {
-        if (!std::isfinite(*window) || !(*window > 0.0))
-            throw InputError("--window: must be a positive number of seconds, got " +
-                             fmt::format("{}", *window));
-        if (*window < q.options.flight_lo)
-            throw InputError(fmt::format("--window: {} s ends before the scenario's "
-                                         "search.flight_time starts ({} s)",
-                                         *window, q.options.flight_lo));
-        if (*window - q.options.flight_lo > max_window_periods * per)
-            throw InputError(fmt::format("--window: {} s is longer than {} periods", *window,
-                                         max_window_periods));
-        q.options.flight_hi = *window;
-        q.hi_source = "--window";
-    } else if (sc.search.flight_time) {
-        q.options.flight_hi = sc.search.flight_time->hi;
-        q.hi_source = "search.flight_time";
-    }
-    if (sc.search.max_throw_speed) {
-        q.options.max_throw_speed = sc.search.max_throw_speed;
-        q.speed_source = "search.max_throw_speed";
-    }
-    return q;
 }
 
 std::string render_propagate(const Scenario& sc, std::string_view body, const Constants& c,
@@ -378,16 +303,15 @@ std::string render_propagate(const Scenario& sc, std::string_view body, const Co
     return out;
 }
 
-std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
-                            const std::vector<Warning>& warnings, Format f, json* json_out,
-                            double safety_revs) {
+std::string render_exchange(const Scenario& sc, const ExchangeReport& rep, Format f, json* json_out) {
+    const ExchangeResult& r = rep.exchange;
     if (f == Format::json) {
         json j = header(sc);
-        j["warnings"] = warnings_json(warnings);
+        j["warnings"] = warnings_json(rep.warnings);
         j["throw"] = throw_json(sc, r);
         if (r.ok()) {
             j["after"] = after_json(r, sc.frame);
-            j["safety"] = safety_json(scenario_safety(sc, r, safety_revs));
+            j["safety"] = safety_json(*rep.safety);
             j["events"] = events_json(sc, r);
         } else {
             j["reason"] = std::string(explain(r.thrown.status));
@@ -395,12 +319,12 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
         return finish(std::move(j), json_out);
     }
     if (f == Format::csv)
-        return exchange_csv_header(sc, "exchange", "") + (r.ok() ? exchange_csv_row(sc, r, safety_revs, "") : "");
+        return exchange_csv_header(sc, "exchange", "") + (r.ok() ? exchange_csv_row(sc, r, *rep.safety, "") : "");
     std::string out = fmt::format("{}: exchange ({} frame)\n", sc.name, frame_name(sc.frame));
     if (!r.ok())
         return out + fmt::format("  no throw reaches the catcher: {} (t_e = {} s, t_m = {} s)\n",
                                  explain(r.thrown.status), r.t_e, r.t_m);
-    out += exchange_text(sc, r, safety_revs);
+    out += exchange_text(sc, r, *rep.safety);
     out += fmt::format("  states at the events ({} frame; position m, velocity m/s):\n", frame_name(sc.frame));
     auto event = [&](std::string_view what, double t, const State& st) {
         const State f = from_paper(st, sc.frame);
@@ -418,10 +342,10 @@ std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
     return out;
 }
 
-std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
-                              const DriftStopRequest& q, bool both_closed,
-                              const std::vector<Warning>& warnings, Format f, json* json_out,
-                              double safety_revs) {
+std::string render_drift_stop(const Scenario& sc, const DriftStopReport& rep, Format f, json* json_out) {
+    const DriftStopResult& r = rep.result;
+    const DriftStopRequest& q = rep.request;
+    const bool both_closed = rep.both_closed;
     const std::size_t found = r.solutions.size();
     const bool short_of = r.status == DriftStopStatus::ok && found < r.requested;
     const std::string lo_src = q.lo_source.empty() ? "default" : q.lo_source;
@@ -432,7 +356,7 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
                             : q.hi_source;
     if (f == Format::json) {
         json j = header(sc);
-        j["warnings"] = warnings_json(warnings);
+        j["warnings"] = warnings_json(rep.warnings);
         j["problem"] = both_closed ? "both-closed" : "drift-stop";
         j["status"] = std::string(to_string(r.status));
         json wj{{"flight_time", json::array({r.flight_lo, r.flight_hi})},
@@ -449,10 +373,11 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
         j["rejected_speed"] = r.rejected_speed;
         if (!r.reason.empty()) j["reason"] = r.reason;
         json arr = json::array();
-        for (const auto& s : r.solutions) {
+        for (std::size_t i = 0; i < r.solutions.size(); ++i) {
+            const ExchangeResult& s = r.solutions[i];
             json e = throw_json(sc, s);
             e["after"] = after_json(s, sc.frame);
-            e["safety"] = safety_json(scenario_safety(sc, s, safety_revs));
+            e["safety"] = safety_json(rep.safety[i]);
             arr.push_back(std::move(e));
         }
         j["solutions"] = std::move(arr);
@@ -460,8 +385,8 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
     }
     if (f == Format::csv) {
         std::string out = exchange_csv_header(sc, both_closed ? "solve-drift-stop --both-closed" : "solve-drift-stop", "root,");
-        int k = 0;
-        for (const auto& x : r.solutions) out += exchange_csv_row(sc, x, safety_revs, fmt::format("{},", ++k));
+        for (std::size_t i = 0; i < r.solutions.size(); ++i)
+            out += exchange_csv_row(sc, r.solutions[i], rep.safety[i], fmt::format("{},", i + 1));
         return out;
     }
     std::string out = fmt::format(
@@ -476,10 +401,9 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
         out += fmt::format("  {} root{} dropped: |dv| above max_throw_speed\n", r.rejected_speed,
                            r.rejected_speed == 1 ? "" : "s");
     if (r.status != DriftStopStatus::ok) return out + "  no solution: " + r.reason + "\n";
-    int i = 0;
-    for (const auto& s : r.solutions) {
-        out += fmt::format("root {}:\n", ++i);
-        out += exchange_text(sc, s, safety_revs);
+    for (std::size_t i = 0; i < r.solutions.size(); ++i) {
+        out += fmt::format("root {}:\n", i + 1);
+        out += exchange_text(sc, r.solutions[i], rep.safety[i]);
     }
     if (short_of)
         out += fmt::format("note: found {} of the {} roots requested in this window; widen it with "
@@ -488,17 +412,17 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
     return out;
 }
 
-std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::string_view plan,
-                                const std::vector<Warning>& warnings, Format f, json* json_out) {
+std::string render_error_budget(const Scenario& sc, const ErrorBudgetReport& rep, Format f, json* json_out) {
+    const ErrorBudget& b = rep.budget;
+    const std::string_view plan = rep.plan;
     auto fv = [&](const Vec3& v) { return from_paper(v, sc.frame); };
     const TimingBudget& t = b.timing;
     const VelocityBudget& v = b.velocity;
     const OffCenterBudget& o = b.offcenter;
-    const bool has_cov = sc.errors.velocity_covariance.squaredNorm() > 0.0;
-    const MissEllipsoid el = miss_ellipsoid(v.position_from_velocity, sc.errors.velocity_covariance);
+    const std::optional<MissEllipsoid>& el = rep.miss_ellipsoid;
     if (f == Format::json) {
         json j = header(sc);
-        j["warnings"] = warnings_json(warnings);
+        j["warnings"] = warnings_json(rep.warnings);
         j["plan"] = json{{"t_e", b.t_e}, {"t_m", b.t_m}, {"flight_time", b.t_m - b.t_e},
                          {"u", sc.problem.omega * (b.t_m - b.t_e)}, {"source", std::string(plan)}};
         j["capture_radius"] = b.capture_radius;
@@ -518,10 +442,10 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::s
         vj["worst_direction"] = vec(fv(v.worst_direction));
         bound(vj, "best_direction_bound", v.best_direction_bound);
         vj["best_direction"] = vec(fv(v.best_direction));
-        if (has_cov) {
+        if (el) {
             json axes = json::array();
-            for (int i = 0; i < 3; ++i) axes.push_back(vec(fv(el.axes.col(i))));
-            vj["miss_ellipsoid"] = json{{"sigma", vec(el.sigma)}, {"axes", axes}};
+            for (int i = 0; i < 3; ++i) axes.push_back(vec(fv(el->axes.col(i))));
+            vj["miss_ellipsoid"] = json{{"sigma", vec(el->sigma)}, {"axes", axes}};
         }
         j["velocity"] = std::move(vj);
         j["offcenter"] = json{{"com_shift", o.com_shift},
@@ -567,9 +491,9 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudget& b, std::s
                        bnd(v.equal_component_bound, "m/s"), v3(fv(v.worst_direction), 4),
                        v.worst_direction_bound, v3(fv(v.best_direction), 4),
                        bnd(v.best_direction_bound, "m/s"));
-    if (has_cov)
-        out += fmt::format("  miss ellipsoid (1 sigma): {:.6g}, {:.6g}, {:.6g} m\n", el.sigma[0],
-                           el.sigma[1], el.sigma[2]);
+    if (el)
+        out += fmt::format("  miss ellipsoid (1 sigma): {:.6g}, {:.6g}, {:.6g} m\n", el->sigma[0],
+                           el->sigma[1], el->sigma[2]);
     out += fmt::format("off-centre catch (4.3): centre of mass shift <= {:.6g} m, |dC1bar| <= {:.6g} m, "
                        "drift <= {:.6g} m per revolution (radial offset)\n",
                        o.com_shift, o.max_delta_c1, o.max_drift_per_rev);
@@ -639,21 +563,6 @@ void write_file_atomically(const std::string& path, const std::string& content) 
     }
 }
 
-SearchWindow scenario_window(const Scenario& sc) {
-    SearchWindow w = default_window(sc.problem);
-    if (sc.search.t_e) {
-        w.te_lo = sc.search.t_e->lo;
-        w.te_hi = sc.search.t_e->hi;
-    }
-    if (sc.search.flight_time) {
-        w.flight_lo = sc.search.flight_time->lo;
-        w.flight_hi = sc.search.flight_time->hi;
-    }
-    w.max_throw_speed = sc.search.max_throw_speed;
-    w.min_separation = sc.search.min_separation;
-    return w;
-}
-
 namespace {
 
 json window_json(const SearchWindow& w, std::string_view source) {
@@ -668,13 +577,13 @@ json window_json(const SearchWindow& w, std::string_view source) {
     return j;
 }
 
-json optimum_json(const Scenario& sc, const Optimum& o, double safety_revs) {
+json optimum_json(const Scenario& sc, const Optimum& o, const Safety& safety) {
     json t = throw_json(sc, o.exchange);
     t["value"] = o.value;
     t["constraint_violation"] = o.constraint_violation;
     t["active_bounds"] = o.active_bounds;
     t["after"] = after_json(o.exchange, sc.frame);
-    t["safety"] = safety_json(scenario_safety(sc, o.exchange, safety_revs));
+    t["safety"] = safety_json(safety);
     return t;
 }
 
@@ -689,13 +598,13 @@ std::string_view value_unit(Objective o) {
 
 } // namespace
 
-std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
-                            std::string_view window_source, const std::vector<Warning>& warnings,
-                            Format f, json* json_out, double safety_revs) {
+std::string render_optimize(const Scenario& sc, const OptimizeReport& rep, Format f, json* json_out) {
+    const OptimizeResult& r = rep.result;
+    const std::string_view window_source = rep.window_source;
     const SearchWindow& w = r.window;
     if (f == Format::json) {
         json j = header(sc);
-        j["warnings"] = warnings_json(warnings);
+        j["warnings"] = warnings_json(rep.warnings);
         j["objective"] = std::string(to_string(r.objective));
         j["status"] = std::string(to_string(r.status));
         j["window"] = window_json(w, window_source);
@@ -706,7 +615,7 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
         if (!r.reason.empty()) j["reason"] = r.reason;
         if (!r.optima.empty()) {
             json arr = json::array();
-            for (const auto& o : r.optima) arr.push_back(optimum_json(sc, o, safety_revs));
+            for (std::size_t i = 0; i < r.optima.size(); ++i) arr.push_back(optimum_json(sc, r.optima[i], rep.safety[i]));
             j["best"] = arr.front();
             j["local_optima"] = std::move(arr);
         } else {
@@ -730,9 +639,9 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
     if (f == Format::csv) {
         std::string out = exchange_csv_header(sc, fmt::format("optimize {} (best first)", to_string(r.objective)),
                                               "rank,value,");
-        int k = 0;
-        for (const auto& o : r.optima)
-            out += exchange_csv_row(sc, o.exchange, safety_revs, fmt::format("{},{:.17g},", ++k, o.value));
+        for (std::size_t i = 0; i < r.optima.size(); ++i)
+            out += exchange_csv_row(sc, r.optima[i].exchange, rep.safety[i],
+                                    fmt::format("{},{:.17g},", i + 1, r.optima[i].value));
         return out;
     }
     std::string out = fmt::format("{}: optimize {} subject to C1bar = 0 ({} frame)\n", sc.name,
@@ -758,7 +667,7 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
                            "reached Abar = {:.4f} m, Bbar = {:.4f} m\n",
                            target.A, target.B, got.A, got.B);
     }
-    out += exchange_text(sc, b.exchange, safety_revs);
+    out += exchange_text(sc, b.exchange, rep.safety.front());
     out += fmt::format("  |C1bar| = {:.3g} m\n", b.constraint_violation);
     if (r.optima.size() > 1) {
         out += fmt::format("other local optima ({}):\n  {:>12} {:>12} {:>12} {:>10} {:>14} {:>14}\n",
@@ -769,7 +678,7 @@ std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
             out += fmt::format("  {:12.3f} {:12.3f} {:12.3f} {:10.6f} {:14.6g} {:14.3f}\n", o.exchange.t_e,
                                o.exchange.t_m, o.exchange.t_m - o.exchange.t_e,
                                o.exchange.thrown.dv.norm(), o.value,
-                               scenario_safety(sc, o.exchange, safety_revs).min_distance.distance);
+                               rep.safety[i].min_distance.distance);
         }
     }
     out += fmt::format("  {} branch(es) of C1bar = 0, {} feasible samples, {} evaluations, {} local solves ({} by SLSQP)\n",

@@ -2,10 +2,10 @@
 /// Rendering results for people (text) and programs (JSON, CSV). JSON numbers are printed with
 /// 17 significant digits, so they read back to the same doubles. Vectors are given in the
 /// scenario's frame; constants C1..C6 are always those of eq. (4) in the paper's frame.
+/// The renderers format the result values of reports.hpp and compute nothing of their own: no
+/// root finder, integrator or optimizer runs here (tests/lint checks report.cpp and render*.cpp).
 
-#include "massx/optimize.hpp"
-#include "massx/safety.hpp"
-#include "massx/scenario.hpp"
+#include "massx/reports.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -26,29 +26,8 @@ enum class Format { text, json, csv };
                                            Format f,
                                           nlohmann::ordered_json* out = nullptr);
 
-/// The scenario's own warnings and the validity warnings (validity.hpp) of one exchange;
-/// `label` prefixes each message of the latter.
-[[nodiscard]] std::vector<Warning> exchange_warnings(const Scenario& sc, const ExchangeResult& r,
-                                                     const std::string& label = "");
-
 /// "warning: MESSAGE" lines, one per warning, for standard error.
 [[nodiscard]] std::string warning_lines(const std::vector<Warning>& ws);
-
-/// A drift-stop search as the command line asks it: the scenario's search block (flight-time
-/// bounds, max_throw_speed) and --window over its upper bound, with where each came from
-/// ("search.flight_time", "--window", "search.max_throw_speed"; empty: the default).
-struct DriftStopRequest {
-    DriftStopOptions options;
-    std::string lo_source, hi_source, speed_source;
-};
-
-/// Throws InputError naming --window when it is not a positive finite number of seconds, ends
-/// before the scenario's flight-time window starts, or makes it longer than max_window_periods.
-[[nodiscard]] DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
-                                                  std::optional<double> window);
-
-/// safety() of an exchange of the scenario: u0 from orbit.arg_latitude_deg (0 when absent).
-[[nodiscard]] Safety scenario_safety(const Scenario& sc, const ExchangeResult& r, double revs);
 
 /// The "safety" JSON object of an exchange and its text lines (times in s, distances in m, the
 /// e/i vectors as in safety.hpp).
@@ -57,31 +36,45 @@ struct DriftStopRequest {
 
 // Every JSON report has a "warnings" array (empty when there is none), after the header. Every
 // exchange reported (exchange, each drift-stop root, each optimum) has each satellite's velocity
-// change and a "safety" block over `safety_revs` revolutions after the catch.
+// change and a "safety" block (the report's, reports.hpp).
 
-[[nodiscard]] std::string render_exchange(const Scenario& sc, const ExchangeResult& r,
-                                          const std::vector<Warning>& warnings, Format f,
-                                          nlohmann::ordered_json* out = nullptr,
-                                          double safety_revs = default_safety_revs);
-
-[[nodiscard]] std::string render_drift_stop(const Scenario& sc, const DriftStopResult& r,
-                                            const DriftStopRequest& q, bool both_closed,
-                                            const std::vector<Warning>& warnings, Format f,
-                                            nlohmann::ordered_json* out = nullptr,
-                                            double safety_revs = default_safety_revs);
-
-/// `window_source` says where the window came from ("scenario" or "default").
-[[nodiscard]] std::string render_optimize(const Scenario& sc, const OptimizeResult& r,
-                                          std::string_view window_source,
-                                          const std::vector<Warning>& warnings, Format f,
-                                          nlohmann::ordered_json* out = nullptr,
-                                          double safety_revs = default_safety_revs);
-
-/// `plan` names where (t_e, t_m) came from ("scenario", "options", "drift-stop", "min-dv", ...).
-[[nodiscard]] std::string render_error_budget(const Scenario& sc, const ErrorBudget& b,
-                                              std::string_view plan,
-                                              const std::vector<Warning>& warnings, Format f,
+[[nodiscard]] std::string render_exchange(const Scenario& sc, const ExchangeReport& r, Format f,
                                           nlohmann::ordered_json* out = nullptr);
+
+[[nodiscard]] std::string render_drift_stop(const Scenario& sc, const DriftStopReport& r, Format f,
+                                            nlohmann::ordered_json* out = nullptr);
+
+[[nodiscard]] std::string render_optimize(const Scenario& sc, const OptimizeReport& r, Format f,
+                                          nlohmann::ordered_json* out = nullptr);
+
+[[nodiscard]] std::string render_error_budget(const Scenario& sc, const ErrorBudgetReport& r,
+                                              Format f, nlohmann::ordered_json* out = nullptr);
+
+/// truth: the CW plan, its flight in the truth model and the re-targeted plan when asked.
+[[nodiscard]] std::string render_truth(const Scenario& sc, const TruthReport& r, Format f,
+                                       nlohmann::ordered_json* out = nullptr);
+
+/// truth's trajectory file: each body in CW coordinates of the scenario's frame about the
+/// (Keplerian) reference point while it flies on its own (the payload between its throw and its
+/// catch, or to the end when it is lost), and from the catch t_m the relative motion (the
+/// thrower about the catcher, in the catcher's own frame). At an event, the state after it.
+[[nodiscard]] std::string render_truth_trajectory(const Scenario& sc, const TruthModel& m,
+                                                  const TruthFlight& f, double t_e, double t_m);
+
+/// campaign, the goal reshape (the scenario's campaign block, which must be there).
+[[nodiscard]] std::string render_campaign(const Scenario& sc, const ReshapeReport& r, Format f,
+                                          nlohmann::ordered_json* out = nullptr);
+
+/// campaign, the goal keep.
+[[nodiscard]] std::string render_keep(const Scenario& sc, const KeepReport& r, Format f,
+                                      nlohmann::ordered_json* out = nullptr);
+
+/// A reshape's trajectory file (rows: campaign_trajectory), as render_trajectory's.
+[[nodiscard]] std::string render_campaign_trajectory(const Scenario& sc, const CampaignFlight& f,
+                                                     const std::vector<BodySample>& rows);
+
+/// A keep's trajectory file: the thrower's position about the catcher in the catcher's frame.
+[[nodiscard]] std::string render_keep_trajectory(const Scenario& sc, const KeepReport& r);
 
 /// A trajectory file: CSV with columns t, body, x, y, z, vx, vy, vz in the scenario's frame and
 /// a header comment naming the scenario, frame, units and events.
@@ -95,8 +88,5 @@ void check_writable(const std::string& path);
 /// Writes `content` to a temporary file beside `path` and renames it into place, so that an
 /// interrupted run leaves either the old file or the new one. Throws InputError on failure.
 void write_file_atomically(const std::string& path, const std::string& content);
-
-/// The search window of a scenario: its `search` block over the defaults of default_window.
-[[nodiscard]] SearchWindow scenario_window(const Scenario& sc);
 
 } // namespace massx

@@ -27,17 +27,13 @@ Outcome run_drift_stop(const DriftStopCommandOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const double t_e = resolve_throw_time(sc, o.te);
     const DriftStopRequest q = drift_stop_request(sc, o.roots, o.window);
-    const DriftStopResult r = o.both_closed ? solve_both_closed(sc.problem, t_e, q.options)
-                                            : solve_drift_stop(sc.problem, t_e, q.options);
+    const DriftStopReport rep = drift_stop_report(sc, t_e, q, o.both_closed, o.common.safety_revs);
+    const DriftStopResult& r = rep.result;
     Outcome out;
-    out.warnings = sc.warnings;
-    for (std::size_t i = 0; i < r.solutions.size(); ++i)
-        for (Warning& w : cw_validity(sc.problem, r.solutions[i], sc.orbit_radius,
-                                      "root " + std::to_string(i + 1) + ": "))
-            out.warnings.push_back(std::move(w));
+    out.warnings = rep.warnings;
     if (!r.solutions.empty()) commands::write_trajectory(o.common, sc, r.solutions.front());
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
-        return render_drift_stop(sc, r, q, o.both_closed, out.warnings, f, j, o.common.safety_revs);
+        return render_drift_stop(sc, rep, f, j);
     });
     if (r.status != DriftStopStatus::ok) {
         out.answered = false;

@@ -54,8 +54,9 @@ Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc_in) {
         b.monte_carlo = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, o.threads);
         if (!has_error_source(sc.errors)) out.warnings.push_back(no_error_source_warning(sc.errors.samples));
     }
+    const ErrorBudgetReport rep = error_budget_report(sc, std::move(b), source, out.warnings);
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
-        return render_error_budget(sc, b, source, out.warnings, f, j);
+        return render_error_budget(sc, rep, f, j);
     });
     return out;
 }

@@ -31,10 +31,11 @@ Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc) {
     const ExchangeResult r = dv ? exchange(sc.problem, t.t_e, t.t_m, *dv, sc.errors.capture_radius)
                                 : exchange(sc.problem, t.t_e, t.t_m);
     if (r.ok()) commands::write_trajectory(o.common, sc, r);
+    const ExchangeReport rep = exchange_report(sc, r, o.common.safety_revs);
     Outcome out;
-    out.warnings = exchange_warnings(sc, r);
+    out.warnings = rep.warnings;
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
-        return render_exchange(sc, r, out.warnings, f, j, o.common.safety_revs);
+        return render_exchange(sc, rep, f, j);
     });
     if (!r.ok()) {
         out.answered = false;

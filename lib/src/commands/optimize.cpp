@@ -38,17 +38,14 @@ Outcome run_optimize(const OptimizeOptions& o, const Scenario& sc) {
         throw InputError(fmt::format("--safety-revs {}: search.min_separation holds over at most {} "
                                      "revolutions after the catch; ask for fewer",
                                      w.separation_revs, max_separation_revs)); // the bound holds over the horizon the safety block shows
-    const OptimizeResult r = optimize(sc.problem, *objective, w);
+    const OptimizeReport rep = optimize_report(sc, optimize(sc.problem, *objective, w),
+                                               from_file ? "scenario" : "default", o.common.safety_revs);
+    const OptimizeResult& r = rep.result;
+    if (!r.optima.empty()) commands::write_trajectory(o.common, sc, r.optima.front().exchange);
     Outcome out;
-    if (!r.optima.empty()) {
-        commands::write_trajectory(o.common, sc, r.optima.front().exchange);
-        out.warnings = exchange_warnings(sc, r.optima.front().exchange);
-    } else {
-        out.warnings = sc.warnings;
-    }
+    out.warnings = rep.warnings;
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
-        return render_optimize(sc, r, from_file ? "scenario" : "default", out.warnings, f, j,
-                               o.common.safety_revs);
+        return render_optimize(sc, rep, f, j);
     });
     if (r.status != OptimizeStatus::ok) {
         out.answered = false;

@@ -324,14 +324,17 @@ class Keeper {
                 why = fmt::format("candidate {} at t_e = {:.1f} s: {}", i + 1, e.t_e, rt.reason);
                 continue;
             }
-            // the retargeting moves t_m and δv: the limits hold for the plan that is flown
+            // the retargeting moves t_m and δv: the limits hold for the plan that is flown, to
+            // the tolerances of every campaign's (check_exchange)
             const double tau = rt.t_m - rt.t_e;
-            if (tau < o_.flight_lo - 1e-9 || tau > o_.flight_hi + 1e-9) {
+            const CampaignLimits lim{0.0, o_.flight_lo, o_.flight_hi, INFINITY, o_.max_throw_speed};
+            const CampaignCheck lc = check_exchange(t, lim, std::nullopt, rt.t_e, rt.t_m, rt.dv.norm());
+            if (lc.flight_out > campaign_time_slack) {
                 why = fmt::format("candidate {}: retargeted, its flight time {:.3f} s leaves [{}, {}] s", i + 1, tau,
                                   o_.flight_lo, o_.flight_hi);
                 continue;
             }
-            if (rt.dv.norm() > o_.max_throw_speed) {
+            if (lc.speed_excess > 0.0) {
                 why = fmt::format("candidate {}: retargeted, its throw speed {:.6f} m/s exceeds {} m/s", i + 1,
                                   rt.dv.norm(), o_.max_throw_speed);
                 continue;

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# clang-tidy (checks in .clang-tidy) on lib/ and app/; every finding is an error.
+# clang-tidy (checks in .clang-tidy) on lib/ and app/, then the size limits
+# (scripts/check-sizes.py); every finding is an error.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh >/dev/null
@@ -15,4 +16,6 @@ else
 fi
 printf '%s\n' "$out" | grep -vE "^clang-tidy|^[0-9]+ warnings? (and [0-9]+ errors? )?generated|Suppressed|Use -header-filter|^$" || true
 [ "$rc" -eq 0 ] && echo "lint: clean (${#files[@]} files)" || echo "lint: findings (exit $rc)"
+# size limits (issue 24): functions <= 150 lines, classes <= 300
+python3 scripts/check-sizes.py || rc=1
 exit "$rc"

@@ -374,7 +374,7 @@ def self_test():
     expect("raw string with a delimiter holding )\" and braces",
            'void f() {\n  auto s = R"xy(}\n)"\n} )xy";\n  g();\n}\n', [("function", "f", 6)])
     expect("digit separator is not a character literal",
-           "void f() {\n  int n = 1'000'000;\n  int m = 0xFF'FF;\n}\nvoid g() {\n}\n",
+           "void f() {\n  int n = 1'000'000;\n  if (0xFF'FF > n) { n = 1'000; }\n}\nvoid g() {\n}\n",
            [("function", "f", 4), ("function", "g", 2)])
     expect("class with inline members and a nested struct",
            "class Search {\npublic:\n  Search(int a) : a_(a), b_{a} {\n  }\n"

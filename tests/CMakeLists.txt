@@ -17,6 +17,7 @@ include(cli.cmake)
 
 # The paper's printed numbers, as a regression (scripts/paper_table.py, tests/data/paper.json).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
+include(lint.cmake) # issue 24: sizes, the renderer computes nothing, exit codes
 add_test(NAME paper.table COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/paper_table.py
          --massx $<TARGET_FILE:massx> --root ${PROJECT_SOURCE_DIR})
 # The regression must be able to fail: a root moved by 1e-4 (twice its printed precision).

@@ -10,6 +10,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 reps=${1:-9}
 only=${2:-all}
+# the section alone, as `scripts/bench.sh python` or `scripts/bench.sh truth`
+case $reps in truth|python) only=$reps; reps=${2:-9} ;; esac
 
 scripts/setup.sh >/dev/null
 bdir=${BENCH_BUILD:-build/release}

@@ -52,15 +52,15 @@ Outcome run_sweep_of(const CommandArgs& a, const Scenario* /*none*/) {
 
 } // namespace commands
 
-Outcome run_sweep_command(const SweepCommandOptions& c) {
-    const SweepGrid g = load_grid(c.grid);
+Outcome run_sweep_command(const SweepCommandOptions& o) {
+    const SweepGrid g = load_grid(o.grid);
     SweepOptions so;
-    so.jobs = c.jobs;
-    so.resume = c.resume;
-    so.out_path = c.out;
-    so.shard = c.shard;
-    so.shards = c.shards;
-    so.progress = c.common.progress;
+    so.jobs = o.jobs;
+    so.resume = o.resume;
+    so.out_path = o.out;
+    so.shard = o.shard;
+    so.shards = o.shards;
+    so.progress = o.common.progress;
     const SweepSummary s = run_sweep(g, so);
     Outcome out;
     out.log = fmt::format("massx sweep: {} points in this shard, {} already done, {} ok, {} no solution, "

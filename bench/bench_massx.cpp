@@ -101,7 +101,7 @@ void BM_monte_carlo_1_thread(benchmark::State& state) {
 TruthModel iss_truth(bool extended = false) {
     TruthModel m;
     m.extended = extended;
-    m.reference.radius = std::cbrt(earth_mu / (0.0011 * 0.0011));
+    m.reference.radius = std::cbrt(mu_earth / (0.0011 * 0.0011));
     m.reference.inclination = 51.6 * pi / 180.0;
     m.reference.raan = 0.0;
     m.reference.arg_latitude = 0.0;

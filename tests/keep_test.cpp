@@ -308,7 +308,7 @@ TEST(keep, every_exchange_stops_the_truth_drift_and_respects_the_limits) {
     const KeepResult r = keep(truth_model(sc), sc.problem, k);
     double last_catch = -1e300;
     for (const KeepExchange& x : r.exchanges) {
-        EXPECT_EQ(x.retarget_status, "ok");
+        EXPECT_EQ(x.retarget_status, RetargetStatus::ok);
         EXPECT_LT(std::abs(x.drift_per_rev), retarget_drift_tol);
         EXPECT_LT(x.miss_norm, retarget_miss_tol);
         EXPECT_GE(x.t_e, last_catch + k.min_gap - 1e-9);
@@ -399,7 +399,7 @@ TEST(keep, a_reshape_flown_in_truth_replays_to_a_micrometre) {
     // + J2 at i = 51.6 deg, each throw retargeted (the last also to stop the drift)
     const Scenario sc = load_scenario(std::string(MASSX_SOURCE_DIR) + "/configs/campaign-reshape-iss.json");
     const CampaignSpec& cs = *sc.campaign;
-    ASSERT_EQ(cs.model, "truth");
+    ASSERT_EQ(cs.model, CampaignModel::truth);
     const ReshapeResult rs = reshape(sc.problem, cs.target, cs.limits, cs.options);
     ASSERT_TRUE(rs.found) << rs.reason;
     const TruthModel m = truth_model(sc);

@@ -190,3 +190,55 @@ TEST(scenario, problem_error_names_the_field) {
     EXPECT_EQ(field_of(q), "catcher.state");
     EXPECT_NO_THROW(validate_fields(q));
 }
+
+// Issue 24: gravity, precision, the campaign's goal and model are parsed once, into enums; their
+// names render as the scenario wrote them.
+TEST(scenario, enums_are_parsed_once) {
+    const Scenario d = parse_scenario(base(), "s.json");
+    EXPECT_EQ(d.truth.gravity, Gravity::j2);
+    EXPECT_EQ(d.truth.precision, Precision::double_precision);
+    const Scenario s = parse_scenario(
+        base(R"(, "truth": {"gravity": "two-body", "precision": "extended", "rtol": 1e-16})"), "s.json");
+    EXPECT_EQ(s.truth.gravity, Gravity::two_body);
+    EXPECT_EQ(s.truth.precision, Precision::extended);
+    EXPECT_EQ(s.truth.rtol, 1e-16); // below double's floor: read after the precision
+    const std::string orbit = R"("orbit": {"mean_motion": 0.0011})";
+    const std::string tilted = R"("orbit": {"mean_motion": 0.0011, "inclination_deg": 51.6})";
+    std::string t = base(R"(, "campaign": {"target": {"A": 10, "B": 0}})");
+    const Scenario r = parse_scenario(t, "s.json");
+    ASSERT_TRUE(r.campaign.has_value());
+    EXPECT_EQ(r.campaign->goal, CampaignGoal::reshape);
+    EXPECT_EQ(r.campaign->model, CampaignModel::cw);
+    t = base(R"(, "campaign": {"model": "truth", "target": {"A": 10, "B": 0}})");
+    t.replace(t.find(orbit), orbit.size(), tilted);
+    EXPECT_EQ(parse_scenario(t, "s.json").campaign->model, CampaignModel::truth);
+    t = base(R"(, "campaign": {"goal": "keep", "box": {"along_track": 100, "cross_track": 100, "radial": 100},
+              "duration": 86400})");
+    t.replace(t.find(orbit), orbit.size(), tilted);
+    const Scenario k = parse_scenario(t, "s.json");
+    EXPECT_EQ(k.campaign->goal, CampaignGoal::keep);
+    EXPECT_EQ(k.campaign->model, CampaignModel::truth);
+    // the names, as the scenario format (scenario.hpp) and the reports spell them
+    EXPECT_EQ(to_string(Gravity::two_body), "two-body");
+    EXPECT_EQ(to_string(Gravity::j2), "j2");
+    EXPECT_EQ(to_string(Precision::double_precision), "double");
+    EXPECT_EQ(to_string(Precision::extended), "extended");
+    EXPECT_EQ(to_string(CampaignGoal::reshape), "reshape");
+    EXPECT_EQ(to_string(CampaignGoal::keep), "keep");
+    EXPECT_EQ(to_string(CampaignModel::cw), "cw");
+    EXPECT_EQ(to_string(CampaignModel::truth), "truth");
+    EXPECT_EQ(to_string(RetargetStatus::ok), "ok");
+    EXPECT_EQ(to_string(RetargetStatus::no_convergence_hit), "no_convergence_hit");
+    EXPECT_EQ(to_string(RetargetStatus::no_convergence_drift), "no_convergence_drift");
+    EXPECT_EQ(parse_gravity("two-body"), Gravity::two_body);
+    EXPECT_EQ(parse_gravity("j2"), Gravity::j2);
+    EXPECT_FALSE(parse_gravity("J2").has_value());
+    EXPECT_FALSE(parse_gravity("").has_value());
+    EXPECT_EQ(parse_precision("extended"), Precision::extended);
+    EXPECT_FALSE(parse_precision("quad").has_value());
+    // a model other than truth for a keep: the message quotes it as written
+    t = base(R"(, "campaign": {"goal": "keep", "model": "cw", "box": {"along_track": 100, "cross_track": 100,
+              "radial": 100}, "duration": 86400})");
+    t.replace(t.find(orbit), orbit.size(), tilted);
+    EXPECT_NE(error_of(t).find("/campaign/model: model \"cw\" for keep"), std::string::npos) << error_of(t);
+}

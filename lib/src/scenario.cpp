@@ -286,8 +286,8 @@ KeepOptions read_keep(const Reader& c, const Scenario& sc) {
     k.duration = c.positive("duration");
     if (k.duration > max_keep_duration)
         fail(sc.source, c.at("duration"),
-             fmt::format("{} s is {:.6g} days, beyond the {} days a keep simulates", k.duration, k.duration / 86400.0,
-                         max_keep_duration / 86400.0));
+             fmt::format("{} s is {:.6g} days, beyond the {} days a keep simulates", k.duration, k.duration / seconds_per_day,
+                         max_keep_duration / seconds_per_day));
     if (c.has("objective")) {
         const std::string ob = c.string("objective", true);
         if (ob != "min-dv" && ob != "closest")
@@ -305,56 +305,76 @@ KeepOptions read_keep(const Reader& c, const Scenario& sc) {
     return k;
 }
 
-/// The campaign block (docs/campaign.md), its defaults from the search block and the period.
-CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
-    const Reader c = top.child("campaign", campaign_keys);
-    CampaignSpec s;
-    if (c.has("goal")) s.goal = c.string("goal", true);
-    if (s.goal != "reshape" && s.goal != "keep")
-        fail(sc.source, c.at("goal"), fmt::format("unknown goal \"{}\" (one of: reshape, keep)", s.goal));
-    const bool keep = s.goal == "keep";
-    s.model = keep ? "truth" : "cw";
-    if (c.has("model")) s.model = c.string("model", true);
-    if (!keep && s.model != "cw" && s.model != "truth")
-        fail(sc.source, c.at("model"), fmt::format("unknown model \"{}\" for reshape (one of: cw, truth)", s.model));
+/// campaign.target of the goal reshape: sizes A, B and optional phases (deg, to rad).
+ReshapeTarget read_target(const Reader& c, const Scenario& sc) {
+    const Reader t = c.child("target", target_keys);
+    ReshapeTarget target;
+    for (const char* k : {"A", "B"}) {
+        const double v = t.number(k);
+        if (v < 0.0 || v > max_position)
+            fail(sc.source, t.at(k), fmt::format("a size must be in [0, {}] m, got {}", max_position, v));
+        (k[0] == 'A' ? target.A : target.B) = v;
+    }
+    auto phase = [&](const char* k, double size) -> std::optional<double> {
+        if (!t.has(k)) return std::nullopt;
+        const double v = t.number(k);
+        if (std::abs(v) > 360.0) fail(sc.source, t.at(k), fmt::format("must be in [-360, 360] deg, got {}", v));
+        if (size == 0.0) fail(sc.source, t.at(k), "a phase of a zero amplitude means nothing");
+        return v * pi / 180.0;
+    };
+    target.phi = phase("phi_deg", target.A);
+    target.psi = phase("psi_deg", target.B);
+    return target;
+}
+
+/// campaign.goal and campaign.model, parsed once; drift_revs, which only the truth model has.
+void read_goal_and_model(const Reader& c, const Scenario& sc, CampaignSpec& s) {
+    if (c.has("goal")) {
+        const std::string g = c.string("goal", true);
+        if (g != to_string(CampaignGoal::reshape) && g != to_string(CampaignGoal::keep))
+            fail(sc.source, c.at("goal"), fmt::format("unknown goal \"{}\" (one of: reshape, keep)", g));
+        s.goal = g == to_string(CampaignGoal::keep) ? CampaignGoal::keep : CampaignGoal::reshape;
+    }
+    const bool keep = s.goal == CampaignGoal::keep;
+    s.model = keep ? CampaignModel::truth : CampaignModel::cw;
+    // the model as written, for the messages about one that is not this goal's
+    std::string model(to_string(s.model));
+    if (c.has("model")) {
+        model = c.string("model", true);
+        const bool known = model == to_string(CampaignModel::cw) || model == to_string(CampaignModel::truth);
+        if (!keep && !known)
+            fail(sc.source, c.at("model"), fmt::format("unknown model \"{}\" for reshape (one of: cw, truth)", model));
+        if (known) s.model = model == to_string(CampaignModel::truth) ? CampaignModel::truth : CampaignModel::cw;
+    }
+    const bool truth = model == to_string(CampaignModel::truth);
     if (c.has("drift_revs")) {
         const double v = c.number("drift_revs");
         if (!(v >= 1 && v <= max_truth_revs) || std::floor(v) != v)
             fail(sc.source, c.at("drift_revs"), fmt::format("must be an integer in [1, {}], got {}", max_truth_revs, v));
-        if (s.model != "truth")
-            fail(sc.source, c.at("drift_revs"), "is a key of the truth model (\"model\": \"truth\")");
+        if (!truth) fail(sc.source, c.at("drift_revs"), "is a key of the truth model (\"model\": \"truth\")");
         s.drift_revs = static_cast<int>(v);
     }
-    if (keep && s.model != "truth")
+    if (keep && !truth)
         fail(sc.source, c.at("model"),
-             fmt::format("model \"{}\" for keep: a keep is flown in the truth model (one of: truth)", s.model));
-    if (s.model == "truth" && !sc.orientation.inclination_deg)
+             fmt::format("model \"{}\" for keep: a keep is flown in the truth model (one of: truth)", model));
+    if (truth && !sc.orientation.inclination_deg)
         fail(sc.source, "/orbit/inclination_deg",
              fmt::format("required by the {} (it is flown in the truth model; the reference orbit's inclination, deg)",
                          keep ? "goal keep" : "model truth"));
+}
+
+/// The campaign block (docs/campaign.md), its defaults from the search block and the period.
+CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
+    const Reader c = top.child("campaign", campaign_keys);
+    CampaignSpec s;
+    read_goal_and_model(c, sc, s);
+    const bool keep = s.goal == CampaignGoal::keep;
     if (keep) {
         s.keep = read_keep(c, sc);
     } else {
         for (const char* k : {"box", "duration", "objective"})
             if (c.has(k)) fail(sc.source, c.at(k), "is a key of the goal \"keep\", not of \"reshape\"");
-        }
-    if (!keep) {
-        const Reader t = c.child("target", target_keys);
-        for (const char* k : {"A", "B"}) {
-            const double v = t.number(k);
-            if (v < 0.0 || v > max_position)
-                fail(sc.source, t.at(k), fmt::format("a size must be in [0, {}] m, got {}", max_position, v));
-            (k[0] == 'A' ? s.target.A : s.target.B) = v;
-        }
-        auto phase = [&](const char* k, double size) -> std::optional<double> {
-            if (!t.has(k)) return std::nullopt;
-            const double v = t.number(k);
-            if (std::abs(v) > 360.0) fail(sc.source, t.at(k), fmt::format("must be in [-360, 360] deg, got {}", v));
-            if (size == 0.0) fail(sc.source, t.at(k), "a phase of a zero amplitude means nothing");
-            return v * pi / 180.0;
-        };
-        s.target.phi = phase("phi_deg", s.target.A);
-        s.target.psi = phase("psi_deg", s.target.B);
+        s.target = read_target(c, sc);
         if (c.has("max_exchanges")) {
             const double v = c.number("max_exchanges");
             if (!(v >= 1 && v <= max_campaign_exchanges) || std::floor(v) != v)
@@ -413,7 +433,327 @@ CampaignSpec read_campaign(const Reader& top, const Scenario& sc, double per) {
     return s;
 }
 
+/// The frame the scenario's vectors are given in (top-level "frame").
+void read_frame(const Reader& top, Scenario& sc) {
+    if (!top.has("frame")) return;
+    const std::string f = top.string("frame", true);
+    const auto fr = parse_frame(f);
+    if (!fr) {
+        std::string msg = fmt::format("unknown frame \"{}\"", f);
+        std::string lower = f;
+        for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        if (parse_frame(lower))
+            msg += fmt::format("; did you mean \"{}\"? (frame names are lower case)", lower);
+        else if (auto near = nearest_name(f, frame_names()))
+            msg += fmt::format("; did you mean \"{}\"?", *near);
+        msg += " (one of: paper, rsw, qsw, lvlh)";
+        fail(sc.source, "/frame", msg);
+    }
+    sc.frame = *fr;
+}
+
+/// orbit.radius (with orbit.mu, else Earth's): the mean motion; refuses an Earth orbit below the
+/// surface, with a hint when the radius looks like kilometres.
+void read_orbit_radius(const Reader& orbit, Scenario& sc) {
+    const double r = orbit.positive("radius");
+    const bool earth = !orbit.has("mu");
+    const double mu = earth ? mu_earth : orbit.positive("mu");
+    if (earth && r < earth_equatorial_radius) {
+        std::string msg = fmt::format("radius {} m is below the Earth's surface ({} m) with the default mu", r,
+                                      earth_equatorial_radius);
+        if (r * 1e3 >= earth_equatorial_radius && r * 1e3 < max_km_hint)
+            msg += fmt::format("; {} looks like kilometres ({} km = {} m): radius is in m", r, r, r * 1e3);
+        else
+            msg += ": radius is in m; give \"mu\" for another central body";
+        fail(sc.source, "/orbit/radius", msg);
+    }
+    sc.problem.omega = std::sqrt(mu / r / r / r);
+    sc.orbit_radius = r;
+    sc.orbit_radius_source = "given";
+}
+
+/// The orbit block: ω (from mean_motion, or radius and mu) and the orientation the truth model
+/// needs. Returns the key ω came from, for messages.
+const char* read_orbit(const Reader& top, Scenario& sc) {
+    const char* omega_key = "mean_motion";
+    const Reader orbit = top.child("orbit", orbit_keys);
+    if (orbit.has("mean_motion")) {
+        if (orbit.has("radius") || orbit.has("mu"))
+            fail(sc.source, "/orbit", "give either \"mean_motion\" or \"radius\" (with optional \"mu\"), not both");
+        sc.problem.omega = orbit.positive("mean_motion");
+    } else if (orbit.has("radius")) {
+        omega_key = "radius";
+        read_orbit_radius(orbit, sc);
+    } else {
+        fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
+    }
+    if (orbit.has("mu")) sc.orbit_mu = orbit.positive("mu");
+    // the reference orbit's orientation, for the truth model
+    if (orbit.has("inclination_deg")) {
+        const double i = orbit.number("inclination_deg");
+        if (!(i >= 0.0 && i <= 180.0))
+            fail(sc.source, "/orbit/inclination_deg", fmt::format("{} deg is outside [0, 180] deg", i));
+        sc.orientation.inclination_deg = i;
+    }
+    for (const auto& [key, into] : {std::pair{"raan_deg", &sc.orientation.raan_deg},
+                                    std::pair{"arg_latitude_deg", &sc.orientation.arg_latitude_deg}}) {
+        if (!orbit.has(key)) continue;
+        const double v = orbit.number(key);
+        if (!(std::abs(v) <= 3600.0))
+            fail(sc.source, fmt::format("/orbit/{}", key), fmt::format("{} deg is beyond 3600 deg", v));
+        *into = v;
+    }
+    return omega_key;
+}
+
+/// truth.drag: per body, cd and area in [0, 1e4].
+DragModel read_drag(const Reader& tr, const Scenario& sc) {
+    const Reader dr = tr.child("drag", drag_keys);
+    DragModel d;
+    for (const auto& [key, into] :
+         {std::pair{"thrower", &d.thrower}, std::pair{"payload", &d.payload}, std::pair{"catcher", &d.catcher}}) {
+        if (!dr.has(key)) continue;
+        const Reader b = dr.child(key, drag_body_keys);
+        for (const auto& [k2, v2] : {std::pair{"cd", &into->cd}, std::pair{"area", &into->area}}) {
+            if (!b.has(k2)) continue;
+            const double v = b.number(k2);
+            if (!(v >= 0.0 && v <= 1e4))
+                fail(sc.source, fmt::format("/truth/drag/{}/{}", key, k2),
+                     fmt::format("{} is outside [0, 1e4] ({})", v,
+                                 k2 == std::string_view("cd") ? "drag coefficient" : "m^2"));
+            *v2 = v;
+        }
+    }
+    return d;
+}
+
+/// The truth block: the force model and how the drift is measured; gravity and precision
+/// parsed here, once.
+void read_truth(const Reader& top, Scenario& sc) {
+    if (!top.has("truth")) return;
+    const Reader tr = top.child("truth", truth_keys);
+    TruthSpec& t = sc.truth;
+    if (tr.has("gravity")) {
+        const std::string g = tr.string("gravity", true);
+        const std::optional<Gravity> gravity = parse_gravity(g);
+        if (!gravity) fail(sc.source, "/truth/gravity", fmt::format("\"{}\" is not \"two-body\" or \"j2\"", g));
+        t.gravity = *gravity;
+    }
+    if (tr.has("mu")) t.mu = tr.positive("mu");
+    if (tr.has("earth_radius")) t.earth_radius = tr.positive("earth_radius");
+    if (tr.has("j2")) {
+        t.j2 = tr.number("j2");
+        if (!(std::abs(t.j2) < 1.0)) fail(sc.source, "/truth/j2", fmt::format("{} is not a J2 (|J2| < 1)", t.j2));
+    }
+    if (tr.has("precision")) {
+        const std::string pr = tr.string("precision", true);
+        const std::optional<Precision> precision = parse_precision(pr);
+        if (!precision)
+            fail(sc.source, "/truth/precision", fmt::format("\"{}\" is not \"double\" or \"extended\"", pr));
+        t.precision = *precision;
+    }
+    if (tr.has("rtol")) {
+        t.rtol = tr.positive("rtol");
+        const bool extended = t.precision == Precision::extended;
+        const double lo = extended ? min_rtol_extended : min_rtol_double;
+        if (t.rtol < lo || t.rtol > 1e-6)
+            fail(sc.source, "/truth/rtol",
+                 fmt::format("{} is outside [{:g}, 1e-6]{}", t.rtol, lo,
+                             !extended && t.rtol >= min_rtol_extended && t.rtol < lo
+                                 ? fmt::format(" (down to {:g} with \"precision\": \"extended\")", min_rtol_extended)
+                                 : ""));
+    }
+    if (tr.has("drag")) t.drag = read_drag(tr, sc);
+    if (tr.has("revs")) {
+        const double r = tr.number("revs");
+        if (!(r >= 1.0 && r <= max_truth_revs) || std::floor(r) != r)
+            fail(sc.source, "/truth/revs",
+                 fmt::format("{} is not a whole number of revolutions in [1, {}]", r, max_truth_revs));
+        t.revs = static_cast<int>(r);
+    }
+}
+
+/// A body's position and velocity, in the scenario's frame, to the paper's; zero when not
+/// required and not given.
+void read_state(const Reader& r, const Scenario& sc, State& s, bool required) {
+    Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
+    if (required || r.has("position")) pos = r.vector("position");
+    if (required || r.has("velocity")) vel = r.vector("velocity");
+    s << to_paper(pos, sc.frame), to_paper(vel, sc.frame);
+}
+
+/// The thrower, the catcher (default: at rest at the origin with the thrower's mass) and the
+/// payload; their limits are the library's (validate_fields), named here by JSON path.
+void read_bodies(const Reader& top, Scenario& sc, const char* omega_key) {
+    ExchangeProblem& p = sc.problem;
+    {
+        const Reader t = top.child("thrower", body_keys);
+        p.thrower.mass = t.number("mass");
+        read_state(t, sc, p.thrower.state, true);
+    }
+    p.catcher.mass = p.thrower.mass;
+    p.catcher.state.setZero();
+    if (top.has("catcher")) {
+        const Reader c = top.child("catcher", body_keys);
+        if (c.has("mass")) p.catcher.mass = c.number("mass");
+        read_state(c, sc, p.catcher.state, false);
+    }
+    p.payload_mass = top.child("payload", payload_keys).number("mass");
+    try {
+        validate_fields(p);
+    } catch (const ProblemError& e) {
+        std::string what = e.detail();
+        const double w = p.omega;
+        if (e.field() == ProblemField::omega && std::string_view(omega_key) == "mean_motion" &&
+            w > max_mean_motion && w <= max_rev_per_day_hint)
+            what += fmt::format("; {} looks like revolutions per day ({} rev/day = {:.6g} 1/s): "
+                                "mean_motion is in rad/s",
+                                w, w, w * 2.0 * pi / seconds_per_day);
+        fail(sc.source, problem_path(e, sc.frame, omega_key), what);
+    }
+}
+
+/// The orbit radius of a mean motion (Earth's μ), and a warning when no Earth orbit is that fast.
+void radius_from_mean_motion(Scenario& sc) {
+    const double w = sc.problem.omega;
+    sc.orbit_radius = std::cbrt(mu_earth / (w * w));
+    sc.orbit_radius_source = "from mean_motion with Earth's mu";
+    if (sc.orbit_radius >= earth_equatorial_radius) return;
+    // an Earth orbit cannot be this fast; deg/s would be (LEO is ~0.06 deg/s)
+    const double rad = w * pi / 180.0;
+    std::string msg = fmt::format("mean_motion {} 1/s would put an orbit about the Earth at {:.6g} m from its "
+                                  "centre, below its surface",
+                                  w, sc.orbit_radius);
+    if (std::cbrt(mu_earth / (rad * rad)) >= earth_equatorial_radius)
+        msg += fmt::format("; {} looks like degrees per second ({:.6g} rad/s): "
+                           "mean_motion is in rad/s",
+                           w, rad);
+    sc.warnings.push_back({"mean_motion", w, std::sqrt(mu_earth / std::pow(earth_equatorial_radius, 3)),
+                           msg + " (the CW results hold for any central body; the "
+                                 "validity warnings assume the Earth)"});
+}
+
+/// The throw block. t_m > t_e is checked where both times are used (resolve_throw_times): a
+/// command that takes only t_e (solve-drift-stop) accepts any t_m.
+void read_throw(const Reader& top, Scenario& sc) {
+    if (!top.has("throw")) return;
+    const Reader th = top.child("throw", throw_keys);
+    sc.throw_spec.t_e = th.maybe_number("t_e");
+    sc.throw_spec.t_m = th.maybe_number("t_m");
+    for (const auto& [v, where] :
+         {std::pair{sc.throw_spec.t_e, "/throw/t_e"}, std::pair{sc.throw_spec.t_m, "/throw/t_m"}})
+        if (v && std::abs(*v) > max_time) fail(sc.source, where, fmt::format("{} s is beyond {} s", *v, max_time));
+    if (th.has("dv")) {
+        const Vec3 dv = th.vector("dv");
+        for (int i = 0; i < 3; ++i)
+            if (std::abs(dv[i]) > max_velocity)
+                fail(sc.source, "/throw/dv",
+                     fmt::format("component {} = {} m/s is beyond {} m/s", i, dv[i], max_velocity));
+        sc.throw_spec.dv = to_paper(dv, sc.frame);
+    }
+}
+
+/// The search block: windows at most max_window_periods long, within max_time.
+void read_search(const Reader& top, Scenario& sc, double per) {
+    if (!top.has("search")) return;
+    const Reader se = top.child("search", search_keys);
+    auto bounded = [&](const char* key) {
+        const Window win = se.window(key);
+        if (win.hi - win.lo > max_window_periods * per)
+            fail(sc.source, se.at(key),
+                 fmt::format("window of {} periods is longer than the {} periods massx "
+                             "searches",
+                             (win.hi - win.lo) / per, max_window_periods));
+        if (std::abs(win.lo) > max_time || std::abs(win.hi) > max_time)
+            fail(sc.source, se.at(key), fmt::format("times beyond {} s", max_time));
+        return win;
+    };
+    if (se.has("t_e")) sc.search.t_e = bounded("t_e");
+    if (se.has("flight_time")) {
+        sc.search.flight_time = bounded("flight_time");
+        if (sc.search.flight_time->lo < 0.0)
+            fail(sc.source, se.at("flight_time") + "/0",
+                 fmt::format("flight time cannot be negative, got {}", sc.search.flight_time->lo));
+    }
+    if (se.has("max_throw_speed")) sc.search.max_throw_speed = se.positive("max_throw_speed");
+    if (se.has("min_separation")) sc.search.min_separation = se.positive("min_separation");
+}
+
+/// errors.throw_velocity_covariance: a symmetric positive semi-definite 3x3 matrix, (m/s)², in
+/// the scenario's frame.
+Mat3 read_covariance(const Reader& er, const Scenario& sc) {
+    const json& c = er.raw("throw_velocity_covariance");
+    const std::string path = er.at("throw_velocity_covariance");
+    if (!c.is_array() || c.size() != 3) fail(sc.source, path, "must be a 3x3 array of numbers, got " + quote(c));
+    Mat3 cov;
+    for (std::size_t i = 0; i < 3; ++i) {
+        if (!c[i].is_array() || c[i].size() != 3)
+            fail(sc.source, fmt::format("{}/{}", path, i), "must be an array of 3 numbers");
+        for (std::size_t j = 0; j < 3; ++j)
+            cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+                er.as_number(c[i][j], fmt::format("{}/{}/{}", path, i, j));
+    }
+    if (cov.cwiseAbs().maxCoeff() > max_velocity * max_velocity)
+        fail(sc.source, path, fmt::format("entries beyond {} (m/s)^2", max_velocity * max_velocity));
+    if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > covariance_tolerance * cov.cwiseAbs().maxCoeff())
+        fail(sc.source, path, "must be symmetric");
+    Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
+    if (es.eigenvalues().minCoeff() < -covariance_tolerance * es.eigenvalues().cwiseAbs().maxCoeff())
+        fail(sc.source, path,
+             fmt::format("must be positive semi-definite, has eigenvalue {}", es.eigenvalues().minCoeff()));
+    return cov;
+}
+
+/// The errors block (error-budget), to the paper frame.
+void read_errors(const Reader& top, Scenario& sc, double per) {
+    if (!top.has("errors")) return;
+    sc.has_errors = true;
+    const Reader er = top.child("errors", error_keys);
+    ErrorModel& m = sc.errors;
+    if (er.has("capture_radius")) m.capture_radius = er.positive("capture_radius");
+    if (er.has("throw_time_sigma")) {
+        m.throw_time_sigma = er.number("throw_time_sigma");
+        if (m.throw_time_sigma < 0.0 || m.throw_time_sigma > per)
+            fail(sc.source, er.at("throw_time_sigma"),
+                 fmt::format("must be in [0, one period = {} s], got {}", per, m.throw_time_sigma));
+    }
+    // standard deviations: not negative, and within the limits of positions and velocities
+    auto sigmas = [&](const char* key, double limit) {
+        Vec3 v = er.vector(key);
+        for (int i = 0; i < 3; ++i)
+            if (v[i] < 0.0 || v[i] > limit)
+                fail(sc.source, fmt::format("{}/{}", er.at(key), i),
+                     fmt::format("a standard deviation must be in [0, {}], got {}", limit, v[i]));
+        return v;
+    };
+    const Mat3 rot = frame_to_paper(sc.frame);
+    if (er.has("throw_velocity_sigma") && er.has("throw_velocity_covariance"))
+        fail(sc.source, er.at("throw_velocity_covariance"),
+             "give throw_velocity_sigma or throw_velocity_covariance, not both");
+    if (er.has("throw_velocity_sigma")) {
+        const Vec3 sv = sigmas("throw_velocity_sigma", max_velocity);
+        m.velocity_covariance = rot * Mat3(sv.cwiseProduct(sv).asDiagonal()) * rot.transpose();
+    }
+    if (er.has("throw_velocity_covariance")) m.velocity_covariance = rot * read_covariance(er, sc) * rot.transpose();
+    if (er.has("release_position_sigma"))
+        m.release_position_sigma = (rot.cwiseAbs() * sigmas("release_position_sigma", max_position)).eval();
+    if (er.has("catch_offset_sigma"))
+        m.catch_offset_sigma = (rot.cwiseAbs() * sigmas("catch_offset_sigma", max_position)).eval();
+    auto count = [&](const char* key, double lo, double hi) {
+        const double v = er.number(key);
+        if (!(v >= lo && v <= hi) || std::floor(v) != v)
+            fail(sc.source, er.at(key), fmt::format("must be an integer in [{}, {}], got {}", lo, hi, v));
+        return static_cast<std::uint64_t>(v);
+    };
+    if (er.has("samples")) m.samples = count("samples", 1, static_cast<double>(monte_carlo_max_samples));
+    if (er.has("seed")) m.seed = count("seed", 0, max_seed);
+}
+
 } // namespace
+
+std::string_view to_string(CampaignGoal g) { return g == CampaignGoal::keep ? "keep" : "reshape"; }
+
+std::string_view to_string(CampaignModel m) { return m == CampaignModel::truth ? "truth" : "cw"; }
 
 std::optional<std::string> nearest_name(std::string_view word,
                                         std::span<const std::string_view> candidates) {
@@ -436,308 +776,18 @@ Scenario parse_scenario(std::string_view text, std::string_view source_name) {
     const Reader top(sc.source, doc, "", top_keys);
     sc.name = top.string("name", true);
     sc.description = top.string("description", false);
-    if (top.has("frame")) {
-        const std::string f = top.string("frame", true);
-        const auto fr = parse_frame(f);
-        if (!fr) {
-            std::string msg = fmt::format("unknown frame \"{}\"", f);
-            std::string lower = f;
-            for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-            if (parse_frame(lower))
-                msg += fmt::format("; did you mean \"{}\"? (frame names are lower case)", lower);
-            else if (auto near = nearest_name(f, frame_names()))
-                msg += fmt::format("; did you mean \"{}\"?", *near);
-            msg += " (one of: paper, rsw, qsw, lvlh)";
-            fail(sc.source, "/frame", msg);
-        }
-        sc.frame = *fr;
-    }
-
-    // The problem: read here, checked against its limits by the library (validate_fields).
-    ExchangeProblem& p = sc.problem;
-    const char* omega_key = "mean_motion";
-    {
-        const Reader orbit = top.child("orbit", orbit_keys);
-        if (orbit.has("mean_motion")) {
-            if (orbit.has("radius") || orbit.has("mu"))
-                fail(sc.source, "/orbit",
-                     "give either \"mean_motion\" or \"radius\" (with optional \"mu\"), not both");
-            p.omega = orbit.positive("mean_motion");
-        } else if (orbit.has("radius")) {
-            omega_key = "radius";
-            const double r = orbit.positive("radius");
-            const bool earth = !orbit.has("mu");
-            const double mu = earth ? mu_earth : orbit.positive("mu");
-            if (earth && r < earth_radius) {
-                std::string msg = fmt::format(
-                    "radius {} m is below the Earth's surface ({} m) with the default mu", r,
-                    earth_radius);
-                if (r * 1e3 >= earth_radius && r * 1e3 < max_km_hint)
-                    msg += fmt::format("; {} looks like kilometres ({} km = {} m): radius is in m",
-                                       r, r, r * 1e3);
-                else
-                    msg += ": radius is in m; give \"mu\" for another central body";
-                fail(sc.source, "/orbit/radius", msg);
-            }
-            p.omega = std::sqrt(mu / r / r / r);
-            sc.orbit_radius = r;
-            sc.orbit_radius_source = "given";
-        } else {
-            fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
-        }
-        if (orbit.has("mu")) sc.orbit_mu = orbit.positive("mu");
-        // the reference orbit's orientation, for the truth model
-        if (orbit.has("inclination_deg")) {
-            const double i = orbit.number("inclination_deg");
-            if (!(i >= 0.0 && i <= 180.0))
-                fail(sc.source, "/orbit/inclination_deg",
-                     fmt::format("{} deg is outside [0, 180] deg", i));
-            sc.orientation.inclination_deg = i;
-        }
-        for (const auto& [key, into] : {std::pair{"raan_deg", &sc.orientation.raan_deg},
-                                        std::pair{"arg_latitude_deg", &sc.orientation.arg_latitude_deg}}) {
-            if (!orbit.has(key)) continue;
-            const double v = orbit.number(key);
-            if (!(std::abs(v) <= 3600.0))
-                fail(sc.source, fmt::format("/orbit/{}", key), fmt::format("{} deg is beyond 3600 deg", v));
-            *into = v;
-        }
-    }
-    if (top.has("truth")) {
-        const Reader tr = top.child("truth", truth_keys);
-        TruthSpec& t = sc.truth;
-        if (tr.has("gravity")) {
-            t.gravity = tr.string("gravity", true);
-            if (t.gravity != "two-body" && t.gravity != "j2")
-                fail(sc.source, "/truth/gravity",
-                     fmt::format("\"{}\" is not \"two-body\" or \"j2\"", t.gravity));
-        }
-        if (tr.has("mu")) t.mu = tr.positive("mu");
-        if (tr.has("earth_radius")) t.earth_radius = tr.positive("earth_radius");
-        if (tr.has("j2")) {
-            t.j2 = tr.number("j2");
-            if (!(std::abs(t.j2) < 1.0)) fail(sc.source, "/truth/j2", fmt::format("{} is not a J2 (|J2| < 1)", t.j2));
-        }
-        if (tr.has("precision")) {
-            t.precision = tr.string("precision", true);
-            if (t.precision != "double" && t.precision != "extended")
-                fail(sc.source, "/truth/precision",
-                     fmt::format("\"{}\" is not \"double\" or \"extended\"", t.precision));
-        }
-        if (tr.has("rtol")) {
-            t.rtol = tr.positive("rtol");
-            const bool extended = t.precision == "extended";
-            const double lo = extended ? min_rtol_extended : min_rtol_double;
-            if (t.rtol < lo || t.rtol > 1e-6)
-                fail(sc.source, "/truth/rtol",
-                     fmt::format("{} is outside [{:g}, 1e-6]{}", t.rtol, lo,
-                                 !extended && t.rtol >= min_rtol_extended && t.rtol < lo
-                                     ? fmt::format(" (down to {:g} with \"precision\": \"extended\")", min_rtol_extended)
-                                     : ""));
-        }
-        if (tr.has("drag")) {
-            const Reader dr = tr.child("drag", drag_keys);
-            DragModel d;
-            for (const auto& [key, into] : {std::pair{"thrower", &d.thrower}, std::pair{"payload", &d.payload},
-                                            std::pair{"catcher", &d.catcher}}) {
-                if (!dr.has(key)) continue;
-                const Reader b = dr.child(key, drag_body_keys);
-                for (const auto& [k2, v2] : {std::pair{"cd", &into->cd}, std::pair{"area", &into->area}}) {
-                    if (!b.has(k2)) continue;
-                    const double v = b.number(k2);
-                    if (!(v >= 0.0 && v <= 1e4))
-                        fail(sc.source, fmt::format("/truth/drag/{}/{}", key, k2),
-                             fmt::format("{} is outside [0, 1e4] ({})", v, k2 == std::string_view("cd") ? "drag coefficient" : "m^2"));
-                    *v2 = v;
-                }
-            }
-            t.drag = d;
-        }
-        if (tr.has("revs")) {
-            const double r = tr.number("revs");
-            if (!(r >= 1.0 && r <= max_truth_revs) || std::floor(r) != r)
-                fail(sc.source, "/truth/revs",
-                     fmt::format("{} is not a whole number of revolutions in [1, {}]", r, max_truth_revs));
-            t.revs = static_cast<int>(r);
-        }
-    }
-    p.epoch = top.maybe_number("epoch").value_or(0.0);
-    if (top.has("epoch_utc"))
-        sc.epoch_utc = parse_utc(top.string("epoch_utc", true), sc.source + ": /epoch_utc");
-
-    // states in the scenario's frame, to the paper's
-    auto read_state = [&](const Reader& r, State& s, bool required) {
-        Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
-        if (required || r.has("position")) pos = r.vector("position");
-        if (required || r.has("velocity")) vel = r.vector("velocity");
-        s << to_paper(pos, sc.frame), to_paper(vel, sc.frame);
-    };
-    {
-        const Reader t = top.child("thrower", body_keys);
-        p.thrower.mass = t.number("mass");
-        read_state(t, p.thrower.state, true);
-    }
-    p.catcher.mass = p.thrower.mass;
-    p.catcher.state.setZero();
-    if (top.has("catcher")) {
-        const Reader c = top.child("catcher", body_keys);
-        if (c.has("mass")) p.catcher.mass = c.number("mass");
-        read_state(c, p.catcher.state, false);
-    }
-    p.payload_mass = top.child("payload", payload_keys).number("mass");
-    try {
-        validate_fields(p);
-    } catch (const ProblemError& e) {
-        std::string what = e.detail();
-        const double w = p.omega;
-        if (e.field() == ProblemField::omega && std::string_view(omega_key) == "mean_motion" &&
-            w > max_mean_motion && w <= max_rev_per_day_hint)
-            what += fmt::format("; {} looks like revolutions per day ({} rev/day = {:.6g} 1/s): "
-                                "mean_motion is in rad/s",
-                                w, w, w * 2.0 * pi / seconds_per_day);
-        fail(sc.source, problem_path(e, sc.frame, omega_key), what);
-    }
-
-    const double w = p.omega, per = period(w);
-    if (std::string_view(omega_key) == "mean_motion") {
-        sc.orbit_radius = std::cbrt(mu_earth / (w * w));
-        sc.orbit_radius_source = "from mean_motion with Earth's mu";
-        if (sc.orbit_radius < earth_radius) {
-            // an Earth orbit cannot be this fast; deg/s would be (LEO is ~0.06 deg/s)
-            const double rad = w * pi / 180.0;
-            std::string msg = fmt::format(
-                "mean_motion {} 1/s would put an orbit about the Earth at {:.6g} m from its "
-                "centre, below its surface", w, sc.orbit_radius);
-            if (std::cbrt(mu_earth / (rad * rad)) >= earth_radius)
-                msg += fmt::format("; {} looks like degrees per second ({:.6g} rad/s): "
-                                   "mean_motion is in rad/s", w, rad);
-            sc.warnings.push_back({"mean_motion", w,
-                                   std::sqrt(mu_earth / std::pow(earth_radius, 3)),
-                                   msg + " (the CW results hold for any central body; the "
-                                         "validity warnings assume the Earth)"});
-        }
-    }
-
-    // t_m > t_e is checked where both times are used (resolve_throw_times): a command that
-    // takes only t_e (solve-drift-stop) accepts any t_m
-    if (top.has("throw")) {
-        const Reader th = top.child("throw", throw_keys);
-        sc.throw_spec.t_e = th.maybe_number("t_e");
-        sc.throw_spec.t_m = th.maybe_number("t_m");
-        for (const auto& [v, where] : {std::pair{sc.throw_spec.t_e, "/throw/t_e"},
-                                       std::pair{sc.throw_spec.t_m, "/throw/t_m"}})
-            if (v && std::abs(*v) > max_time)
-                fail(sc.source, where, fmt::format("{} s is beyond {} s", *v, max_time));
-        if (th.has("dv")) {
-            const Vec3 dv = th.vector("dv");
-            for (int i = 0; i < 3; ++i)
-                if (std::abs(dv[i]) > max_velocity)
-                    fail(sc.source, "/throw/dv", fmt::format("component {} = {} m/s is beyond {} m/s", i, dv[i],
-                                                             max_velocity));
-            sc.throw_spec.dv = to_paper(dv, sc.frame);
-        }
-    }
-    if (top.has("search")) {
-        const Reader se = top.child("search", search_keys);
-        auto bounded = [&](const char* key) {
-            const Window win = se.window(key);
-            if (win.hi - win.lo > max_window_periods * per)
-                fail(sc.source, se.at(key),
-                     fmt::format("window of {} periods is longer than the {} periods massx "
-                                 "searches",
-                                 (win.hi - win.lo) / per, max_window_periods));
-            return win;
-        };
-        if (se.has("t_e")) {
-            sc.search.t_e = bounded("t_e");
-            if (std::abs(sc.search.t_e->lo) > max_time || std::abs(sc.search.t_e->hi) > max_time)
-                fail(sc.source, se.at("t_e"), fmt::format("times beyond {} s", max_time));
-        }
-        if (se.has("flight_time")) {
-            sc.search.flight_time = bounded("flight_time");
-            if (std::abs(sc.search.flight_time->lo) > max_time ||
-                std::abs(sc.search.flight_time->hi) > max_time)
-                fail(sc.source, se.at("flight_time"), fmt::format("times beyond {} s", max_time));
-            if (sc.search.flight_time->lo < 0.0)
-                fail(sc.source, se.at("flight_time") + "/0",
-                     fmt::format("flight time cannot be negative, got {}",
-                                 sc.search.flight_time->lo));
-        }
-        if (se.has("max_throw_speed")) sc.search.max_throw_speed = se.positive("max_throw_speed");
-        if (se.has("min_separation")) sc.search.min_separation = se.positive("min_separation");
-    }
-    if (top.has("errors")) {
-        sc.has_errors = true;
-        const Reader er = top.child("errors", error_keys);
-        ErrorModel& m = sc.errors;
-        if (er.has("capture_radius")) m.capture_radius = er.positive("capture_radius");
-        if (er.has("throw_time_sigma")) {
-            m.throw_time_sigma = er.number("throw_time_sigma");
-            if (m.throw_time_sigma < 0.0 || m.throw_time_sigma > per)
-                fail(sc.source, er.at("throw_time_sigma"),
-                     fmt::format("must be in [0, one period = {} s], got {}", per,
-                                 m.throw_time_sigma));
-        }
-        // standard deviations: not negative, and within the limits of positions and velocities
-        auto sigmas = [&](const char* key, double limit) {
-            Vec3 v = er.vector(key);
-            for (int i = 0; i < 3; ++i)
-                if (v[i] < 0.0 || v[i] > limit)
-                    fail(sc.source, fmt::format("{}/{}", er.at(key), i),
-                         fmt::format("a standard deviation must be in [0, {}], got {}", limit,
-                                     v[i]));
-            return v;
-        };
-        const Mat3 rot = frame_to_paper(sc.frame);
-        if (er.has("throw_velocity_sigma") && er.has("throw_velocity_covariance"))
-            fail(sc.source, er.at("throw_velocity_covariance"),
-                 "give throw_velocity_sigma or throw_velocity_covariance, not both");
-        if (er.has("throw_velocity_sigma")) {
-            const Vec3 sv = sigmas("throw_velocity_sigma", max_velocity);
-            m.velocity_covariance = rot * Mat3(sv.cwiseProduct(sv).asDiagonal()) * rot.transpose();
-        }
-        if (er.has("throw_velocity_covariance")) {
-            const json& c = er.raw("throw_velocity_covariance");
-            const std::string path = er.at("throw_velocity_covariance");
-            if (!c.is_array() || c.size() != 3)
-                fail(sc.source, path, "must be a 3x3 array of numbers, got " + quote(c));
-            Mat3 cov;
-            for (std::size_t i = 0; i < 3; ++i) {
-                if (!c[i].is_array() || c[i].size() != 3)
-                    fail(sc.source, fmt::format("{}/{}", path, i), "must be an array of 3 numbers");
-                for (std::size_t j = 0; j < 3; ++j)
-                    cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
-                        er.as_number(c[i][j], fmt::format("{}/{}/{}", path, i, j));
-            }
-            if (cov.cwiseAbs().maxCoeff() > max_velocity * max_velocity)
-                fail(sc.source, path,
-                     fmt::format("entries beyond {} (m/s)^2", max_velocity * max_velocity));
-            if ((cov - cov.transpose()).cwiseAbs().maxCoeff() >
-                covariance_tolerance * cov.cwiseAbs().maxCoeff())
-                fail(sc.source, path, "must be symmetric");
-            Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
-            if (es.eigenvalues().minCoeff() <
-                -covariance_tolerance * es.eigenvalues().cwiseAbs().maxCoeff())
-                fail(sc.source, path,
-                     fmt::format("must be positive semi-definite, has eigenvalue {}",
-                                 es.eigenvalues().minCoeff()));
-            m.velocity_covariance = rot * cov * rot.transpose();
-        }
-        if (er.has("release_position_sigma"))
-            m.release_position_sigma = (rot.cwiseAbs() * sigmas("release_position_sigma", max_position)).eval();
-        if (er.has("catch_offset_sigma"))
-            m.catch_offset_sigma = (rot.cwiseAbs() * sigmas("catch_offset_sigma", max_position)).eval();
-        auto count = [&](const char* key, double lo, double hi) {
-            const double v = er.number(key);
-            if (!(v >= lo && v <= hi) || std::floor(v) != v)
-                fail(sc.source, er.at(key),
-                     fmt::format("must be an integer in [{}, {}], got {}", lo, hi, v));
-            return static_cast<std::uint64_t>(v);
-        };
-        if (er.has("samples"))
-            m.samples = count("samples", 1, static_cast<double>(monte_carlo_max_samples));
-        if (er.has("seed")) m.seed = count("seed", 0, max_seed);
-    }
+    read_frame(top, sc);
+    // the problem: read here, checked against its limits by the library (validate_fields)
+    const char* omega_key = read_orbit(top, sc);
+    read_truth(top, sc);
+    sc.problem.epoch = top.maybe_number("epoch").value_or(0.0);
+    if (top.has("epoch_utc")) sc.epoch_utc = parse_utc(top.string("epoch_utc", true), sc.source + ": /epoch_utc");
+    read_bodies(top, sc, omega_key);
+    const double per = period(sc.problem.omega);
+    if (std::string_view(omega_key) == "mean_motion") radius_from_mean_motion(sc);
+    read_throw(top, sc);
+    read_search(top, sc, per);
+    read_errors(top, sc, per);
     if (top.has("campaign")) sc.campaign = read_campaign(top, sc, per);
     return sc;
 }

@@ -183,6 +183,15 @@ Approach truth_min_distance(const TruthModel& m, const ExchangeProblem& p, doubl
     return *fly_plan(m, p, TruthPlan{t_e, t_m, dv}, want).closest;
 }
 
+std::string_view to_string(RetargetStatus s) {
+    switch (s) {
+    case RetargetStatus::ok: return "ok";
+    case RetargetStatus::no_convergence_hit: return "no_convergence_hit";
+    case RetargetStatus::no_convergence_drift: return "no_convergence_drift";
+    }
+    return "?";
+}
+
 Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
                   const Vec3& dv0, int revs) {
     Retarget out;
@@ -216,7 +225,7 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     bool ok = false;
     double t0 = t_m, d0 = drift_at(t0, dv, ok);
     if (!ok) {
-        out.status = "no_convergence_hit";
+        out.status = RetargetStatus::no_convergence_hit;
         out.reason = fmt::format("Newton on dv did not bring the miss below {} m in 20 steps (miss {} m){}",
                                  retarget_miss_tol, miss, out.reason.empty() ? "" : ": " + out.reason);
         return out;
@@ -252,7 +261,7 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     out.miss_norm = miss_best;
     out.drift_per_rev = d_best;
     if (!(std::abs(d_best) < retarget_drift_tol)) {
-        out.status = "no_convergence_drift";
+        out.status = RetargetStatus::no_convergence_drift;
         out.reason = fmt::format("the drift after the catch stays at {} m/rev (tolerance {} m/rev)",
                                  d_best, retarget_drift_tol);
     }

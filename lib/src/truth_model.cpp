@@ -15,6 +15,22 @@ using namespace detail;
 
 double ReferenceOrbit::omega() const { return std::sqrt(mu / (radius * radius * radius)); }
 
+std::string_view to_string(Gravity g) { return g == Gravity::j2 ? "j2" : "two-body"; }
+
+std::string_view to_string(Precision p) { return p == Precision::extended ? "extended" : "double"; }
+
+std::optional<Gravity> parse_gravity(std::string_view name) {
+    for (const Gravity g : {Gravity::two_body, Gravity::j2})
+        if (name == to_string(g)) return g;
+    return std::nullopt;
+}
+
+std::optional<Precision> parse_precision(std::string_view name) {
+    for (const Precision p : {Precision::double_precision, Precision::extended})
+        if (name == to_string(p)) return p;
+    return std::nullopt;
+}
+
 namespace {
 
 Vec3 e_normal(const ReferenceOrbit& ref) {

@@ -19,8 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (s.orientation.inclination_deg &&
             !(*s.orientation.inclination_deg >= 0.0 && *s.orientation.inclination_deg <= 180.0))
             std::abort();
-        const bool extended = s.truth.precision == "extended";
-        if (!extended && s.truth.precision != "double") std::abort();
+        const bool extended = s.truth.precision == massx::Precision::extended;
         const double rtol_lo = extended ? massx::min_rtol_extended : massx::min_rtol_double;
         if (!(s.truth.rtol >= rtol_lo && s.truth.rtol <= 1e-6) || s.truth.revs < 1 ||
             !std::isfinite(s.orientation.raan_deg) || !std::isfinite(s.orientation.arg_latitude_deg))

@@ -102,7 +102,7 @@ struct KeepExchange {
     double miss_norm = 0.0;      ///< truth, after retargeting, in the keep's flight, m
     bool caught = true;          ///< within capture_radius (a keep flies only caught exchanges)
     double drift_per_rev = 0.0;  ///< truth, over drift_revs after the catch, m/rev
-    std::string retarget_status; ///< "ok" or why the retargeting did not converge
+    RetargetStatus retarget_status = RetargetStatus::ok; ///< ok, or which solve did not converge
     Constants after = Constants::Zero(); ///< relative orbit (satellite 0 − 1) at the catch, CW
                                          ///< constants in satellite 1's frame at rate q.omega
     double A = 0.0, B = 0.0;

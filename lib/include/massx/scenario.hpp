@@ -43,9 +43,6 @@ namespace massx {
 
 // InputError (errors.hpp): bad input, a scenario field, a file, or a command-line value.
 
-/// Earth's equatorial radius, m (IERS 2010 / EGM2008: 6378136.3 m), for unit hints.
-inline constexpr double earth_radius = 6378136.3;
-
 struct Window {
     double lo = 0.0, hi = 0.0; ///< s
 };
@@ -72,9 +69,18 @@ struct OrbitOrientation {
 /// The scenario's `campaign` block, with its defaults filled in: flight_time from
 /// search.flight_time, else [0, one period]; max_throw_speed from search.max_throw_speed, else
 /// none; horizon two periods.
+/// campaign.goal (docs/campaign.md).
+enum class CampaignGoal { reshape, keep };
+/// campaign.model: what a reshape is planned in (a keep is flown in the truth model).
+enum class CampaignModel { cw, truth };
+
+/// "reshape" | "keep", and "cw" | "truth": the scenario's and the reports' names.
+[[nodiscard]] std::string_view to_string(CampaignGoal g);
+[[nodiscard]] std::string_view to_string(CampaignModel m);
+
 struct CampaignSpec {
-    std::string goal = "reshape";
-    std::string model = "cw";
+    CampaignGoal goal = CampaignGoal::reshape;
+    CampaignModel model = CampaignModel::cw; ///< keep: always truth
     ReshapeTarget target;
     CampaignLimits limits;
     ReshapeOptions options;
@@ -85,12 +91,12 @@ struct CampaignSpec {
 
 /// The scenario's `truth` block: the force model and how the drift is measured.
 struct TruthSpec {
-    std::string gravity = "j2"; ///< "two-body" | "j2"
+    Gravity gravity = Gravity::j2;
     std::optional<double> mu;   ///< m³/s², default: the orbit's mu, else Earth's
     double earth_radius = earth_equatorial_radius;
     double j2 = earth_j2;
     double rtol = 1e-12;
-    std::string precision = "double"; ///< "double" | "extended" (TruthModel::extended)
+    Precision precision = Precision::double_precision; ///< TruthModel::extended
     int revs = 10;
     std::optional<DragModel> drag; ///< none: no atmosphere
 };

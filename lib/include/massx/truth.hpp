@@ -24,6 +24,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace massx {
@@ -124,15 +125,21 @@ struct TruthSample {
 /// plan_payload, as samples grouped by body in that order.
 [[nodiscard]] std::vector<TruthSample> trajectory_samples(const std::vector<std::vector<TrajectoryRecorder::Row>>& rows);
 
+/// How a re-targeting ended: converged, or which of its two solves did not.
+enum class RetargetStatus { ok, no_convergence_hit, no_convergence_drift };
+
+/// "ok" | "no_convergence_hit" | "no_convergence_drift" (the JSON's retarget.status).
+[[nodiscard]] std::string_view to_string(RetargetStatus s);
+
 struct Retarget {
-    std::string status = "ok"; ///< ok | no_convergence_hit | no_convergence_drift
+    RetargetStatus status = RetargetStatus::ok;
     std::string reason;
     double t_e = 0.0, t_m = 0.0;
     Vec3 dv = Vec3::Zero();    ///< reference axes at t_e (paper frame)
     double miss_norm = 0.0, drift_per_rev = 0.0;
     int iterations = 0;        ///< truth flights of the payload (Newton steps), all told
     int drift_iterations = 0;  ///< steps of the 1-D solve on t_m
-    [[nodiscard]] bool ok() const { return status == "ok"; }
+    [[nodiscard]] bool ok() const { return status == RetargetStatus::ok; }
 };
 
 /// Tolerances of the re-targeting.

@@ -33,12 +33,12 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace massx {
 
-/// Earth, as the truth model's defaults (IERS 2010 / EGM2008).
-inline constexpr double earth_mu = 3.986004418e14;      ///< m³/s²
+/// Earth, as the truth model's defaults (IERS 2010 / EGM2008); its μ is mu_earth (cw.hpp).
 inline constexpr double earth_equatorial_radius = 6378136.3; ///< m
 inline constexpr double earth_j2 = 1.0826266835e-3;
 
@@ -47,7 +47,7 @@ inline constexpr int max_truth_revs = 1000;
 
 struct ReferenceOrbit {
     double radius = 0.0;      ///< m
-    double mu = earth_mu;     ///< m³/s²
+    double mu = mu_earth;     ///< m³/s²
     double inclination = 0.0; ///< rad
     double raan = 0.0;        ///< rad
     double arg_latitude = 0.0; ///< at the epoch, rad
@@ -75,6 +75,18 @@ struct DragModel {
 /// ρ = ρ0 exp(−(h − h0)/H) in the band holding the altitude h = |r| − R_E (m), kg/m³; 0 above
 /// 1000 km's band (the table's last band, extended).
 [[nodiscard]] double atmosphere_density(double altitude);
+
+/// The truth model's gravity (scenario truth.gravity, truth --gravity): "two-body" | "j2".
+enum class Gravity { two_body, j2 };
+/// The truth model's arithmetic (scenario truth.precision): "double" | "extended" (see
+/// "Precision" above).
+enum class Precision { double_precision, extended };
+
+/// The names the scenario and the command line use, and back (nullopt: not a name).
+[[nodiscard]] std::string_view to_string(Gravity g);
+[[nodiscard]] std::string_view to_string(Precision p);
+[[nodiscard]] std::optional<Gravity> parse_gravity(std::string_view name);
+[[nodiscard]] std::optional<Precision> parse_precision(std::string_view name);
 
 struct TruthModel {
     ReferenceOrbit reference;

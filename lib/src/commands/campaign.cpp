@@ -276,7 +276,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const CampaignSpec& cs = *sc.campaign;
     if (!o.oem.empty()) {
-        if (cs.model != "truth")
+        if (cs.model != CampaignModel::truth)
             throw InputError(sc.source + ": --oem: an OEM file holds inertial motion, which a reshape in CW does not "
                                          "have (\"model\": \"truth\" in the campaign block, or the goal keep)");
         check_writable(o.oem);
@@ -313,8 +313,8 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
 
     json j{{"scenario", sc.name}, {"frame", std::string(frame_name(sc.frame))},
            {"warnings", warnings_json(out.warnings)}};
-    j["goal"] = cs.goal;
-    j["model"] = cs.model;
+    j["goal"] = std::string(to_string(cs.goal));
+    j["model"] = std::string(to_string(cs.model));
     json target{{"A", cs.target.A}, {"B", cs.target.B}, {"drift_per_rev", 0.0}, {"tolerance", tol}};
     if (cs.target.phi) target["phi_deg"] = *cs.target.phi * 180.0 / pi;
     if (cs.target.psi) target["psi_deg"] = *cs.target.psi * 180.0 / pi;
@@ -333,7 +333,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     // then the truth one, the CW plan under "cw"
     std::optional<TruthCampaign> tc;
     std::string truth_text, oem_error;
-    if (cs.model == "truth" && r.found) {
+    if (cs.model == CampaignModel::truth && r.found) {
         const TruthModel m = truth_model(sc);
         tc = fly_campaign_in_truth(m, sc.problem, f, cs.drift_revs);
         // the retargeting moves every δv and the last catch: the limits hold for what is flown
@@ -412,7 +412,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     std::string text = fmt::format(
         "{}: campaign {} ({}), target A = {} m, B = {} m{}{}, no drift (tolerance {:g} m)\n"
         "  before: {}\n",
-        sc.name, cs.goal, cs.model, cs.target.A, cs.target.B,
+        sc.name, to_string(cs.goal), to_string(cs.model), cs.target.A, cs.target.B,
         cs.target.phi ? fmt::format(", phi = {:.6g} deg", *cs.target.phi * 180.0 / pi) : "",
         cs.target.psi ? fmt::format(", psi = {:.6g} deg", *cs.target.psi * 180.0 / pi) : "", tol,
         orbit_text(f.initial));

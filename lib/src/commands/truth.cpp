@@ -69,14 +69,16 @@ TruthModel truth_model(const Scenario& sc, const std::string& gravity) {
         throw InputError(sc.source + ": /orbit/inclination_deg: required by truth (the reference "
                                      "orbit's inclination, deg, in [0, 180])");
     TruthModel m;
-    m.j2 = (gravity.empty() ? sc.truth.gravity : gravity) == "j2";
+    const std::optional<Gravity> option = parse_gravity(gravity); // the one conversion of --gravity
+    if (!gravity.empty() && !option) throw InputError(fmt::format("--gravity: \"{}\" is not two-body or j2", gravity));
+    m.j2 = option.value_or(sc.truth.gravity) == Gravity::j2;
     m.earth_radius = sc.truth.earth_radius;
     m.j2_coefficient = sc.truth.j2;
     m.rtol = sc.truth.rtol;
-    m.extended = sc.truth.precision == "extended";
+    m.extended = sc.truth.precision == Precision::extended;
     m.drag = sc.truth.drag;
     ReferenceOrbit& ref = m.reference;
-    ref.mu = sc.truth.mu.value_or(sc.orbit_mu.value_or(earth_mu));
+    ref.mu = sc.truth.mu.value_or(sc.orbit_mu.value_or(mu_earth));
     const double w = sc.problem.omega;
     ref.radius = std::cbrt(ref.mu / (w * w));
     ref.inclination = *sc.orientation.inclination_deg * pi / 180.0;
@@ -278,7 +280,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     if (o.retarget) {
         const Retarget r = retarget(m, sc.problem, t.t_e, t.t_m, ex.thrown.dv, revs);
         const Vec3 change = r.dv - ex.thrown.dv;
-        j["retarget"] = {{"status", r.status}, {"t_e", r.t_e}, {"t_m", r.t_m},
+        j["retarget"] = {{"status", std::string(to_string(r.status))}, {"t_e", r.t_e}, {"t_m", r.t_m},
                          {"dv", vec(from_paper(r.dv, sc.frame))}, {"dv_norm", r.dv.norm()},
                          {"dv_change", vec(from_paper(change, sc.frame))},
                          {"dv_change_norm", change.norm()}, {"t_m_change", r.t_m - t.t_m},
@@ -287,7 +289,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         if (!r.ok()) j["retarget"]["reason"] = r.reason;
         text += fmt::format("retarget: {}: t_m = {:.6f} s ({:+.6f} s), dv = ({:.6f}, {:.6f}, {:.6f}) m/s "
                             "(change {:.3e} m/s), miss {:.2e} m, drift {:.2e} m/rev, {} flights\n",
-                            r.status, r.t_m, r.t_m - t.t_m, from_paper(r.dv, sc.frame)[0],
+                            to_string(r.status), r.t_m, r.t_m - t.t_m, from_paper(r.dv, sc.frame)[0],
                             from_paper(r.dv, sc.frame)[1], from_paper(r.dv, sc.frame)[2],
                             change.norm(), r.miss_norm, r.drift_per_rev, r.iterations);
         if (!r.ok()) {

@@ -391,7 +391,20 @@ TEST(keep, invalid_options_name_the_field) {
     throws(o, "flight_time");
     o = k;
     o.box.along_track = {-400.0, 50.0}; // the initial along-track position is 100 m
-    throws(o, "/campaign/box/along_track");
+    throws(o, "outside the box (along_track)");
+    // a precondition (std::invalid_argument, exit 3), never a user's error with a JSON path:
+    // the command refuses the user's box first, from initial_relative_position
+    try {
+        (void)keep(truth_model(sc), sc.problem, o);
+    } catch (const InputError& e) {
+        ADD_FAILURE() << "an InputError from inside keep(): " << e.what();
+    } catch (const std::invalid_argument& e) {
+        EXPECT_EQ(std::string(e.what()).find("/campaign"), std::string::npos) << e.what();
+    }
+    const Vec3 rho0 = initial_relative_position(truth_model(sc), sc.problem);
+    EXPECT_NEAR(rho0[0], 100.0, 1e-6);
+    EXPECT_NEAR(rho0[1], 50.0, 1e-6);
+    EXPECT_NEAR(rho0[2], 0.0, 1e-6);
 }
 
 TEST(keep, a_reshape_flown_in_truth_replays_to_a_micrometre) {

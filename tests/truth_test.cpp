@@ -426,7 +426,7 @@ TEST(truth, closest_approach_matches_a_dense_integration_of_our_own) {
     }
     // the horizon is checked
     EXPECT_THROW((void)truth_min_distance(model(true), test::paper21(), 0.0, 8070.0, Vec3::Zero(), 0.0),
-                 InputError);
+                 std::invalid_argument);
 }
 
 TEST(truth, drag_decays_a_circular_orbit_at_the_textbook_rate) {

@@ -95,10 +95,10 @@ class Keeper {
         s.x = {cw_to_inertial(ref, p_.epoch, p_.thrower.state), cw_to_inertial(ref, p_.epoch, p_.catcher.state)};
         const char* axis = nullptr;
         const Vec3 rho0 = relative(s);
-        if (o_.box.excess(rho0, &axis) > 0.0)
-            throw InputError(fmt::format("/campaign/box/{}: the initial relative position ({:.3f}, {:.3f}, {:.3f}) m "
-                                         "(along-track, cross-track, radial) is outside the box",
-                                         axis, rho0[0], rho0[1], rho0[2]));
+        if (o_.box.excess(rho0, &axis) > 0.0) // a precondition: the caller checks a user's box (initial_relative_position)
+            throw std::invalid_argument(fmt::format("keep: the initial relative position ({:.3f}, {:.3f}, {:.3f}) m "
+                                                    "(along-track, cross-track, radial) is outside the box ({})",
+                                                    rho0[0], rho0[1], rho0[2], axis));
         double t = p_.epoch, last_catch = -std::numeric_limits<double>::infinity();
         r.samples.push_back({t, rho0});
         std::vector<Node> ahead; // the nodes after t, flown without an exchange
@@ -456,6 +456,12 @@ std::vector<TruthSample> campaign_states(const TruthModel& m, const ExchangeProb
     FlightResult r = fly(m, bodies, ev, p.epoch, t_end, {&rec});
     if (records) *records = std::move(r.events);
     return trajectory_samples(rec.rows());
+}
+
+Vec3 initial_relative_position(const TruthModel& m, const ExchangeProblem& p) {
+    const ReferenceOrbit& ref = m.reference;
+    return relative_state(cw_to_inertial(ref, p.epoch, p.thrower.state), cw_to_inertial(ref, p.epoch, p.catcher.state))
+        .head<3>();
 }
 
 KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o, const KeepProgress& progress) {

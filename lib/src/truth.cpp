@@ -36,9 +36,9 @@ std::vector<FlightBody> plan_bodies(const TruthModel& m, const ExchangeProblem& 
 
 std::vector<FlightEvent> plan_events(const TruthModel& m, const ExchangeProblem& p, const TruthPlan& plan) {
     if (!(plan.t_e >= p.epoch))
-        throw InputError(fmt::format("truth: the throw t_e = {} s is before the epoch {} s", plan.t_e, p.epoch));
-    if (!(plan.t_m > plan.t_e)) throw InputError("truth: t_m must be later than t_e");
-    if (!plan.dv.allFinite()) throw InputError("truth: the throw velocity dv is not finite");
+        throw std::invalid_argument(fmt::format("truth: the throw t_e = {} s is before the epoch {} s", plan.t_e, p.epoch));
+    if (!(plan.t_m > plan.t_e)) throw std::invalid_argument("truth: t_m must be later than t_e");
+    if (!plan.dv.allFinite()) throw std::invalid_argument("truth: the throw velocity dv is not finite");
     return {throw_event(plan_thrower, plan_payload, plan.t_e, to_inertial(m.reference, plan.t_e, plan.dv)),
             catch_event(plan_payload, plan_catcher, plan.t_m, plan.capture_radius)};
 }
@@ -71,7 +71,7 @@ std::vector<double> drift_times(double t0, double T, int revs) {
 
 void check_revs(int revs, int lo) {
     if (revs < lo || revs > max_truth_revs)
-        throw InputError(fmt::format("truth: revs = {} is outside [{}, {}]", revs, lo, max_truth_revs));
+        throw std::invalid_argument(fmt::format("truth: revs = {} is outside [{}, {}]", revs, lo, max_truth_revs));
 }
 
 } // namespace
@@ -91,10 +91,10 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, const TruthP
     const double T = period(m.reference.omega());
     if (want.safety_revs != 0.0) {
         if (!(want.safety_revs > 0.0) || !(want.safety_revs <= max_safety_revs))
-            throw InputError(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
+            throw std::invalid_argument(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
                                          max_safety_revs, want.safety_revs));
         if (plan.t_m - plan.t_e > max_safety_revs * T)
-            throw InputError(fmt::format("truth: the flight t_m - t_e = {} s is more than the {:g} revolutions the "
+            throw std::invalid_argument(fmt::format("truth: the flight t_m - t_e = {} s is more than the {:g} revolutions the "
                                          "safety block searches", plan.t_m - plan.t_e, max_safety_revs));
     }
     const std::vector<FlightBody> bodies = plan_bodies(m, p);
@@ -176,7 +176,7 @@ std::vector<TruthSample> trajectory_samples(const std::vector<std::vector<Trajec
 Approach truth_min_distance(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m, const Vec3& dv,
                             double revs) {
     if (!(revs > 0.0))
-        throw InputError(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
+        throw std::invalid_argument(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
                                      max_safety_revs, revs));
     TruthOutputs want;
     want.safety_revs = revs;

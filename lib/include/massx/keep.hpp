@@ -148,10 +148,14 @@ using KeepProgress = std::function<void(double, std::size_t)>;
 
 /// Keeps the formation of p (states in the CW frame of m.reference at p.epoch) in the box for
 /// o.duration in the truth model m. m.drag's thrower and catcher are satellites 0 and 1.
-/// Throws InputError when the initial position is outside the box, std::invalid_argument on
-/// invalid options.
+/// Throws std::invalid_argument on invalid options or an initial position outside the box
+/// (initial_relative_position: the caller refuses a user's box first).
 [[nodiscard]] KeepResult keep(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o,
                               const KeepProgress& progress = {});
+
+/// Satellite 0's position about satellite 1 at p.epoch in the truth model m: the coordinates
+/// the box bounds (along-track, cross-track, radial), m. What keep() requires inside the box.
+[[nodiscard]] Vec3 initial_relative_position(const TruthModel& m, const ExchangeProblem& p);
 
 /// One exchange of a CW campaign flown again in the truth model.
 struct TruthCampaignStep {

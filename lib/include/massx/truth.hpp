@@ -45,8 +45,8 @@ inline constexpr std::size_t plan_thrower = 0, plan_catcher = 1, plan_payload = 
 /// the payload; drag bodies of the model's DragModel).
 [[nodiscard]] std::vector<FlightBody> plan_bodies(const TruthModel& m, const ExchangeProblem& p);
 
-/// Its two events, the throw and the catch. Throws InputError for t_e before the epoch, t_m <= t_e
-/// or a non-finite δv.
+/// Its two events, the throw and the catch. Throws std::invalid_argument for t_e before the
+/// epoch, t_m <= t_e or a non-finite δv (preconditions: a user's times are refused where read).
 [[nodiscard]] std::vector<FlightEvent> plan_events(const TruthModel& m, const ExchangeProblem& p,
                                                    const TruthPlan& plan);
 
@@ -85,7 +85,7 @@ struct TruthFlight {
 /// The drift of body a from body b of `bodies`, all flown together from t0 for revs
 /// revolutions (the header's definition: the along-track separation sampled 40 times a
 /// revolution, fitted with a constant, a line and two harmonics; drift_per_rev = −slope per
-/// revolution). fly_plan's drift after the catch is this. Throws InputError when revs is not in
+/// revolution). fly_plan's drift after the catch is this. Throws std::invalid_argument when revs is not in
 /// [1, max_truth_revs].
 struct TruthDrift {
     double drift_per_rev = 0.0;
@@ -96,7 +96,7 @@ struct TruthDrift {
 
 /// Flies the plan once (flight.hpp: its three bodies through its throw and its catch, from the
 /// problem's epoch) with what `want` asks for. After a missed catch the drift and the closest
-/// approach are those of the two satellites without the payload. Throws InputError for a plan
+/// approach are those of the two satellites without the payload. Throws std::invalid_argument for a plan
 /// plan_events() refuses, revs outside [0, max_truth_revs] or a safety horizon outside
 /// (0, max_safety_revs] (or a flight longer than it).
 [[nodiscard]] TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, const TruthPlan& plan,

@@ -133,6 +133,12 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
     KeepOptions k = *cs.keep;
     k.capture_radius = sc.errors.capture_radius; // a catch merges within it (flight.hpp)
     const TruthModel m = truth_model(sc);
+    const Vec3 rho_start = initial_relative_position(m, sc.problem); // keep()'s precondition, a user's box
+    const char* box_axis = nullptr;
+    if (k.box.excess(rho_start, &box_axis) > 0.0)
+        throw InputError(fmt::format("{}: /campaign/box/{}: the initial relative position ({:.3f}, {:.3f}, {:.3f}) m "
+                                     "(along-track, cross-track, radial) is outside the box",
+                                     sc.source, box_axis, rho_start[0], rho_start[1], rho_start[2]));
     KeepProgress progress;
     if (o.progress)
         progress = [&, last = std::chrono::steady_clock::now()](double done, std::size_t n) mutable {

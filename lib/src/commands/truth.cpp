@@ -205,6 +205,10 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         want.trajectory_end = t_m + revs * T;
         want.trajectory_step = std::max(T / 200.0, (want.trajectory_end - sc.problem.epoch) / 2e5);
     };
+    // the safety block's limit on the flight: refused here, a precondition of fly_plan
+    if (t.t_m - t.t_e > max_safety_revs * T)
+        throw InputError(fmt::format("truth: the flight t_m - t_e = {} s is more than the {:g} revolutions the "
+                                     "safety block searches", t.t_m - t.t_e, max_safety_revs));
     // the plan flown once: the report's miss, drift, closest approach and (without --retarget)
     // the files
     const TruthPlan plan{t.t_e, t.t_m, ex.thrown.dv, R};

@@ -197,7 +197,9 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     const ExchangeResult& ex = pt.exchange;
     Outcome out;
     out.warnings = sc.warnings;
-    for (Warning& w : cw_validity(sc.problem, ex, m.reference.radius)) out.warnings.push_back(std::move(w));
+    // the scenario's orbit radius, as every command's warnings use (not the truth model's, which
+    // truth.mu moves): one scenario, one set of validity warnings
+    for (Warning& w : cw_validity(sc.problem, ex, sc.orbit_radius)) out.warnings.push_back(std::move(w));
     const double T = period(m.reference.omega());
     const bool files = !o.common.trajectory.empty() || !o.oem.empty();
     // the files' samples: 200 per period, coarser for long spans

@@ -88,8 +88,8 @@ json reshape_json(const Scenario& sc, const ReshapeReport& rep) {
     const CampaignLimits& l = cs.limits;
     json j{{"scenario", sc.name}, {"frame", std::string(frame_name(sc.frame))},
            {"warnings", render::warnings_json(rep.warnings)}};
-    j["goal"] = cs.goal;
-    j["model"] = cs.model;
+    j["goal"] = std::string(to_string(cs.goal));
+    j["model"] = std::string(to_string(cs.model));
     json target{{"A", cs.target.A}, {"B", cs.target.B}, {"drift_per_rev", 0.0}, {"tolerance", cs.options.tolerance}};
     if (cs.target.phi) target["phi_deg"] = *cs.target.phi * 180.0 / pi;
     if (cs.target.psi) target["psi_deg"] = *cs.target.psi * 180.0 / pi;
@@ -161,7 +161,7 @@ std::string reshape_text(const Scenario& sc, const ReshapeReport& rep) {
     std::string text = fmt::format(
         "{}: campaign {} ({}), target A = {} m, B = {} m{}{}, no drift (tolerance {:g} m)\n"
         "  before: {}\n",
-        sc.name, cs.goal, cs.model, cs.target.A, cs.target.B,
+        sc.name, to_string(cs.goal), to_string(cs.model), cs.target.A, cs.target.B,
         cs.target.phi ? fmt::format(", phi = {:.6g} deg", *cs.target.phi * 180.0 / pi) : "",
         cs.target.psi ? fmt::format(", psi = {:.6g} deg", *cs.target.psi * 180.0 / pi) : "",
         cs.options.tolerance, orbit_text(f.initial));

@@ -86,7 +86,7 @@ json truth_json(const Scenario& sc, const TruthReport& r) {
     if (r.retarget) {
         const Retarget& rt = *r.retarget;
         const Vec3 change = rt.dv - ex.thrown.dv;
-        j["retarget"] = {{"status", rt.status}, {"t_e", rt.t_e}, {"t_m", rt.t_m},
+        j["retarget"] = {{"status", std::string(to_string(rt.status))}, {"t_e", rt.t_e}, {"t_m", rt.t_m},
                          {"dv", vec(from_paper(rt.dv, sc.frame))}, {"dv_norm", rt.dv.norm()},
                          {"dv_change", vec(from_paper(change, sc.frame))},
                          {"dv_change_norm", change.norm()}, {"t_m_change", rt.t_m - t.t_m},
@@ -133,7 +133,7 @@ std::string truth_text(const Scenario& sc, const TruthReport& r) {
         const Vec3 dv = from_paper(rt.dv, sc.frame);
         text += fmt::format("retarget: {}: t_m = {:.6f} s ({:+.6f} s), dv = ({:.6f}, {:.6f}, {:.6f}) m/s "
                             "(change {:.3e} m/s), miss {:.2e} m, drift {:.2e} m/rev, {} flights\n",
-                            rt.status, rt.t_m, rt.t_m - t.t_m, dv[0], dv[1], dv[2], change.norm(), rt.miss_norm,
+                            to_string(rt.status), rt.t_m, rt.t_m - t.t_m, dv[0], dv[1], dv[2], change.norm(), rt.miss_norm,
                             rt.drift_per_rev, rt.iterations);
     }
     if (r.files && r.retargeted) text += "  --trajectory and --oem: the retargeted flight\n";

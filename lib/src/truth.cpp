@@ -36,9 +36,9 @@ std::vector<FlightBody> plan_bodies(const TruthModel& m, const ExchangeProblem& 
 
 std::vector<FlightEvent> plan_events(const TruthModel& m, const ExchangeProblem& p, const TruthPlan& plan) {
     if (!(plan.t_e >= p.epoch))
-        throw InputError(fmt::format("truth: the throw t_e = {} s is before the epoch {} s", plan.t_e, p.epoch));
-    if (!(plan.t_m > plan.t_e)) throw InputError("truth: t_m must be later than t_e");
-    if (!plan.dv.allFinite()) throw InputError("truth: the throw velocity dv is not finite");
+        throw std::invalid_argument(fmt::format("truth: the throw t_e = {} s is before the epoch {} s", plan.t_e, p.epoch));
+    if (!(plan.t_m > plan.t_e)) throw std::invalid_argument("truth: t_m must be later than t_e");
+    if (!plan.dv.allFinite()) throw std::invalid_argument("truth: the throw velocity dv is not finite");
     return {throw_event(plan_thrower, plan_payload, plan.t_e, to_inertial(m.reference, plan.t_e, plan.dv)),
             catch_event(plan_payload, plan_catcher, plan.t_m, plan.capture_radius)};
 }
@@ -71,7 +71,7 @@ std::vector<double> drift_times(double t0, double T, int revs) {
 
 void check_revs(int revs, int lo) {
     if (revs < lo || revs > max_truth_revs)
-        throw InputError(fmt::format("truth: revs = {} is outside [{}, {}]", revs, lo, max_truth_revs));
+        throw std::invalid_argument(fmt::format("truth: revs = {} is outside [{}, {}]", revs, lo, max_truth_revs));
 }
 
 } // namespace
@@ -91,10 +91,10 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, const TruthP
     const double T = period(m.reference.omega());
     if (want.safety_revs != 0.0) {
         if (!(want.safety_revs > 0.0) || !(want.safety_revs <= max_safety_revs))
-            throw InputError(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
+            throw std::invalid_argument(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
                                          max_safety_revs, want.safety_revs));
         if (plan.t_m - plan.t_e > max_safety_revs * T)
-            throw InputError(fmt::format("truth: the flight t_m - t_e = {} s is more than the {:g} revolutions the "
+            throw std::invalid_argument(fmt::format("truth: the flight t_m - t_e = {} s is more than the {:g} revolutions the "
                                          "safety block searches", plan.t_m - plan.t_e, max_safety_revs));
     }
     const std::vector<FlightBody> bodies = plan_bodies(m, p);
@@ -176,11 +176,20 @@ std::vector<TruthSample> trajectory_samples(const std::vector<std::vector<Trajec
 Approach truth_min_distance(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m, const Vec3& dv,
                             double revs) {
     if (!(revs > 0.0))
-        throw InputError(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
+        throw std::invalid_argument(fmt::format("truth: the safety horizon must be in (0, {}] revolutions, got {}",
                                      max_safety_revs, revs));
     TruthOutputs want;
     want.safety_revs = revs;
     return *fly_plan(m, p, TruthPlan{t_e, t_m, dv}, want).closest;
+}
+
+std::string_view to_string(RetargetStatus s) {
+    switch (s) {
+    case RetargetStatus::ok: return "ok";
+    case RetargetStatus::no_convergence_hit: return "no_convergence_hit";
+    case RetargetStatus::no_convergence_drift: return "no_convergence_drift";
+    }
+    return "?";
 }
 
 Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, double t_m,
@@ -216,7 +225,7 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     bool ok = false;
     double t0 = t_m, d0 = drift_at(t0, dv, ok);
     if (!ok) {
-        out.status = "no_convergence_hit";
+        out.status = RetargetStatus::no_convergence_hit;
         out.reason = fmt::format("Newton on dv did not bring the miss below {} m in 20 steps (miss {} m){}",
                                  retarget_miss_tol, miss, out.reason.empty() ? "" : ": " + out.reason);
         return out;
@@ -252,7 +261,7 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     out.miss_norm = miss_best;
     out.drift_per_rev = d_best;
     if (!(std::abs(d_best) < retarget_drift_tol)) {
-        out.status = "no_convergence_drift";
+        out.status = RetargetStatus::no_convergence_drift;
         out.reason = fmt::format("the drift after the catch stays at {} m/rev (tolerance {} m/rev)",
                                  d_best, retarget_drift_tol);
     }

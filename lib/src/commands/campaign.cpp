@@ -55,6 +55,12 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
     KeepOptions k = *cs.keep;
     k.capture_radius = sc.errors.capture_radius; // a catch merges within it (flight.hpp)
     const TruthModel m = truth_model(sc);
+    const Vec3 rho_start = initial_relative_position(m, sc.problem); // keep()'s precondition, a user's box
+    const char* box_axis = nullptr;
+    if (k.box.excess(rho_start, &box_axis) > 0.0)
+        throw InputError(fmt::format("{}: /campaign/box/{}: the initial relative position ({:.3f}, {:.3f}, {:.3f}) m "
+                                     "(along-track, cross-track, radial) is outside the box",
+                                     sc.source, box_axis, rho_start[0], rho_start[1], rho_start[2]));
     KeepProgress progress;
     if (o.common.progress)
         progress = [&, last = std::chrono::steady_clock::now()](double done, std::size_t n) mutable {
@@ -112,7 +118,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const CampaignSpec& cs = *sc.campaign;
     if (!o.common.oem.empty()) {
-        if (cs.model != "truth")
+        if (cs.model != CampaignModel::truth)
             throw InputError(sc.source + ": --oem: an OEM file holds inertial motion, which a reshape in CW does not "
                                          "have (\"model\": \"truth\" in the campaign block, or the goal keep)");
         check_writable(o.common.oem);
@@ -134,7 +140,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     rep.propellant = propellant_equivalent(sc.problem, cs.isp, satellite_dv(f));
     // the model truth: the CW sequence flown again in truth, each throw retargeted; the answer is
     // then the truth one, the CW plan under "cw"
-    if (cs.model == "truth" && r.found) {
+    if (cs.model == CampaignModel::truth && r.found) {
         const TruthModel& m = rep.model.emplace(truth_model(sc));
         TruthCampaign& tc = rep.truth.emplace(fly_campaign_in_truth(m, sc.problem, f, cs.drift_revs));
         check_truth_limits(tc, sc.problem, cs.limits);

@@ -57,14 +57,16 @@ TruthModel truth_model(const Scenario& sc, const std::string& gravity) {
         throw InputError(sc.source + ": /orbit/inclination_deg: required by truth (the reference "
                                      "orbit's inclination, deg, in [0, 180])");
     TruthModel m;
-    m.j2 = (gravity.empty() ? sc.truth.gravity : gravity) == "j2";
+    const std::optional<Gravity> option = parse_gravity(gravity); // the one conversion of --gravity
+    if (!gravity.empty() && !option) throw InputError(fmt::format("--gravity: \"{}\" is not two-body or j2", gravity));
+    m.j2 = option.value_or(sc.truth.gravity) == Gravity::j2;
     m.earth_radius = sc.truth.earth_radius;
     m.j2_coefficient = sc.truth.j2;
     m.rtol = sc.truth.rtol;
-    m.extended = sc.truth.precision == "extended";
+    m.extended = sc.truth.precision == Precision::extended;
     m.drag = sc.truth.drag;
     ReferenceOrbit& ref = m.reference;
-    ref.mu = sc.truth.mu.value_or(sc.orbit_mu.value_or(earth_mu));
+    ref.mu = sc.truth.mu.value_or(sc.orbit_mu.value_or(mu_earth));
     const double w = sc.problem.omega;
     ref.radius = std::cbrt(ref.mu / (w * w));
     ref.inclination = *sc.orientation.inclination_deg * pi / 180.0;
@@ -127,7 +129,9 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     rep.exchange = ex;
     rep.capture_radius = R;
     rep.warnings = sc.warnings;
-    for (Warning& w : cw_validity(sc.problem, ex, m.reference.radius)) rep.warnings.push_back(std::move(w));
+    // the scenario's orbit radius, as every command's warnings use (not the truth model's, which
+    // truth.mu moves): one scenario, one set of validity warnings
+    for (Warning& w : cw_validity(sc.problem, ex, sc.orbit_radius)) rep.warnings.push_back(std::move(w));
     const double T = period(m.reference.omega());
     rep.files = !o.common.trajectory.empty() || !o.common.oem.empty();
     // the files' samples: 200 per period, coarser for long spans
@@ -135,6 +139,10 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
         want.trajectory_end = t_m + revs * T;
         want.trajectory_step = std::max(T / 200.0, (want.trajectory_end - sc.problem.epoch) / 2e5);
     };
+    // the safety block's limit on the flight: refused here, a precondition of fly_plan
+    if (t.t_m - t.t_e > max_safety_revs * T)
+        throw InputError(fmt::format("truth: the flight t_m - t_e = {} s is more than the {:g} revolutions the "
+                                     "safety block searches", t.t_m - t.t_e, max_safety_revs));
     // the plan flown once: the report's miss, drift, closest approach and (without --retarget)
     // the files
     const TruthPlan plan{t.t_e, t.t_m, ex.thrown.dv, R};

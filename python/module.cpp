@@ -1,10 +1,11 @@
 // massx for Python (pybind11): the subcommands, and vectorised CW building blocks for studies.
 //
-// A subcommand function turns its keyword arguments into the command line's words
-// (te=1806 -> "--te 1806.0"), parses them with the command line's own declarations
-// (massx::parse_command_words: the same defaults, validators and messages) and runs the same
-// massx::run_command as `massx SUBCOMMAND SCENARIO --json`. Its answer is the CLI's JSON report,
-// as Python dicts and lists (propagate's states and --trajectory as NumPy arrays).
+// A subcommand function fills its subcommand's typed options (commands.hpp) from its keyword
+// arguments, checks them with the rules the command line declares (massx::check: the same
+// defaults, the same values refused in the same words) and runs the command table's entry
+// (massx::run_command), as `massx SUBCOMMAND SCENARIO --json` does; no command line is parsed.
+// Its answer is the CLI's JSON report, as Python dicts and lists (propagate's states and
+// --trajectory as NumPy arrays).
 // Exceptions mirror the exit codes: massx.InputError (2), massx.NoAnswer (1), RuntimeError (3).
 // The GIL is released while the library computes.
 

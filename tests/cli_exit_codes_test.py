@@ -43,19 +43,8 @@ import time
 # makes them exit 2; remove each from here when it does (the test fails while one listed here
 # exits anything but 3, so that the list stays true).
 EXPECTED_EXIT_3 = {
-    # a campaign's flight_time upper bound of 1e-16 s or 5e-324 s passes the reader (a non-empty
-    # window [0, hi]) but, times ω, is below min_search_flight: ReshapeProgram's bounds come out
-    # lo > hi and solve_local throws std::invalid_argument "bounds and start must be finite and
-    # ordered" (campaign.cpp). The reader should refuse a window shorter than the search's least
-    # flight, naming /campaign/flight_time.
-    "mutant campaign-reshape/campaign/flight_time/1=1e-16: campaign":
-        "solve_local: bounds and start must be finite and ordered",
-    "mutant campaign-reshape/campaign/flight_time/1=5e-324: campaign":
-        "solve_local: bounds and start must be finite and ordered",
-    "mutant campaign-reshape-iss/campaign/flight_time/1=1e-16: campaign":
-        "solve_local: bounds and start must be finite and ordered",
-    "mutant campaign-reshape-iss/campaign/flight_time/1=5e-324: campaign":
-        "solve_local: bounds and start must be finite and ordered",
+    # empty: a campaign flight window ending before the shortest flight the reshape searches
+    # (1e-16 s, 5e-324 s) exited 3 until issue 24; reshape now notes it and finds nothing (exit 1)
 }
 
 # (words before the scenario file, words after it)

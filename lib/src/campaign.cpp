@@ -616,6 +616,14 @@ ReshapeResult reshape(const ExchangeProblem& p, const ReshapeTarget& target, con
     // every start of every number of exchanges polished; `closest`: the program without the
     // target as a constraint, for the closest sequence within the limits
     auto search = [&](bool closest) {
+        // a flight window that ends before the shortest flight searched has no throw to try
+        if (std::min(lim.flight_hi, lim.horizon) * p.omega < min_search_flight) {
+            if (!closest)
+                res.notes.push_back(fmt::format("no exchange tried: the flight window ends at {:g} s, before the "
+                                                "shortest flight searched ({:g} s)",
+                                                lim.flight_hi, min_search_flight / p.omega));
+            return;
+        }
         for (int k = 1; k <= o.max_exchanges; ++k) {
             if (2 * static_cast<std::size_t>(k) < n_eq && !closest) {
                 res.notes.push_back(fmt::format("{} exchange{}: not tried, {} free times for {} conditions",

@@ -107,26 +107,18 @@ py::dict states_arrays(const ojson& states) {
     return tr.arrays();
 }
 
-/// A --trajectory CSV file (t,body,x,y,z,vx,vy,vz; "#" comments, a header line) as one Track
-/// per body, in the order the bodies first appear.
-py::dict read_trajectory(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error("massx: cannot read back the trajectory file " + path);
+/// A trajectory table (reports.hpp) as one Track per body, in the order the bodies first
+/// appear; a keep's rows (no body) as "relative", its position the along-track, cross-track
+/// and radial offsets (velocity zero).
+py::dict trajectory_arrays(const massx::TrajectoryTable& table) {
     std::vector<std::string> order;
     std::map<std::string, Track> bodies;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.empty() || line[0] == '#' || line.rfind("t,", 0) == 0) continue;
-        std::stringstream ss(line);
-        std::string field, body;
-        std::getline(ss, field, ',');
-        const double t = std::stod(field);
-        std::getline(ss, body, ',');
+    for (const auto& r : table.rows) {
+        const std::string body = r.body != nullptr ? r.body : "relative";
         auto [it, fresh] = bodies.try_emplace(body);
         if (fresh) order.push_back(body);
-        it->second.t.push_back(t);
-        // strtod reads the 17 significant digits back to the same doubles
-        while (std::getline(ss, field, ',')) it->second.rv.push_back(std::strtod(field.c_str(), nullptr));
+        it->second.t.push_back(r.t);
+        for (int k = 0; k < 6; ++k) it->second.rv.push_back(k < table.width ? r.values[k] : 0.0);
     }
     py::dict d;
     for (const auto& b : order) d[py::str(b)] = bodies.at(b).arrays();
@@ -222,15 +214,8 @@ py::object run(const PyScenario& s, const massx::Command& c, massx::CommandArgs&
                const py::object& trajectory = py::none()) {
     massx::CommonOptions& common = o.common;
     common.json = true;
-    std::optional<TempFile> tmp;
-    if (py::isinstance<py::bool_>(trajectory)) {
-        if (trajectory.cast<bool>()) {
-            tmp.emplace(".csv");
-            common.trajectory = tmp->path;
-        }
-    } else if (!trajectory.is_none()) {
-        common.trajectory = py::str(trajectory);
-    }
+    if (py::isinstance<py::bool_>(trajectory)) common.trajectory_arrays = trajectory.cast<bool>();
+    else if (!trajectory.is_none()) common.trajectory = py::str(trajectory);
     massx::Outcome out;
     {
         const py::gil_scoped_release free;
@@ -240,7 +225,7 @@ py::object run(const PyScenario& s, const massx::Command& c, massx::CommandArgs&
     if (&c == &massx::propagate_command && out.json.contains("states"))
         report["states"] = states_arrays(out.json["states"]);
     if (!out.answered) raise_no_answer(out.reason, report);
-    if (tmp) report["trajectory"] = read_trajectory(tmp->path);
+    if (out.trajectory) report["trajectory"] = trajectory_arrays(*out.trajectory);
     return report;
 }
 

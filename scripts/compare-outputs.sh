@@ -37,6 +37,9 @@ for cfg in configs/*.json; do
   cases+=("truth $cfg --plan drift-stop --retarget --trajectory @T.csv --oem @O.oem --json")
   cases+=("truth $cfg --dv 0.1 -0.2 0.05 --json")
   cases+=("propagate $cfg --body catcher --to 6000 --step 600 --json")
+  cases+=("campaign $cfg --trajectory @T.csv --json")
+  cases+=("solve-drift-stop $cfg --trajectory @T.csv")
+  cases+=("optimize min-dv $cfg --trajectory @T.csv")
 done
 cases+=("sweep configs/sweep-mass-drift.json --jobs 1")
 while IFS='|' read -r file cmd _code _re; do

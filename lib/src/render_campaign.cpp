@@ -294,7 +294,7 @@ std::string render_keep(const Scenario& sc, const KeepReport& r, Format f, json*
 }
 
 std::string render_campaign_trajectory(const Scenario& sc, const CampaignFlight& f,
-                                       const std::vector<BodySample>& rows) {
+                                       const TrajectoryTable& rows) {
     std::string csv = fmt::format(
         "# massx campaign trajectory of scenario {}; frame {}; units: t [s], position [m], "
         "velocity [m/s]\n# events:", sc.name, frame_name(sc.frame));
@@ -302,15 +302,15 @@ std::string render_campaign_trajectory(const Scenario& sc, const CampaignFlight&
         csv += fmt::format(" {} throws at {:.17g} s, {} catches at {:.17g} s;", satellite(st.from),
                            st.result.t_e, satellite(st.to), st.result.t_m);
     csv += " body relative = thrower - catcher\nt,body,x,y,z,vx,vy,vz\n";
-    for (const BodySample& b : rows) {
-        const State x = from_paper(b.state, sc.frame);
+    for (const TrajectoryTable::Row& b : rows.rows) {
+        const State& x = b.values;
         csv += fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", b.t,
                            b.body, x[0], x[1], x[2], x[3], x[4], x[5]);
     }
     return csv;
 }
 
-std::string render_keep_trajectory(const Scenario& sc, const KeepReport& rep) {
+std::string render_keep_trajectory(const Scenario& sc, const KeepReport& rep, const TrajectoryTable& rows) {
     const KeepOptions& k = rep.options;
     const TruthModel& m = rep.model;
     std::string csv = fmt::format(
@@ -323,8 +323,8 @@ std::string render_keep_trajectory(const Scenario& sc, const KeepReport& rep) {
         csv += fmt::format(" {} throws at {:.17g} s, {} catches at {:.17g} s;", satellite(x.from), x.t_e,
                            satellite(x.to), x.t_m);
     csv += "\nt,along_track,cross_track,radial\n";
-    for (const KeepSample& s : rep.result.samples)
-        csv += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t, s.rho[0], s.rho[1], s.rho[2]);
+    for (const TrajectoryTable::Row& s : rows.rows)
+        csv += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t, s.values[0], s.values[1], s.values[2]);
     return csv;
 }
 

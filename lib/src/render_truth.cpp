@@ -148,7 +148,7 @@ std::string render_truth(const Scenario& sc, const TruthReport& r, Format f, jso
 }
 
 std::string render_truth_trajectory(const Scenario& sc, const TruthModel& m, const TruthFlight& f, double t_e,
-                                    double t_m) {
+                                    double t_m, const TrajectoryTable& rows) {
     std::string out = fmt::format(
         "# massx truth trajectory of scenario {}; frame {} (bodies: CW coordinates about the "
         "Keplerian reference point, which J2 and drag move them all away from; relative: the "
@@ -156,23 +156,10 @@ std::string render_truth_trajectory(const Scenario& sc, const TruthModel& m, con
         "t,body,x,y,z,vx,vy,vz\n",
         sc.name, frame_name(sc.frame), m.j2 ? "two-body + J2" : "two-body", m.drag ? " + drag" : "",
         t_e, t_m, f.captured ? "" : " (missed: the payload is lost and flies on)");
-    auto line = [&](double t, const char* body, const State& s) {
-        const State fs = from_paper(s, sc.frame);
-        out += fmt::format("{},{},{},{},{},{},{},{}\n", t, body, fs[0], fs[1], fs[2], fs[3], fs[4], fs[5]);
-    };
-    static constexpr std::array<std::size_t, 3> order{plan_thrower, plan_payload, plan_catcher};
-    static constexpr std::array<const char*, 3> names{"thrower", "catcher", "payload"};
-    for (std::size_t k : order) {
-        std::vector<TrajectoryRecorder::Row> rows;
-        for (const TrajectoryRecorder::Row& r : f.trajectory[k]) {
-            if (k == plan_payload && !r.free) continue;
-            if (!rows.empty() && r.t - rows.back().t < 1e-6) rows.back() = r; // after the event
-            else rows.push_back(r);
-        }
-        for (const TrajectoryRecorder::Row& r : rows) line(r.t, names[k], inertial_to_cw(m.reference, r.t, r.state));
+    for (const TrajectoryTable::Row& r : rows.rows) {
+        const State& fs = r.values;
+        out += fmt::format("{},{},{},{},{},{},{},{}\n", r.t, r.body, fs[0], fs[1], fs[2], fs[3], fs[4], fs[5]);
     }
-    for (const TrajectoryRecorder::PairRow& r : f.trajectory_relative)
-        if (r.t >= t_m) line(r.t, "relative", relative_state(Inertial(r.b_state + r.separation), r.b_state));
     return out;
 }
 

@@ -514,7 +514,7 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudgetReport& rep
 }
 
 std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
-                              const std::vector<BodySample>& rows) {
+                              const TrajectoryTable& rows) {
     std::string out = fmt::format(
         "# massx trajectory of scenario {}; frame {}; units: t [s], position [m], velocity [m/s]\n"
         "# events: throw t_e = {:.17g} s, {} t_m = {:.17g} s; body relative = thrower - catcher "
@@ -522,8 +522,8 @@ std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
         "t,body,x,y,z,vx,vy,vz\n",
         sc.name, frame_name(sc.frame), r.t_e,
         r.captured ? "catch" : "catch missed (the payload is lost; its rows end where it passes)", r.t_m);
-    for (const BodySample& b : rows) {
-        const State x = from_paper(b.state, sc.frame);
+    for (const TrajectoryTable::Row& b : rows.rows) {
+        const State& x = b.values;
         out += fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", b.t,
                            b.body, x[0], x[1], x[2], x[3], x[4], x[5]);
     }

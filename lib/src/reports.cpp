@@ -180,4 +180,44 @@ KeepReport keep_report(const Scenario& sc, const KeepOptions& k, KeepResult r, c
     return out;
 }
 
+TrajectoryTable cw_trajectory_table(const Scenario& sc, const std::vector<BodySample>& rows) {
+    TrajectoryTable t;
+    t.rows.reserve(rows.size());
+    for (const BodySample& b : rows) t.rows.push_back({b.t, b.body, from_paper(b.state, sc.frame)});
+    return t;
+}
+
+TrajectoryTable truth_trajectory_table(const Scenario& sc, const TruthModel& m, const TruthFlight& f, double t_m) {
+    TrajectoryTable t;
+    auto line = [&](double time, const char* body, const State& s) {
+        t.rows.push_back({time, body, from_paper(s, sc.frame)});
+    };
+    static constexpr std::array<std::size_t, 3> order{plan_thrower, plan_payload, plan_catcher};
+    static constexpr std::array<const char*, 3> names{"thrower", "catcher", "payload"};
+    for (std::size_t k : order) {
+        std::vector<TrajectoryRecorder::Row> rows;
+        for (const TrajectoryRecorder::Row& r : f.trajectory[k]) {
+            if (k == plan_payload && !r.free) continue;
+            if (!rows.empty() && r.t - rows.back().t < 1e-6) rows.back() = r; // after the event
+            else rows.push_back(r);
+        }
+        for (const TrajectoryRecorder::Row& r : rows) line(r.t, names[k], inertial_to_cw(m.reference, r.t, r.state));
+    }
+    for (const TrajectoryRecorder::PairRow& r : f.trajectory_relative)
+        if (r.t >= t_m) line(r.t, "relative", relative_state(Inertial(r.b_state + r.separation), r.b_state));
+    return t;
+}
+
+TrajectoryTable keep_trajectory_table(const KeepReport& r) {
+    TrajectoryTable t;
+    t.width = 3;
+    t.rows.reserve(r.result.samples.size());
+    for (const KeepSample& s : r.result.samples) {
+        State v = State::Zero();
+        v.head<3>() = s.rho;
+        t.rows.push_back({s.t, nullptr, v});
+    }
+    return t;
+}
+
 } // namespace massx

@@ -189,6 +189,38 @@ def test_trajectory_is_the_clis_file(tmp_path):
     assert mine.read_text() == path.read_text()
 
 
+TRAJECTORY_CASES = [
+    ("solve-drift-stop", "paper-3.json", [], {}),
+    ("optimize", "paper-3.json", ["min-dv"], {}),
+    ("truth", "paper-2.1-iss.json", ["--plan", "drift-stop", "--retarget"], {"plan": "drift-stop", "retarget": True}),
+    ("campaign", "campaign-reshape.json", [], {}),
+    ("campaign", "campaign-keep.json", [], {}),
+]
+
+
+@pytest.mark.parametrize("sub,cfg,words,kwargs", TRAJECTORY_CASES, ids=lambda v: str(v))
+def test_every_trajectory_is_the_clis_file(sub, cfg, words, kwargs, tmp_path):
+    """trajectory=True gives the arrays of the rows the CLI's --trajectory file holds, for every
+    subcommand that writes one (a keep's rows: the relative position, no body column)."""
+    cfg = os.path.join(ROOT, "configs", cfg)
+    path = tmp_path / "t.csv"
+    argv = [sub] + (words[:1] if sub == "optimize" else []) + [cfg] + (words if sub != "optimize" else [])
+    assert cli(*argv, "--trajectory", path).returncode == 0
+    lines = path.read_text().splitlines()
+    header = next(l for l in lines if l.startswith("t,"))
+    rows = [l.split(",") for l in lines if l and not l.startswith(("#", "t,"))]
+    if not header.startswith("t,body,"):
+        rows = [[x[0], "relative"] + x[1:] + ["0", "0", "0"] for x in rows]
+    args = words[:1] if sub == "optimize" else []
+    traj = FUNCTIONS[sub](massx.Scenario.load(cfg), *args, trajectory=True, **kwargs)["trajectory"]
+    assert list(traj) == list(dict.fromkeys(x[1] for x in rows))
+    for body, a in traj.items():
+        mine = [x for x in rows if x[1] == body]
+        assert len(mine) == len(a["t"]) > 10
+        assert np.array_equal(a["t"], [float(x[0]) for x in mine])
+        assert np.array_equal(np.hstack([a["position"], a["velocity"]]), [[float(v) for v in x[2:]] for x in mine])
+
+
 def sweep_grid(grid_path, tmp_path, shard):
     out = tmp_path / (os.path.basename(grid_path) + ".cli.jsonl")
     c = cli("sweep", grid_path, "--shard", f"{shard[0]}/{shard[1]}", "--jobs", 2, "--out", out)

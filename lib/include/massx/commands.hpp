@@ -35,6 +35,7 @@ struct Outcome { // NOLINT(bugprone-exception-escape): ordered_json's implicit m
     std::string text;              ///< the text or CSV report (empty when json was asked for)
     std::vector<Warning> warnings; ///< also in json["warnings"]
     std::string log; ///< lines for standard error after the warnings (the sweep's summary)
+    std::optional<TrajectoryTable> trajectory; ///< with CommonOptions::trajectory_arrays
 };
 
 /// What every subcommand reading a scenario has.
@@ -43,6 +44,7 @@ struct CommonOptions {
     bool json = false;
     bool csv = false;          ///< propagate only
     std::string trajectory;    ///< --trajectory FILE.csv, where offered
+    bool trajectory_arrays = false; ///< Python: the trajectory into Outcome::trajectory (no file)
     std::string oem; ///< --oem FILE, where offered: the bodies' inertial motion, CCSDS OEM 2.0 (KVN)
     bool progress = false; ///< a long run's progress on standard error (the command line, at a terminal)
     double safety_revs = default_safety_revs; ///< --safety-revs, where offered (safety.hpp)

@@ -59,7 +59,8 @@ enum class Format { text, json, csv };
 /// catch, or to the end when it is lost), and from the catch t_m the relative motion (the
 /// thrower about the catcher, in the catcher's own frame). At an event, the state after it.
 [[nodiscard]] std::string render_truth_trajectory(const Scenario& sc, const TruthModel& m,
-                                                  const TruthFlight& f, double t_e, double t_m);
+                                                  const TruthFlight& f, double t_e, double t_m,
+                                                  const TrajectoryTable& rows);
 
 /// campaign, the goal reshape (the scenario's campaign block, which must be there).
 [[nodiscard]] std::string render_campaign(const Scenario& sc, const ReshapeReport& r, Format f,
@@ -69,17 +70,18 @@ enum class Format { text, json, csv };
 [[nodiscard]] std::string render_keep(const Scenario& sc, const KeepReport& r, Format f,
                                       nlohmann::ordered_json* out = nullptr);
 
-/// A reshape's trajectory file (rows: campaign_trajectory), as render_trajectory's.
+/// A reshape's trajectory file (rows: cw_trajectory_table of campaign_trajectory), as render_trajectory's.
 [[nodiscard]] std::string render_campaign_trajectory(const Scenario& sc, const CampaignFlight& f,
-                                                     const std::vector<BodySample>& rows);
+                                                     const TrajectoryTable& rows);
 
-/// A keep's trajectory file: the thrower's position about the catcher in the catcher's frame.
-[[nodiscard]] std::string render_keep_trajectory(const Scenario& sc, const KeepReport& r);
+/// A keep's trajectory file (rows: keep_trajectory_table).
+[[nodiscard]] std::string render_keep_trajectory(const Scenario& sc, const KeepReport& r,
+                                                 const TrajectoryTable& rows);
 
 /// A trajectory file: CSV with columns t, body, x, y, z, vx, vy, vz in the scenario's frame and
 /// a header comment naming the scenario, frame, units and events.
 [[nodiscard]] std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
-                                            const std::vector<BodySample>& rows);
+                                            const TrajectoryTable& rows);
 
 /// Fails early (InputError naming the path) when `path` cannot be written: creates and removes
 /// a temporary file beside it.

@@ -39,6 +39,22 @@ struct DriftStopRequest {
 /// The search window of a scenario: its `search` block over the defaults of default_window.
 [[nodiscard]] SearchWindow scenario_window(const Scenario& sc);
 
+/// A trajectory, as a --trajectory file writes it and Python receives it: one row per sample,
+/// in the order written, each with its time, its body and its values in the scenario's frame
+/// (x, y, z, vx, vy, vz; a keep's rows: along-track, cross-track, radial, no body).
+struct TrajectoryTable {
+    struct Row {
+        double t = 0.0;
+        const char* body = nullptr; ///< nullptr: the table has no body column (a keep)
+        State values = State::Zero();
+    };
+    std::vector<Row> rows;
+    int width = 6; ///< values per row
+};
+
+/// An exchange's or a reshape's rows (exchange_trajectory, campaign_trajectory) in the scenario's frame.
+[[nodiscard]] TrajectoryTable cw_trajectory_table(const Scenario& sc, const std::vector<BodySample>& rows);
+
 /// One exchange and what its report shows.
 struct ExchangeReport {
     ExchangeResult exchange;
@@ -163,5 +179,15 @@ struct KeepReport {
 /// The keep report of a keep result: its propellant and final relative orbit.
 [[nodiscard]] KeepReport keep_report(const Scenario& sc, const KeepOptions& k, KeepResult r,
                                      const TruthModel& m, double isp);
+
+/// A truth flight's rows: thrower, payload (while it flies on its own: between its throw and its
+/// catch, or to the end when it is lost) and catcher as CW coordinates about the (Keplerian)
+/// reference point, then from the catch t_m the relative motion (the thrower about the catcher,
+/// in the catcher's own frame). At an event, the state after it.
+[[nodiscard]] TrajectoryTable truth_trajectory_table(const Scenario& sc, const TruthModel& m,
+                                                     const TruthFlight& f, double t_m);
+
+/// A keep's rows: the thrower's position about the catcher in the catcher's frame.
+[[nodiscard]] TrajectoryTable keep_trajectory_table(const KeepReport& r);
 
 } // namespace massx

@@ -78,13 +78,15 @@ Outcome run_keep(const CampaignOptions& o, const Scenario& sc, const CampaignSpe
         throw InputError(sc.source + ": " + e.what());
     }
     KeepReport rep = keep_report(sc, k, std::move(r), m, cs.isp);
-    if (!o.common.trajectory.empty()) write_file_atomically(o.common.trajectory, render_keep_trajectory(sc, rep));
+    Outcome out;
+    if (commands::wants_trajectory(o.common))
+        commands::emit_trajectory(out, o.common, keep_trajectory_table(rep),
+                                  [&](const TrajectoryTable& t) { return render_keep_trajectory(sc, rep, t); });
     if (!o.common.oem.empty()) {
         std::vector<TruthEvent> ev;
         for (const KeepExchange& x : rep.result.exchanges) ev.push_back({x.from, x.t_e, x.t_m, x.dv_inertial});
         rep.oem_error = write_oem(o, sc, m, ev, rep.result.end);
     }
-    Outcome out;
     out.warnings = rep.warnings;
     if (!rep.result.held) {
         out.answered = false;
@@ -128,13 +130,14 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     rep.result = reshape(sc.problem, cs.target, cs.limits, cs.options);
     const ReshapeResult& r = rep.result;
     const CampaignFlight& f = r.best.flight;
-    if (!o.common.trajectory.empty() && f.ok) {
+    Outcome out;
+    if (commands::wants_trajectory(o.common) && f.ok) {
         // 400 samples per period, coarser for long spans: at most about 2e5 per body
         const double per = period(sc.problem.omega);
         const double end = (f.steps.empty() ? sc.problem.epoch : f.steps.back().result.t_m) + per;
         const double step = std::max(per / 400.0, (end - sc.problem.epoch) / 2e5);
-        write_file_atomically(o.common.trajectory,
-                              render_campaign_trajectory(sc, f, campaign_trajectory(sc.problem, f, step)));
+        commands::emit_trajectory(out, o.common, cw_trajectory_table(sc, campaign_trajectory(sc.problem, f, step)),
+                                  [&](const TrajectoryTable& t) { return render_campaign_trajectory(sc, f, t); });
     }
     rep.warnings = sc.warnings;
     rep.propellant = propellant_equivalent(sc.problem, cs.isp, satellite_dv(f));
@@ -150,7 +153,6 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
             rep.oem_error = write_oem(o, sc, m, ev, ev.back().t_m + period(m.reference.omega()));
         }
     }
-    Outcome out;
     out.warnings = rep.warnings;
     if (!r.found) {
         out.answered = false;

@@ -322,14 +322,14 @@ Outcome unanswered(const Scenario& sc, std::string reason) {
     return out;
 }
 
-void write_trajectory(const CommonOptions& c, const Scenario& sc, const ExchangeResult& r) {
-    if (c.trajectory.empty()) return;
+void exchange_trajectory_into(Outcome& out, const CommonOptions& c, const Scenario& sc, const ExchangeResult& r) {
+    if (!wants_trajectory(c)) return;
     // 400 samples per period, coarser for long spans: at most about 2e5 per body
     const double per = period(sc.problem.omega);
     const double span = r.t_m + per - std::min(sc.problem.epoch, r.t_e);
     const double step = std::max(per / 400.0, span / 2e5);
-    write_file_atomically(c.trajectory,
-                          render_trajectory(sc, r, exchange_trajectory(sc.problem, r, step)));
+    emit_trajectory(out, c, cw_trajectory_table(sc, exchange_trajectory(sc.problem, r, step)),
+                    [&](const TrajectoryTable& t) { return render_trajectory(sc, r, t); });
 }
 
 } // namespace commands

@@ -31,7 +31,7 @@ Outcome run_drift_stop(const DriftStopCommandOptions& o, const Scenario& sc) {
     const DriftStopResult& r = rep.result;
     Outcome out;
     out.warnings = rep.warnings;
-    if (!r.solutions.empty()) commands::write_trajectory(o.common, sc, r.solutions.front());
+    if (!r.solutions.empty()) commands::exchange_trajectory_into(out, o.common, sc, r.solutions.front());
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
         return render_drift_stop(sc, rep, f, j);
     });

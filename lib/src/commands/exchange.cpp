@@ -30,9 +30,9 @@ Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc) {
     const std::optional<Vec3> dv = o.dv.empty() ? sc.throw_spec.dv : commands::dv_option(sc, o.dv);
     const ExchangeResult r = dv ? exchange(sc.problem, t.t_e, t.t_m, *dv, sc.errors.capture_radius)
                                 : exchange(sc.problem, t.t_e, t.t_m);
-    if (r.ok()) commands::write_trajectory(o.common, sc, r);
     const ExchangeReport rep = exchange_report(sc, r, o.common.safety_revs);
     Outcome out;
+    if (r.ok()) commands::exchange_trajectory_into(out, o.common, sc, r);
     out.warnings = rep.warnings;
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
         return render_exchange(sc, rep, f, j);

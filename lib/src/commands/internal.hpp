@@ -95,8 +95,20 @@ CLI::Option* add_dv(CLI::App& app, std::vector<double>& into, const std::string&
 /// --trajectory FILE.csv.
 void add_trajectory(CLI::App& app, CommonOptions& c, const std::string& help);
 
-/// Writes the trajectory file of r when one was asked for (atomically).
-void write_trajectory(const CommonOptions& c, const Scenario& sc, const ExchangeResult& r);
+/// Whether a trajectory was asked for (a file, or Python's arrays).
+[[nodiscard]] inline bool wants_trajectory(const CommonOptions& c) {
+    return !c.trajectory.empty() || c.trajectory_arrays;
+}
+
+/// The trajectory where it was asked for: the file (atomically, as `csv` renders the table)
+/// and/or the outcome (Python).
+template <class Csv> void emit_trajectory(Outcome& out, const CommonOptions& c, TrajectoryTable t, Csv&& csv) {
+    if (!c.trajectory.empty()) write_file_atomically(c.trajectory, csv(t));
+    if (c.trajectory_arrays) out.trajectory = std::move(t);
+}
+
+/// The trajectory of the CW exchange r, where one was asked for.
+void exchange_trajectory_into(Outcome& out, const CommonOptions& c, const Scenario& sc, const ExchangeResult& r);
 
 /// The throw and catch times of a plan (--plan drift-stop|closest|min-dv|min-time, as
 /// error-budget plans them) or of the options and the scenario; `source` names where they came

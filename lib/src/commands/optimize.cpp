@@ -46,8 +46,8 @@ Outcome run_optimize(const OptimizeOptions& o, const Scenario& sc) {
     const OptimizeReport rep = optimize_report(sc, optimize(sc.problem, *objective, w),
                                                from_file ? "scenario" : "default", o.common.safety_revs);
     const OptimizeResult& r = rep.result;
-    if (!r.optima.empty()) commands::write_trajectory(o.common, sc, r.optima.front().exchange);
     Outcome out;
+    if (!r.optima.empty()) commands::exchange_trajectory_into(out, o.common, sc, r.optima.front().exchange);
     out.warnings = rep.warnings;
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {
         return render_optimize(sc, rep, f, j);

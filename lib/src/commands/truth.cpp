@@ -133,7 +133,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     // truth.mu moves): one scenario, one set of validity warnings
     for (Warning& w : cw_validity(sc.problem, ex, sc.orbit_radius)) rep.warnings.push_back(std::move(w));
     const double T = period(m.reference.omega());
-    rep.files = !o.common.trajectory.empty() || !o.common.oem.empty();
+    rep.files = commands::wants_trajectory(o.common) || !o.common.oem.empty();
     // the files' samples: 200 per period, coarser for long spans
     auto with_files = [&](TruthOutputs& want, double t_m) {
         want.trajectory_end = t_m + revs * T;
@@ -181,9 +181,12 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     rep.files = rep.files && out.answered;
     if (rep.files) {
         const TruthFlight& written = rep.written();
-        if (!o.common.trajectory.empty())
-            write_file_atomically(o.common.trajectory,
-                                  render_truth_trajectory(sc, m, written, rep.flown.t_e, rep.flown.t_m));
+        if (commands::wants_trajectory(o.common))
+            commands::emit_trajectory(out, o.common, truth_trajectory_table(sc, m, written, rep.flown.t_m),
+                                      [&](const TrajectoryTable& t) {
+                                          return render_truth_trajectory(sc, m, written, rep.flown.t_e,
+                                                                         rep.flown.t_m, t);
+                                      });
         if (!o.common.oem.empty())
             write_file_atomically(o.common.oem, render_oem(sc.name, trajectory_samples(written.trajectory),
                                                     sc.problem.epoch, sc.epoch_utc.value_or(0.0)));

@@ -12,6 +12,7 @@ endforeach()
 
 # the keep test replays the bundled configs/campaign-keep.json
 target_compile_definitions(keep_test PRIVATE MASSX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(command_table_test PRIVATE MASSX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 include(cli.cmake)
 

@@ -147,3 +147,34 @@ TEST(command_table, the_checks_refuse_what_the_command_line_refuses) {
     EXPECT_EQ(massx::integer_option_message("--roots", -1, "-1"), "Value -1 not in range 1 to 1000");
     EXPECT_EQ(massx::integer_option_message("--roots", 1000, "1000"), "");
 }
+
+TEST(command_table, every_sweep_column_points_into_its_commands_report) {
+    // the report's JSON is the schema: each column a sweep row takes must be found in the report
+    // of some bundled scenario (a campaign's second exchange only where there is one)
+    const std::string dir = std::string(MASSX_SOURCE_DIR) + "/configs/";
+    const std::vector<std::string> configs{"paper-3.json", "paper-2.1-iss.json", "campaign-reshape.json",
+                                           "campaign-reshape-iss.json"};
+    for (const massx::Command* c : massx::command_table()) {
+        if (!c->reads_scenario) continue;
+        auto words = minimal(*c);
+        if (c == &massx::error_budget_command) words = {"error-budget", "--samples", "100", "--threads", "1"};
+        if (c == &massx::truth_command) words = {"truth", "--plan", "drift-stop", "--retarget"};
+        std::set<std::string> found;
+        for (const auto& cfg : configs) {
+            const massx::Scenario sc = massx::load_scenario(dir + cfg);
+            const massx::Invocation i = massx::parse_command(words, "grid.json");
+            massx::Outcome o;
+            try {
+                o = massx::run_command(i, sc);
+            } catch (const massx::InputError&) {
+                continue; // e.g. truth without an inclination, campaign without a campaign block
+            }
+            for (const massx::SweepColumn& col : c->columns)
+                if (o.json.contains(nlohmann::ordered_json::json_pointer(std::string(col.pointer))))
+                    found.insert(std::string(col.name));
+        }
+        for (const massx::SweepColumn& col : c->columns)
+            EXPECT_TRUE(found.count(std::string(col.name))) << c->name << ": column " << col.name << " at "
+                                                            << col.pointer << " is in no report";
+    }
+}

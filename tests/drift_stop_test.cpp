@@ -211,8 +211,8 @@ TEST(drift_stop, flight_times_beyond_max_time_are_refused) {
     DriftStopOptions o;
     o.flight_lo = 1e20;
     o.flight_hi = 1e20 + 3e5;
-    EXPECT_THROW((void)solve_drift_stop(paper21(), 0.0, o), InputError);
-    EXPECT_THROW((void)solve_drift_stop(paper21(), 1e20, 3, 1000.0), InputError);
+    EXPECT_THROW((void)solve_drift_stop(paper21(), 0.0, o), std::invalid_argument);
+    EXPECT_THROW((void)solve_drift_stop(paper21(), 1e20, 3, 1000.0), std::invalid_argument);
 }
 
 TEST(drift_stop, poles_are_not_roots) {

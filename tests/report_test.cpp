@@ -60,8 +60,8 @@ TEST(report, drift_stop_echoes_the_window_and_its_sources) {
     EXPECT_EQ(j["found"], 2);
     const std::string text = render_drift_stop(sc, r, Format::text);
     EXPECT_NE(text.find("found 2 of the 4 roots requested"), std::string::npos) << text;
-    EXPECT_THROW((void)drift_stop_request(sc, 1, 100.0), InputError); // ends before lo = 300
-    EXPECT_THROW((void)drift_stop_request(sc, 1, std::nan("")), InputError);
+    EXPECT_THROW((void)drift_stop_request(sc, 1, 100.0), std::invalid_argument); // ends before lo = 300
+    EXPECT_THROW((void)drift_stop_request(sc, 1, std::nan("")), std::invalid_argument);
 }
 
 TEST(report, text_has_no_negative_zero) {

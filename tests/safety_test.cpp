@@ -198,5 +198,5 @@ TEST(safety, rejects_a_bad_horizon_and_an_exchange_without_a_throw) {
     // a flight longer than the limit: refused, not scanned for minutes
     const ExchangeResult far = exchange(p, 0.0, 2 * pi / p.omega * (max_safety_revs + 1.3));
     ASSERT_TRUE(far.ok());
-    EXPECT_THROW((void)safety(p, far, 1.0), InputError);
+    EXPECT_THROW((void)safety(p, far, 1.0), std::invalid_argument);
 }

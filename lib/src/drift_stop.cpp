@@ -113,34 +113,34 @@ std::string seconds(double x) { return fmt::format("{:.10g}", x); }
 DriftStopResult prepare(const ExchangeProblem& p, double t_e, const DriftStopOptions& o) {
     validate(p);
     if (!std::isfinite(t_e) || !(std::abs(t_e) <= max_time))
-        throw InputError(fmt::format("solve_drift_stop: t_e must be finite and within {} s, got {}",
+        throw std::invalid_argument(fmt::format("solve_drift_stop: t_e must be finite and within {} s, got {}",
                                      max_time, t_e));
     // beyond max_time a period of u no longer advances a double (a fuzz-like review finding:
     // a window starting at 1e20 s would not end)
     for (const auto& [name, v] : {std::pair{"start", o.flight_lo},
                                   std::pair{"end", o.flight_hi.value_or(0.0)}})
         if (std::isfinite(v) && std::abs(v) > max_time)
-            throw InputError(fmt::format(
+            throw std::invalid_argument(fmt::format(
                 "solve_drift_stop: the flight-time window must {} within {} s, got {} s",
                 name, max_time, seconds(v)));
     const double per = period(p.omega);
     if (!std::isfinite(o.flight_lo) || o.flight_lo < 0.0)
-        throw InputError("solve_drift_stop: the flight-time window must start at a finite "
+        throw std::invalid_argument("solve_drift_stop: the flight-time window must start at a finite "
                                     "time >= 0, got " + seconds(o.flight_lo) + " s");
     if (o.flight_hi && (!std::isfinite(*o.flight_hi) || !(*o.flight_hi > 0.0)))
-        throw InputError("solve_drift_stop: the flight-time window must end at a finite "
+        throw std::invalid_argument("solve_drift_stop: the flight-time window must end at a finite "
                                     "time > 0, got " + seconds(*o.flight_hi) + " s");
     if (o.flight_hi && *o.flight_hi < o.flight_lo)
-        throw InputError("solve_drift_stop: the flight-time window [" +
+        throw std::invalid_argument("solve_drift_stop: the flight-time window [" +
                                     seconds(o.flight_lo) + ", " + seconds(*o.flight_hi) +
                                     "] s ends before it starts");
     const double hi = o.flight_hi.value_or(o.flight_lo + max_window_periods * per);
     if (hi - o.flight_lo > max_window_periods * per * (1.0 + 1e-12))
-        throw InputError(fmt::format(
+        throw std::invalid_argument(fmt::format(
             "solve_drift_stop: a window of {:.10g} periods is longer than {}",
             (hi - o.flight_lo) / per, max_window_periods));
     if (o.max_throw_speed && (!std::isfinite(*o.max_throw_speed) || !(*o.max_throw_speed > 0.0)))
-        throw InputError("solve_drift_stop: max_throw_speed must be positive and finite, "
+        throw std::invalid_argument("solve_drift_stop: max_throw_speed must be positive and finite, "
                                     "got " + seconds(*o.max_throw_speed));
     DriftStopResult res;
     res.flight_lo = o.flight_lo;

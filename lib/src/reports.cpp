@@ -31,14 +31,14 @@ DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
     }
     if (window) {
         if (!std::isfinite(*window) || !(*window > 0.0))
-            throw InputError("--window: must be a positive number of seconds, got " +
+            throw std::invalid_argument("--window: must be a positive number of seconds, got " +
                              fmt::format("{}", *window));
         if (*window < q.options.flight_lo)
-            throw InputError(fmt::format("--window: {} s ends before the scenario's "
+            throw std::invalid_argument(fmt::format("--window: {} s ends before the scenario's "
                                          "search.flight_time starts ({} s)",
                                          *window, q.options.flight_lo));
         if (*window - q.options.flight_lo > max_window_periods * per)
-            throw InputError(fmt::format("--window: {} s is longer than {} periods", *window,
+            throw std::invalid_argument(fmt::format("--window: {} s is longer than {} periods", *window,
                                          max_window_periods));
         q.options.flight_hi = *window;
         q.hi_source = "--window";

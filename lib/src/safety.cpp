@@ -118,7 +118,7 @@ Safety safety(const ExchangeProblem& p, const ExchangeResult& r, double revs, do
     // the scans cost 40 samples per revolution of the flight: bounded like the horizon (CW means
     // nothing over such a flight anyway, and the validity warnings say so)
     if (r.t_m - r.t_e > max_safety_revs * T)
-        throw InputError(fmt::format("safety: the flight t_m - t_e = {} s is {:.0f} revolutions, more than the "
+        throw std::invalid_argument(fmt::format("safety: the flight t_m - t_e = {} s is {:.0f} revolutions, more than the "
                                      "{:g} the safety block searches; shorten it (--tm or throw.t_m)",
                                      r.t_m - r.t_e, (r.t_m - r.t_e) / T, max_safety_revs));
     Safety s;

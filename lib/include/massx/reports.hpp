@@ -31,8 +31,9 @@ struct DriftStopRequest {
     std::string lo_source, hi_source, speed_source;
 };
 
-/// Throws InputError naming --window when it is not a positive finite number of seconds, ends
-/// before the scenario's flight-time window starts, or makes it longer than max_window_periods.
+/// Throws std::invalid_argument when `window` is not a positive finite number of seconds, ends
+/// before the scenario's flight-time window starts, or makes it longer than max_window_periods
+/// (the command line refuses such a --window first: commands/drift_stop.cpp).
 [[nodiscard]] DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
                                                   std::optional<double> window);
 

@@ -1,6 +1,8 @@
 // massx solve-drift-stop: catch times that stop the relative drift (§2.1) or close both orbits (§2.2).
 #include "internal.hpp"
 
+#include <cmath>
+
 namespace massx {
 
 namespace commands {
@@ -26,6 +28,16 @@ void declare_drift_stop(CLI::App& app, DriftStopCommandOptions& o, unsigned /*th
 Outcome run_drift_stop(const DriftStopCommandOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
     const double t_e = resolve_throw_time(sc, o.te);
+    if (o.window) { // refused here, with the option's name; drift_stop_request's preconditions
+        const double lo = sc.search.flight_time ? sc.search.flight_time->lo : 0.0;
+        if (!std::isfinite(*o.window) || !(*o.window > 0.0))
+            throw InputError(fmt::format("--window: must be a positive number of seconds, got {}", *o.window));
+        if (*o.window < lo)
+            throw InputError(fmt::format("--window: {} s ends before the scenario's search.flight_time starts ({} s)",
+                                         *o.window, lo));
+        if (*o.window - lo > max_window_periods * period(sc.problem.omega))
+            throw InputError(fmt::format("--window: {} s is longer than {} periods", *o.window, max_window_periods));
+    }
     const DriftStopRequest q = drift_stop_request(sc, o.roots, o.window);
     const DriftStopReport rep = drift_stop_report(sc, t_e, q, o.both_closed, o.common.safety_revs);
     const DriftStopResult& r = rep.result;

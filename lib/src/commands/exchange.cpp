@@ -30,6 +30,12 @@ Outcome run_exchange(const ExchangeOptions& o, const Scenario& sc) {
     const std::optional<Vec3> dv = o.dv.empty() ? sc.throw_spec.dv : commands::dv_option(sc, o.dv);
     const ExchangeResult r = dv ? exchange(sc.problem, t.t_e, t.t_m, *dv, sc.errors.capture_radius)
                                 : exchange(sc.problem, t.t_e, t.t_m);
+    // the safety block scans 40 samples per revolution of the flight: bounded, as the horizon
+    const double T = period(sc.problem.omega);
+    if (r.ok() && r.t_m - r.t_e > max_safety_revs * T)
+        throw InputError(fmt::format("safety: the flight t_m - t_e = {} s is {:.0f} revolutions, more than the "
+                                     "{:g} the safety block searches; shorten it (--tm or throw.t_m)",
+                                     r.t_m - r.t_e, (r.t_m - r.t_e) / T, max_safety_revs));
     const ExchangeReport rep = exchange_report(sc, r, o.common.safety_revs);
     Outcome out;
     if (r.ok()) commands::exchange_trajectory_into(out, o.common, sc, r);

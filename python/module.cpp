@@ -166,6 +166,12 @@ std::optional<double> opt_number(const char* option, const py::object& v) {
 /// outside the option's range (integer_option_message) before it is narrowed to T.
 template <class T> std::optional<T> opt_count(const char* option, const py::object& v, bool ranged = true) {
     if (v.is_none()) return std::nullopt;
+    if (py::isinstance<py::float_>(v)) { // 1e5, as the command line takes it: integral floats
+        const double x = v.cast<double>();
+        if (!(std::isfinite(x) && x == std::floor(x) && std::abs(x) <= 9007199254740992.0))
+            throw massx::InputError(std::string(option) + ": must be an integer, got " + py::repr(v).cast<std::string>());
+        return opt_count<T>(option, py::int_(static_cast<long long>(x)), ranged);
+    }
     if (PyBool_Check(v.ptr()) || !py::isinstance<py::int_>(v)) wrong_type(option, "an integer", v);
     if (ranged) {
         const auto x = static_cast<long double>(py::float_(v).cast<double>());

@@ -7,8 +7,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/setup.sh
+# the build's progress goes to standard error (a first build takes a few minutes)
+echo "reproduce-paper: building the release preset (the first build takes about 3 minutes)" >&2
 cmake --preset release >/dev/null
-cmake --build --preset release >/dev/null
+cmake --build --preset release >&2
 massx=build/release/bin/massx
 
 # Debian's interpreter has matplotlib; another python3 earlier on PATH may not.

@@ -269,6 +269,10 @@ std::string render_propagate(const Scenario& sc, std::string_view body, const Co
         j["phi"] = sh.phi;
         j["psi"] = sh.psi;
         j["drift_per_rev"] = sh.drift_per_rev;
+        // the same orbit as the scenario can be given it (a body's "relative_orbit")
+        j["relative_orbit"] = {{"drift_per_rev", sh.drift_per_rev}, {"along_track_offset", c[3]},
+                               {"A", sh.A}, {"B", sh.B}, {"phi_deg", sh.phi * 180.0 / pi},
+                               {"psi_deg", sh.psi * 180.0 / pi}};
         json arr = json::array();
         for (const auto& s : states) {
             const State x = from_paper(s.state, sc.frame);
@@ -350,8 +354,9 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopReport& rep, Fo
     const bool short_of = r.status == DriftStopStatus::ok && found < r.requested;
     const std::string lo_src = q.lo_source.empty() ? "default" : q.lo_source;
     const std::string hi_src =
-        q.hi_source.empty() ? fmt::format("default: until {} root{} are found, at most {} periods",
+        q.hi_source.empty() ? fmt::format("default: until {} root{} {} found, at most {} periods",
                                           r.requested, r.requested == 1 ? "" : "s",
+                                          r.requested == 1 ? "is" : "are",
                                           max_window_periods)
                             : q.hi_source;
     if (f == Format::json) {
@@ -484,8 +489,9 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudgetReport& rep
     };
     out += fmt::format("  linear bound |eps_t| <= {}; exact: {:.6f} s early, {:.6f} s late\n",
                        bnd(t.max_error_linear, "s"), t.max_early, t.max_late);
-    out += fmt::format("throw velocity (4.2): A = {:.6f}, B = {:.6f}, C = {:.6f}, D = {:.6f}\n", v.A,
-                       v.B, v.C, v.D);
+    out += fmt::format("throw velocity (4.2): |miss|^2 w^2 = A ex^2 + B ey^2 + C ez^2 + 2D ex ez for a velocity "
+                       "error (ex, ey, ez), with the dimensionless A = {:.6f}, B = {:.6f}, C = {:.6f}, D = {:.6f}\n",
+                       v.A, v.B, v.C, v.D);
     out += fmt::format("  equal components: eps <= {}; worst direction {} : |eps| <= {:.6g} m/s; "
                        "best direction {} : |eps| <= {}\n",
                        bnd(v.equal_component_bound, "m/s"), v3(fv(v.worst_direction), 4),

@@ -35,9 +35,14 @@ constexpr double max_rev_per_day_hint = 20.0;
 /// every integer.
 constexpr double max_seed = 9007199254740992.0;
 
-/// A radius (m) that, read as kilometres, would be an Earth orbit within this many metres is
-/// hinted at as kilometres.
-constexpr double max_km_hint = 1e9;
+/// A radius below the Earth's surface is hinted at as an altitude (m) when R_E + it is an orbit
+/// from min_altitude_hint above the surface to max_orbit_hint from the centre (LEO to beyond
+/// GEO), else as kilometres when it would be such an orbit read in km.
+constexpr double min_altitude_hint = 1e5;
+constexpr double max_orbit_hint = 5e7;
+
+/// Largest orbit.altitude (m): the Moon's distance.
+constexpr double max_altitude = 4e8;
 
 constexpr double seconds_per_day = 86400.0;
 
@@ -174,9 +179,11 @@ constexpr std::array<std::string_view, 8> error_keys{
     "capture_radius",         "throw_time_sigma",   "throw_velocity_sigma",
     "throw_velocity_covariance", "release_position_sigma", "catch_offset_sigma",
     "samples",                "seed"};
-constexpr std::array<std::string_view, 6> orbit_keys{"mean_motion", "radius", "mu", "inclination_deg",
+constexpr std::array<std::string_view, 7> orbit_keys{"mean_motion", "radius", "altitude", "mu", "inclination_deg",
                                                      "raan_deg", "arg_latitude_deg"};
-constexpr std::array<std::string_view, 3> body_keys{"mass", "position", "velocity"};
+constexpr std::array<std::string_view, 4> body_keys{"mass", "position", "velocity", "relative_orbit"};
+constexpr std::array<std::string_view, 6> relative_orbit_keys{"drift_per_rev", "along_track_offset", "A",
+                                                              "B", "phi_deg", "psi_deg"};
 constexpr std::array<std::string_view, 1> payload_keys{"mass"};
 constexpr std::array<std::string_view, 3> throw_keys{"t_e", "t_m", "dv"};
 constexpr std::array<std::string_view, 4> search_keys{"t_e", "flight_time", "max_throw_speed",
@@ -461,7 +468,11 @@ void read_orbit_radius(const Reader& orbit, Scenario& sc) {
     if (earth && r < earth_equatorial_radius) {
         std::string msg = fmt::format("radius {} m is below the Earth's surface ({} m) with the default mu", r,
                                       earth_equatorial_radius);
-        if (r * 1e3 >= earth_equatorial_radius && r * 1e3 < max_km_hint)
+        if (r >= min_altitude_hint && r + earth_equatorial_radius <= max_orbit_hint)
+            msg += fmt::format("; {} looks like an altitude: radius = R_E + altitude = {} m, or give "
+                               "orbit.altitude (m above R_E = {} m)",
+                               r, r + earth_equatorial_radius, earth_equatorial_radius);
+        else if (r * 1e3 >= earth_equatorial_radius && r * 1e3 <= max_orbit_hint)
             msg += fmt::format("; {} looks like kilometres ({} km = {} m): radius is in m", r, r, r * 1e3);
         else
             msg += ": radius is in m; give \"mu\" for another central body";
@@ -482,10 +493,26 @@ const char* read_orbit(const Reader& top, Scenario& sc) {
             fail(sc.source, "/orbit", "give either \"mean_motion\" or \"radius\" (with optional \"mu\"), not both");
         sc.problem.omega = orbit.positive("mean_motion");
     } else if (orbit.has("radius")) {
+        if (orbit.has("altitude"))
+            fail(sc.source, "/orbit", "give either \"radius\" or \"altitude\", not both");
         omega_key = "radius";
         read_orbit_radius(orbit, sc);
+    } else if (orbit.has("altitude")) {
+        if (orbit.has("mu"))
+            fail(sc.source, "/orbit", "\"altitude\" is above the Earth (R_E = " +
+                                          fmt::format("{} m", earth_equatorial_radius) +
+                                          "); for another central body give \"radius\" with \"mu\"");
+        const double h = orbit.number("altitude");
+        if (!(h > 0.0 && h <= max_altitude))
+            fail(sc.source, "/orbit/altitude",
+                 fmt::format("must be in (0, {:g}] m above the Earth's equatorial radius, got {}", max_altitude, h));
+        omega_key = "altitude";
+        const double r = earth_equatorial_radius + h;
+        sc.problem.omega = std::sqrt(mu_earth / r / r / r);
+        sc.orbit_radius = r;
+        sc.orbit_radius_source = "R_E + altitude";
     } else {
-        fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s) or \"radius\" (m)");
+        fail(sc.source, "/orbit", "needs \"mean_motion\" (1/s), \"radius\" (m) or \"altitude\" (m)");
     }
     if (orbit.has("mu")) sc.orbit_mu = orbit.positive("mu");
     // the reference orbit's orientation, for the truth model
@@ -494,6 +521,11 @@ const char* read_orbit(const Reader& top, Scenario& sc) {
         if (!(i >= 0.0 && i <= 180.0))
             fail(sc.source, "/orbit/inclination_deg", fmt::format("{} deg is outside [0, 180] deg", i));
         sc.orientation.inclination_deg = i;
+        if (i > 0.0 && i <= pi)
+            sc.warnings.push_back({"inclination_deg", i, pi,
+                                   fmt::format("orbit.inclination_deg = {} is in degrees: {}°; if that was "
+                                               "radians, it is {:.4g}°",
+                                               i, i, i * 180.0 / pi)});
     }
     for (const auto& [key, into] : {std::pair{"raan_deg", &sc.orientation.raan_deg},
                                     std::pair{"arg_latitude_deg", &sc.orientation.arg_latitude_deg}}) {
@@ -576,6 +608,24 @@ void read_truth(const Reader& top, Scenario& sc) {
 /// A body's position and velocity, in the scenario's frame, to the paper's; zero when not
 /// required and not given.
 void read_state(const Reader& r, const Scenario& sc, State& s, bool required) {
+    if (r.has("relative_orbit")) {
+        // the quantities massx prints (propagate's "relative_orbit"): the constants of eq. (4)
+        if (r.has("position") || r.has("velocity"))
+            fail(sc.source, r.at("relative_orbit"), "give either \"relative_orbit\" or \"position\" and \"velocity\", not both");
+        const Reader o = r.child("relative_orbit", relative_orbit_keys);
+        auto value = [&](const char* key) { return o.has(key) ? o.number(key) : 0.0; };
+        const double A = value("A"), B = value("B");
+        if (A < 0.0) fail(sc.source, o.at("A"), fmt::format("an amplitude cannot be negative, got {} m", A));
+        if (B < 0.0) fail(sc.source, o.at("B"), fmt::format("an amplitude cannot be negative, got {} m", B));
+        const double phi = value("phi_deg") * pi / 180.0, psi = value("psi_deg") * pi / 180.0;
+        Constants c;
+        c << value("drift_per_rev") / (6.0 * pi), A * std::cos(phi), A * std::sin(phi),
+            value("along_track_offset"), B * std::sin(psi), B * std::cos(psi);
+        s = state_from_constants(c, sc.problem.epoch, sc.problem.omega);
+        if (!s.allFinite())
+            fail(sc.source, r.at("relative_orbit"), "gives a state that is not finite");
+        return;
+    }
     Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
     if (required || r.has("position")) pos = r.vector("position");
     if (required || r.has("velocity")) vel = r.vector("velocity");

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -25,6 +26,21 @@ const CLI::Validator& finite_number() {
             return finite_message(x, s);
         },
         "FINITE");
+    return v;
+}
+
+const CLI::Validator& integral_number() {
+    static const CLI::Validator v(
+        [](std::string& s) -> std::string {
+            if (s.find_first_of(".eE") == std::string::npos) return {}; // an integer already
+            double x = 0.0;
+            if (!CLI::detail::lexical_cast(s, x) || !std::isfinite(x)) return {};
+            if (x != std::floor(x)) return "must be an integer, got " + s;
+            if (std::abs(x) > 9007199254740992.0) return "must be an integer within 2^53, got " + s;
+            s = fmt::format("{:.0f}", x);
+            return {};
+        },
+        "");
     return v;
 }
 
@@ -150,9 +166,29 @@ void declare(CLI::App& app, unsigned threads_default, bool all, Invocation& chos
 const char* const description =
     "massx: satellite formation flying control by mass exchange.\n"
     "One satellite throws a payload that another catches; both get an impulse.\n"
-    "Scenarios are JSON files (see README.md). Units: SI (m, m/s, s, kg, rad).\n"
+    "Scenarios are JSON files (see README.md). Units: SI (m, m/s, s, kg, rad); keys ending in\n"
+    "_deg are degrees; orbit.altitude is m above R_E = 6378136.3 m.\n"
     "Exit codes: 0 ok, 1 no answer (e.g. no root in the window), 2 bad input or "
     "usage, 3 internal error.";
+
+/// "; did you mean --NAME?" for the first --word of argv that the subcommand given does not
+/// have but nearly has (a misspelt option), or "".
+std::string option_hint(const CLI::App& app, int argc, const char* const* argv) {
+    const auto given = app.get_subcommands();
+    if (given.empty()) return {};
+    std::vector<std::string> names;
+    for (const CLI::Option* opt : given.front()->get_options())
+        for (const std::string& n : opt->get_lnames()) names.push_back("--" + n);
+    const std::vector<std::string_view> views(names.begin(), names.end());
+    for (int i = 2; i < argc; ++i) {
+        const std::string_view w = argv[i];
+        if (w.size() < 3 || w.substr(0, 2) != "--") continue;
+        const std::string_view word = w.substr(0, w.find('='));
+        if (std::find(views.begin(), views.end(), word) != views.end()) continue;
+        if (auto near = nearest_name(word, views)) return "; did you mean " + *near + "?";
+    }
+    return {};
+}
 
 } // namespace
 
@@ -190,6 +226,7 @@ CommandLine parse_command_line(int argc, const char* const* argv, unsigned threa
                 if (auto near = nearest_name(word, views)) msg += "; did you mean " + *near + "?";
             }
         }
+        if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) msg += option_hint(app, argc, argv);
         out.exit = 2;
         out.err = "massx: error: " + msg + "\nRun with --help for more information.\n";
         out.invocation = {};
@@ -241,8 +278,9 @@ CLI::Option* add_time(CLI::App& app, const std::string& name, std::optional<doub
 void add_safety(CLI::App& app, CommonOptions& c) {
     app.add_option("--safety-revs", c.safety_revs,
                    fmt::format("Safety block: closest approach searched up to K revolutions after "
-                               "the catch (default {}, at most {})",
-                               default_safety_revs, max_safety_revs))
+                               "the catch (default {}, at most {}; with search.min_separation, optimize "
+                               "holds it over at most {})",
+                               default_safety_revs, max_safety_revs, max_separation_revs))
         ->type_name("K")
         ->check(positive_number())
         ->check(safety_revs_rule().validator());

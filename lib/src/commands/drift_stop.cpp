@@ -14,6 +14,7 @@ void declare_drift_stop(CLI::App& app, DriftStopCommandOptions& o, unsigned /*th
     add_safety(*c, o.common);
     add_csv(*c, o.common);
     c->add_option("--roots", o.roots, "How many roots, in increasing t_m (default 3)")
+        ->transform(integral_number())
         ->check(roots_rule().validator());
     add_time(*c, "--window", o.window,
              "Longest flight time t_m - t_e searched [s] (default: search.flight_time's upper "

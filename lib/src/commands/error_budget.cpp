@@ -23,12 +23,15 @@ void declare_error_budget(CLI::App& app, ErrorBudgetOptions& o, unsigned threads
     c->add_option_function<std::uint64_t>(
          "--samples", [&o](const std::uint64_t& v) { o.samples = v; },
          "Monte Carlo samples (default: errors.samples)")
+        ->transform(integral_number())
         ->check(samples_rule().validator());
     c->add_option_function<std::uint64_t>("--seed", [&o](const std::uint64_t& v) { o.seed = v; },
-                                          "Monte Carlo seed (default: errors.seed)");
+                                          "Monte Carlo seed (default: errors.seed)")
+        ->transform(integral_number());
     o.threads = threads_default;
     c->add_option("--threads", o.threads,
                   "Monte Carlo threads (default: all cores); results do not depend on it")
+        ->transform(integral_number())
         ->check(threads_rule().validator());
 }
 

@@ -24,6 +24,11 @@ namespace massx::commands {
 /// "must be a positive finite number, got X" or "".
 [[nodiscard]] std::string positive_message(double x, const std::string& shown);
 
+/// CLI11 transform for integer options: an integral number written as a float ("1e5",
+/// "100.0") becomes its integer ("100000"); a non-integral one is refused ("must be an
+/// integer, got 1.5"); anything else is left to the option's own conversion.
+[[nodiscard]] const CLI::Validator& integral_number();
+
 /// CLI11 validators of the two rules above.
 [[nodiscard]] const CLI::Validator& finite_number();
 [[nodiscard]] const CLI::Validator& positive_number();

@@ -33,6 +33,7 @@ void declare_sweep(CLI::App& app, SweepCommandOptions& s, unsigned threads_defau
     sw->add_option("grid", s.grid, "Grid file (JSON): base scenario, command, axes (see README)")->required();
     s.jobs = threads_default;
     sw->add_option("--jobs", s.jobs, "Threads (default: all cores); the rows do not depend on it")
+        ->transform(integral_number())
         ->check(CLI::Range(1U, 256U));
     sw->add_option_function<std::string>(
           "--shard", [&s](const std::string& v) { read_shard(v, s); },

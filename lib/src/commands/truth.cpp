@@ -47,6 +47,7 @@ void declare_truth(CLI::App& app, TruthOptions& o, unsigned /*threads*/) {
     c->add_option_function<int>("--revs", [&o](const int& v) { o.revs = v; },
                                 "Revolutions flown after the catch to measure the drift (default: "
                                 "truth.revs, else 10)")
+        ->transform(integral_number())
         ->check(revs_rule().validator());
 }
 

@@ -115,6 +115,20 @@ for name in ("paper-2.1.json", "paper-3.json", "campaign-keep.json"):
 c = run("exchange", os.path.join(ROOT, "tests", "data", "bad", "relative_orbit_and_position.json"))
 check(c.returncode == 2 and "either \"relative_orbit\" or \"position\"" in c.stderr, "relative_orbit with position is refused")
 
+# a reshape that cannot be met says what its closest sequence reaches, and why one exchange was
+# not searched for an exact answer (issue 25, item 7)
+s = json.load(open(os.path.join(ROOT, "configs", "campaign-reshape.json")))
+s["campaign"]["target"] = {"A": 50, "B": 20}
+s["campaign"]["max_exchanges"] = 1
+with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+    json.dump(s, f)
+c = run("campaign", f.name)
+os.unlink(f.name)
+check(c.returncode == 1 and "the closest found ends at A = " in c.stdout and "drift" in c.stdout.split("ends at")[-1]
+      and "(target A = 50 m, B = 20 m, no drift)" in c.stdout, "an unmet reshape gives what the closest reaches")
+check("2 free times cannot meet 3 conditions; searched only for the closest sequence" in c.stdout
+      and "not tried" not in c.stdout, "one exchange: the note says it was searched for the closest only")
+
 if failures:
     print(f"{len(failures)} failed")
     sys.exit(1)

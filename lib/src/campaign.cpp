@@ -626,7 +626,8 @@ ReshapeResult reshape(const ExchangeProblem& p, const ReshapeTarget& target, con
         }
         for (int k = 1; k <= o.max_exchanges; ++k) {
             if (2 * static_cast<std::size_t>(k) < n_eq && !closest) {
-                res.notes.push_back(fmt::format("{} exchange{}: not tried, {} free times for {} conditions",
+                res.notes.push_back(fmt::format("{} exchange{}: {} free times cannot meet {} conditions; "
+                                                "searched only for the closest sequence",
                                                 k, k == 1 ? "" : "s", 2 * k, n_eq));
                 continue;
             }
@@ -659,10 +660,14 @@ ReshapeResult reshape(const ExchangeProblem& p, const ReshapeTarget& target, con
             if (!seen) res.runner_ups.push_back(all[i]);
         }
     } else {
+        // what the closest sequence reaches, beside the target (C1 is the drift's constant: 6π C1 per rev)
+        const Shape got = shape(res.best.flight.final);
         res.reason = fmt::format(
             "no sequence of at most {} exchange{} reaches the target within the limits; the closest "
-            "found misses it by {:.6g} m",
-            o.max_exchanges, o.max_exchanges == 1 ? "" : "s", res.best.check.residual);
+            "found ends at A = {:.6g} m, B = {:.6g} m, drift {:.6g} m/rev (target A = {:g} m, B = {:g} m, "
+            "no drift), its largest residual {:.6g} m",
+            o.max_exchanges, o.max_exchanges == 1 ? "" : "s", got.A, got.B, got.drift_per_rev, target.A, target.B,
+            res.best.check.residual);
         if (!res.best.check.meets(INFINITY, campaign_time_slack))
             res.reason += " and breaks a limit";
     }

@@ -145,3 +145,18 @@ TEST(report, a_campaign_retargeted_in_truth_is_held_to_the_limits_of_check_excha
     EXPECT_EQ(c.flight_out, 0.0);
     EXPECT_EQ(c.speed_excess, 0.0);
 }
+
+TEST(report, text_reports_print_no_negative_zero) {
+    // what prints as zero has no sign; in a table the sign's column becomes a space
+    EXPECT_EQ(without_negative_zeros("x  -0.000000  y"), "x   0.000000  y");
+    EXPECT_EQ(without_negative_zeros("(-0.0000, 1.0)"), "(0.0000, 1.0)");
+    EXPECT_EQ(without_negative_zeros("= -0.0 m"), "=  0.0 m");
+    // numbers that are not zero, or not alone, keep their sign
+    for (const char* kept : {"-0.5", "-0.000012", "-0.000e-05", "3-0.00", "-0.", "-10.000", "1e-0.5"})
+        EXPECT_EQ(without_negative_zeros(kept), kept) << kept;
+    // through a subcommand's text: the propagated table of a keep's thrower has such cells
+    const Scenario sc = paper21_scenario();
+    const std::string t = without_negative_zeros(render_propagate(sc, "thrower", Constants::Zero(),
+                                                                  {{0.0, State::Constant(-0.0)}}, Format::text));
+    EXPECT_EQ(t.find("-0.0"), std::string::npos) << t;
+}

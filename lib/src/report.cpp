@@ -6,6 +6,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -532,6 +533,27 @@ std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
         const State& x = b.values;
         out += fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", b.t,
                            b.body, x[0], x[1], x[2], x[3], x[4], x[5]);
+    }
+    return out;
+}
+
+std::string without_negative_zeros(std::string text) {
+    std::string out;
+    out.reserve(text.size());
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const bool digit_before = i > 0 && (std::isdigit(static_cast<unsigned char>(text[i - 1])) != 0 ||
+                                            text[i - 1] == '.' || text[i - 1] == 'e' || text[i - 1] == 'E');
+        if (text[i] == '-' && !digit_before && i + 2 < text.size() && text[i + 1] == '0' && text[i + 2] == '.') {
+            std::size_t j = i + 3;
+            while (j < text.size() && text[j] == '0') ++j;
+            const bool zero = j > i + 3 && (j == text.size() || std::isdigit(static_cast<unsigned char>(text[j])) == 0) &&
+                              (j == text.size() || (text[j] != 'e' && text[j] != 'E'));
+            if (zero) {
+                if (i > 0 && text[i - 1] == ' ') out += ' ';
+                continue; // the '-' dropped (or a space in its place)
+            }
+        }
+        out += text[i];
     }
     return out;
 }

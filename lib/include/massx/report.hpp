@@ -83,6 +83,11 @@ enum class Format { text, json, csv };
 [[nodiscard]] std::string render_trajectory(const Scenario& sc, const ExchangeResult& r,
                                             const TrajectoryTable& rows);
 
+/// A text report without negative zeros: every "-0.000…" (a number that prints as zero,
+/// followed by no further digit) loses its sign; after a space the sign becomes a space, so that
+/// table columns stay aligned.
+[[nodiscard]] std::string without_negative_zeros(std::string text);
+
 /// Fails early (InputError naming the path) when `path` cannot be written: creates and removes
 /// a temporary file beside it.
 void check_writable(const std::string& path);

@@ -135,6 +135,7 @@ struct PlannedTimes {
 /// Fills out.json (Format::json) or out.text from a render_* call taking (Format, json*).
 template <class Render> void render_into(Outcome& out, Format f, Render&& render) {
     if (f == Format::json) (void)render(Format::json, &out.json);
+    else if (f == Format::text) out.text = without_negative_zeros(render(f, nullptr));
     else out.text = render(f, nullptr);
 }
 

@@ -34,6 +34,37 @@ DPI = 120
 COLOURS = {"thrower": "tab:blue", "payload": "tab:red", "catcher": "tab:green", "relative": "tab:purple"}
 
 
+class UserError(Exception):
+    """Bad input (a file, an option): main prints "plot.py: error: MESSAGE" and exits 2."""
+
+
+def fail(msg):
+    raise UserError(msg)
+
+
+def read_lines(path, what="file"):
+    """The lines of a text file; a missing, unreadable or binary file is a UserError naming it."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.readlines()
+    except OSError as e:
+        fail(f"{what} {path}: cannot read it: {e.strerror or e}")
+    except UnicodeDecodeError:
+        fail(f"{what} {path}: not a text file")
+
+
+def check_out(out):
+    """Refuses an output path that cannot be written, before anything is computed."""
+    import os
+    d = os.path.dirname(os.path.abspath(out))
+    if os.path.isdir(out):
+        fail(f"output {out}: is a directory")
+    if not os.path.isdir(d):
+        fail(f"output {out}: directory {d} does not exist")
+    if not os.access(d, os.W_OK):
+        fail(f"output {out}: directory {d} is not writable")
+
+
 def save(fig, out):
     """Writes the PNG to a temporary file beside `out` and renames it into place."""
     import os
@@ -41,6 +72,8 @@ def save(fig, out):
     try:
         fig.savefig(tmp, dpi=DPI)
         os.replace(tmp, out)
+    except OSError as e:
+        fail(f"output {out}: cannot write it: {e.strerror or e}")
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
@@ -48,8 +81,7 @@ def save(fig, out):
 
 def read(path):
     meta, rows = {"frame": "paper"}, []
-    with open(path) as f:
-        lines = f.readlines()
+    lines = read_lines(path, "trajectory")
     for line in lines:
         if line.startswith("#"):
             m = re.search(r"frame (\w+)", line)
@@ -67,11 +99,16 @@ def read(path):
                 meta["campaign"] = [(a, float(te), b, float(tm)) for a, te, b, tm in ev]
                 meta["t_e"], meta["t_m"] = meta["campaign"][0][1], meta["campaign"][0][3]
     body = [l for l in lines if not l.startswith("#")]
-    for r in csv.DictReader(body):
-        rows.append({"t": float(r["t"]), "body": r["body"],
-                     "p": (float(r["x"]), float(r["y"]), float(r["z"]))})
+    for n, r in enumerate(csv.DictReader(body)):
+        try:
+            rows.append({"t": float(r["t"]), "body": r["body"],
+                         "p": (float(r["x"]), float(r["y"]), float(r["z"]))})
+        except (KeyError, TypeError, ValueError):
+            fail(f"trajectory {path}: not a massx trajectory file (data row {n + 1} is not t,body,x,y,z,...)")
     if not rows or "t_e" not in meta:
-        sys.exit(f"{path}: not a massx trajectory file")
+        fail(f"trajectory {path}: not a massx trajectory file (no rows or no throw and catch times)")
+    if meta["frame"] not in DIRECTIONS:
+        fail(f"trajectory {path}: unknown frame '{meta['frame']}' (known: {', '.join(DIRECTIONS)})")
     return meta, rows
 
 
@@ -201,7 +238,7 @@ def plot_campaign(path, out, title):
     (thin, dashed) and after each catch (the last piece: one period after the final catch)."""
     meta, rows = read(path)
     if "campaign" not in meta:
-        sys.exit(f"{path}: not a massx campaign trajectory (no 'throws at ... catches at' events)")
+        fail(f"trajectory {path}: not a massx campaign trajectory (no 'throws at ... catches at' events)")
     frame = meta["frame"]
     ev = meta["campaign"]
     fig, *axes = views(title or f"{meta.get('scenario', '')}: the relative orbit through the campaign")
@@ -227,42 +264,67 @@ def plot_campaign(path, out, title):
 
 def plot_keep(path, out, title):
     """A keep (massx campaign with goal keep, --trajectory): along-track, cross-track and radial
-    separation against time in days, the box's limits dashed, every throw marked."""
-    with open(path) as f:
-        lines = f.readlines()
+    separation against time in days, the box's limits dashed, every throw marked. The y-limits
+    hold all of the data and the box; samples outside the box are red; the legend sits above
+    the panels, outside the data."""
+    lines = read_lines(path, "trajectory")
     head = "".join(l for l in lines if l.startswith("#"))
     if "campaign keep trajectory" not in head:
-        sys.exit(f"{path}: not a massx campaign keep trajectory")
+        fail(f"trajectory {path}: not a massx campaign keep trajectory (no 'campaign keep trajectory' header)")
     scenario = re.search(r"of scenario (\S+?):", head)
     box = {k: (float(a), float(b)) for k, a, b in
            re.findall(r"(along_track|cross_track|radial) \[([-0-9.eE+]+), ([-0-9.eE+]+)\]", head)}
     ev = [(a, float(te), b, float(tm)) for a, te, b, tm in
           re.findall(r"(\w+) throws at ([-0-9.eE+]+) s, (\w+) catches at ([-0-9.eE+]+) s", head)]
-    rows = list(csv.DictReader(l for l in lines if not l.startswith("#")))
-    if not rows or len(box) != 3:
-        sys.exit(f"{path}: not a massx campaign keep trajectory")
-    days = [float(r["t"]) / 86400.0 for r in rows]
+    keys = ["along_track", "cross_track", "radial"]
+    if len(box) != 3:
+        fail(f"trajectory {path}: not a massx campaign keep trajectory (the header names no box)")
+    data = {k: [] for k in ["t"] + keys}
+    for n, r in enumerate(csv.DictReader(l for l in lines if not l.startswith("#"))):
+        try:
+            for k in data:
+                data[k].append(float(r[k]))
+        except (KeyError, TypeError, ValueError):
+            fail(f"trajectory {path}: data row {n + 1} is not t,along_track,cross_track,radial")
+    if not data["t"]:
+        fail(f"trajectory {path}: no data rows")
+    days = [t / 86400.0 for t in data["t"]]
     fig, axes = plt.subplots(3, 1, figsize=SIZE, sharex=True, gridspec_kw={"height_ratios": [2, 1, 1]})
     names = {"along_track": "along-track", "cross_track": "cross-track", "radial": "radial"}
-    for ax, key in zip(axes, ["along_track", "cross_track", "radial"]):
-        ax.plot(days, [float(r[key]) for r in rows], color="tab:purple", lw=0.6)
+    outside_any = False
+    for ax, key in zip(axes, keys):
+        vals = data[key]
+        ax.plot(days, vals, color="tab:purple", lw=0.6)
         lo, hi = box[key]
         for v in (lo, hi):
             ax.axhline(v, color="tab:red", ls="--", lw=1.2)
+        out_d = [d for d, v in zip(days, vals) if v < lo or v > hi]
+        out_v = [v for v in vals if v < lo or v > hi]
+        if out_v:
+            outside_any = True
+            ax.scatter(out_d, out_v, color="red", s=6, zorder=4)
         ax.set_ylabel(f"{names[key]} [m]")
-        ax.set_ylim(lo - 0.15 * (hi - lo), hi + 0.15 * (hi - lo))
+        # all of the data and the box, with a margin
+        top, bottom = max(hi, max(vals)), min(lo, min(vals))
+        pad = 0.08 * (top - bottom or 1.0)
+        ax.set_ylim(bottom - pad, top + pad)
         for k, (a, te, b, tm) in enumerate(ev):
             ax.axvline(te / 86400.0, color="tab:blue" if a == "thrower" else "tab:green", lw=0.8, alpha=0.7)
         ax.grid(True, alpha=0.3)
-    axes[0].plot([], [], color="tab:red", ls="--", label="box")
-    axes[0].plot([], [], color="tab:blue", label="throw: thrower to catcher")
-    axes[0].plot([], [], color="tab:green", label="throw: catcher to thrower")
-    axes[0].legend(loc="upper right", fontsize=8, ncol=3)
+    handles = [plt.Line2D([], [], color="tab:purple", lw=0.6, label="thrower about the catcher"),
+               plt.Line2D([], [], color="tab:red", ls="--", label="box"),
+               plt.Line2D([], [], color="tab:blue", label="throw: thrower to catcher"),
+               plt.Line2D([], [], color="tab:green", label="throw: catcher to thrower")]
+    if outside_any:
+        handles.append(plt.Line2D([], [], color="red", marker="o", ls="", ms=4, label="outside the box"))
     axes[-1].set_xlabel("time [days]")
     name = scenario.group(1) if scenario else ""
     fig.suptitle(textwrap.fill(title or f"{name}: the thrower about the catcher (catcher's frame), "
                                f"{len(ev)} exchanges", 80), fontsize=11)
-    fig.tight_layout()
+    # the legend in its own strip between the title and the panels, covering no data
+    fig.tight_layout(rect=(0, 0, 1, 0.91))
+    fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.94), ncol=len(handles), fontsize=8,
+               frameon=False)
     save(fig, out)
 
 
@@ -282,8 +344,8 @@ def plot_compare(out, specs, title):
 
 # Sweep axes and results by name and unit: JSON pointers of a scenario and result keys.
 POINTER_UNITS = [(r"^/payload/mass$", "payload mass", "kg"), (r"^/(thrower|catcher)/mass$", "{0} mass", "kg"),
-                 (r"^/(thrower|catcher)/position/(\d)$", "{0}'s initial position, component {1}", "m"),
-                 (r"^/(thrower|catcher)/velocity/(\d)$", "{0}'s initial velocity, component {1}", "m/s"),
+                 (r"^/(thrower|catcher)/position/(\d)$", "{0} position, {1}", "m"),
+                 (r"^/(thrower|catcher)/velocity/(\d)$", "{0} velocity, {1}", "m/s"),
                  (r"^/orbit/mean_motion$", "mean motion", "1/s"), (r"^/orbit/radius$", "orbit radius", "m"),
                  (r"^/orbit/inclination_deg$", "inclination", "deg"), (r"^/orbit/raan_deg$", "RAAN", "deg"),
                  (r"^/orbit/arg_latitude_deg$", "argument of latitude at the epoch", "deg"),
@@ -302,13 +364,26 @@ RESULT_UNITS = {"t_e": ("throw time t_e", "s"), "t_m": ("catch time t_m", "s"), 
                 "timing_max_error_linear": ("timing error bound", "s")}
 
 
-def quantity(name, value_unit=None):
+# The scenario frames' axes x, y, z by direction (README "Frames").
+FRAME_AXES = {"paper": ("along-track", "orbit normal", "radial"),
+              "rsw": ("radial", "along-track", "orbit normal"),
+              "qsw": ("radial", "along-track", "orbit normal"),
+              "lvlh": ("along-track", "\u2212orbit normal", "towards Earth")}
+
+
+def component(i, frame):
+    """A vector's component i by its direction in the scenario's frame: "along-track x"; with
+    no frame known (no --grid, no --frame), "component x"."""
+    axis = "xyz"[i]
+    return f"{FRAME_AXES[frame][i]} {axis}" if frame else f"component {axis}"
+
+
+def quantity(name, value_unit=None, frame=None):
     """"name [unit]" of a sweep pointer or result key (the key itself when unknown)."""
     for rx, label, unit in POINTER_UNITS:
         m = re.match(rx, name)
         if m:
-            # a vector's component by its axis name in the scenario's frame
-            groups = [("xyz"[int(g)] + " (scenario frame)") if g.isdigit() and int(g) < 3 else g for g in m.groups()]
+            groups = [component(int(g), frame) if g.isdigit() and int(g) < 3 else g for g in m.groups()]
             return f"{label.format(*groups)} [{unit}]"
     if name in RESULT_UNITS:
         label, unit = RESULT_UNITS[name]
@@ -318,77 +393,180 @@ def quantity(name, value_unit=None):
     return name
 
 
-def log_axis(vals):
-    return len(vals) > 2 and vals[0] > 0 and vals[-1] / vals[0] > 20
+def geometric(vals):
+    """Whether sorted positive values are evenly spaced in their logarithm (a logspace axis) and
+    not evenly spaced (a linspace axis): at least 3 values, ratios equal to 1e-6."""
+    import math
+    if len(vals) < 3 or vals[0] <= 0:
+        return False
+    logs = [math.log(v) for v in vals]
+    steps = [b - a for a, b in zip(logs, logs[1:])]
+    diffs = [b - a for a, b in zip(vals, vals[1:])]
+    even_log = max(steps) - min(steps) <= 1e-6 * max(abs(s) for s in steps)
+    even_lin = max(diffs) - min(diffs) <= 1e-6 * max(abs(d) for d in diffs)
+    return even_log and not even_lin
 
 
-def plot_sweep(path, out, x, y, z, title):
+def read_grid(path):
+    """The frame of a sweep grid's base scenario and the pointers of its logspace axes."""
     import json
+    import os
+    try:
+        grid = json.loads("".join(read_lines(path, "grid")))
+    except json.JSONDecodeError as e:
+        fail(f"grid {path}: not JSON ({e.msg} at line {e.lineno})")
+    if not isinstance(grid, dict) or "axes" not in grid or "base" not in grid:
+        fail(f"grid {path}: not a massx sweep grid (no 'base' and 'axes')")
+    base = grid["base"]
+    if isinstance(base, str):
+        bpath = base if os.path.isabs(base) else os.path.join(os.path.dirname(os.path.abspath(path)), base)
+        try:
+            base = json.loads("".join(read_lines(bpath, f"grid {path}: base scenario")))
+        except json.JSONDecodeError as e:
+            fail(f"grid {path}: base scenario {bpath}: not JSON ({e.msg} at line {e.lineno})")
+    frame = base.get("frame", "paper") if isinstance(base, dict) else "paper"
+    if frame not in FRAME_AXES:
+        fail(f"grid {path}: unknown frame '{frame}' (known: {', '.join(FRAME_AXES)})")
+    logs = set()
+
+    def walk(axes):
+        for ax in axes if isinstance(axes, list) else []:
+            if isinstance(ax, dict) and "zip" in ax:
+                walk(ax["zip"])
+            elif isinstance(ax, dict) and "logspace" in ax:
+                logs.add(ax.get("pointer"))
+    walk(grid["axes"])
+    return frame, logs
+
+
+def read_rows(path):
+    """A sweep's JSONL rows; a file that is not one is a UserError naming the line."""
+    import json
+    rows = []
+    for n, line in enumerate(read_lines(path, "rows"), 1):
+        if not line.strip():
+            continue
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError as e:
+            fail(f"rows {path}: line {n} is not JSON ({e.msg}); plot.py reads massx sweep's JSONL rows")
+        if not isinstance(r, dict) or not isinstance(r.get("values"), dict):
+            fail(f"rows {path}: line {n} is not a massx sweep row (no 'values')")
+        rows.append(r)
+    if not rows:
+        fail(f"rows {path}: no rows")
+    return rows
+
+
+def is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def plot_sweep(path, out, x, y, z, title, grid=None, frame=None):
     from matplotlib.ticker import LogLocator, ScalarFormatter
-    rows = [json.loads(l) for l in open(path) if l.strip()]
-    xs = sorted({r["values"][x] for r in rows})
+    rows = read_rows(path)
+    logs = set()
+    if grid:
+        gframe, logs = read_grid(grid)
+        frame = frame or gframe
+    # every name is checked against the rows before anything is drawn
+    pointers = sorted({k for r in rows for k, v in r["values"].items() if is_number(v)})
+    results = sorted({k for r in rows for k, v in (r.get("results") or {}).items() if is_number(v)})
+    def nearest(name, names):
+        import difflib
+        close = difflib.get_close_matches(name, names, n=1)
+        return f"did you mean {close[0]}? " if close else ""
+    for opt, name in (("--x", x), ("--y", y)):
+        if name is not None and name not in pointers:
+            fail(f"{opt} {name}: not an axis of {path} ({nearest(name, pointers)}its axes: {', '.join(pointers)})")
+    if z not in results:
+        fail(f"--z {z}: not a numeric result of {path} ({nearest(z, results)}its results: "
+             f"{', '.join(results) or 'none'})")
+    xs = sorted({r["values"][x] for r in rows if is_number(r["values"].get(x))})
     fig, ax = plt.subplots(figsize=SIZE)
-    ok = [r for r in rows if r.get("status") == "ok" and z in r.get("results", {})]
+    ok = [r for r in rows if r.get("status") == "ok" and is_number((r.get("results") or {}).get(z))]
     bad = [r for r in rows if r.get("status") != "ok"]
+    log_x = x in logs or geometric(xs)
     if y is None or len({r["values"].get(y) for r in rows}) <= 1:
         # one axis: a line
         pts = sorted((r["values"][x], r["results"][z]) for r in ok)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=".", color="tab:blue")
         for r in bad:
             ax.axvline(r["values"][x], color="red", lw=0.6, alpha=0.5)
-        ax.set_ylabel(quantity(z))
+        ax.set_ylabel(quantity(z, frame=frame))
         if bad:
             ax.plot([], [], color="red", lw=0.6, label="no solution or error")
             ax.legend(fontsize=8)
         ax.grid(True, alpha=0.3)
+        y = None
     else:
-        ys = sorted({r["values"][y] for r in rows})
-        grid = [[float("nan")] * len(xs) for _ in ys]
+        ys = sorted({r["values"][y] for r in rows if is_number(r["values"].get(y))})
+        grid_z = [[float("nan")] * len(xs) for _ in ys]
         for r in ok:
-            grid[ys.index(r["values"][y])][xs.index(r["values"][x])] = r["results"][z]
-        m = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis")
-        fig.colorbar(m, ax=ax, label=quantity(z))
+            grid_z[ys.index(r["values"][y])][xs.index(r["values"][x])] = r["results"][z]
+        m = ax.pcolormesh(xs, ys, grid_z, shading="nearest", cmap="viridis")
+        fig.colorbar(m, ax=ax, label=quantity(z, frame=frame))
         if bad:
             ax.scatter([r["values"][x] for r in bad], [r["values"][y] for r in bad], marker="x", color="red",
                        label="no solution or error")
             ax.legend(loc="upper right", fontsize=8)
-        ax.set_ylabel(quantity(y))
-        if log_axis(ys):
+        ax.set_ylabel(quantity(y, frame=frame))
+        if y in logs or geometric(ys):
             ax.set_yscale("log")
-    ax.set_xlabel(quantity(x))
-    if log_axis(xs):
+            ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(ScalarFormatter())
+    ax.set_xlabel(quantity(x, frame=frame))
+    if log_x:
         ax.set_xscale("log")
         ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
         ax.xaxis.set_major_formatter(ScalarFormatter())
     # a long title is wrapped to the axes' width, never clipped at the figure's edges
-    ax.set_title(textwrap.fill(title or f"{quantity(z)} over {quantity(x)}" + (f" and {quantity(y)}" if y else ""),
-                               70), fontsize=10)
+    ax.set_title(textwrap.fill(title or f"{quantity(z, frame=frame)} over {quantity(x, frame=frame)}"
+                               + (f" and {quantity(y, frame=frame)}" if y else ""), 70), fontsize=10)
     fig.tight_layout()
     save(fig, out)
 
 
+class Parser(argparse.ArgumentParser):
+    def error(self, message):
+        """A usage error in one line: "plot.py: error: ...", exit 2."""
+        sys.stderr.write(f"plot.py: error: {message} (plot.py --help for usage)\n")
+        sys.exit(2)
+
+
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(prog="plot.py", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("kind", choices=["exchange", "relative", "compare", "sweep", "campaign", "keep"])
     ap.add_argument("args", nargs="+")
     ap.add_argument("--title", default=None)
     ap.add_argument("--x", help="sweep: JSON pointer on the horizontal axis")
     ap.add_argument("--y", help="sweep: JSON pointer on the vertical axis (none: a line over --x)")
     ap.add_argument("--z", help="sweep: result key shown in colour")
+    ap.add_argument("--grid", help="sweep: the grid file of the rows, for the scenario's frame and its "
+                    "logspace axes (without it: log axes where the values are evenly spaced in log)")
+    ap.add_argument("--frame", choices=sorted(FRAME_AXES), help="sweep: the scenario's frame (default: the "
+                    "grid's base scenario's; with neither, components are named x, y, z only)")
     a = ap.parse_args()
-    if a.kind == "sweep":
-        if len(a.args) != 2 or not (a.x and a.z):
-            ap.error("sweep ROWS.jsonl OUT.png --x POINTER [--y POINTER] --z RESULT")
-        plot_sweep(a.args[0], a.args[1], a.x, a.y, a.z, a.title)
-    elif a.kind == "compare":
-        if len(a.args) < 2:
-            ap.error("compare OUT.png TRAJ.csv[=LABEL] ...")
-        plot_compare(a.args[0], a.args[1:], a.title)
-    else:
-        if len(a.args) != 2:
-            ap.error(f"{a.kind} TRAJ.csv OUT.png")
-        {"exchange": plot_exchange, "relative": plot_relative, "campaign": plot_campaign, "keep": plot_keep}[a.kind](
-            a.args[0], a.args[1], a.title)
+    try:
+        if a.kind == "sweep":
+            if len(a.args) != 2 or not (a.x and a.z):
+                ap.error("sweep ROWS.jsonl OUT.png --x POINTER [--y POINTER] --z RESULT [--grid GRID.json]")
+            check_out(a.args[1])
+            plot_sweep(a.args[0], a.args[1], a.x, a.y, a.z, a.title, a.grid, a.frame)
+        elif a.kind == "compare":
+            if len(a.args) < 2:
+                ap.error("compare OUT.png TRAJ.csv[=LABEL] ...")
+            check_out(a.args[0])
+            plot_compare(a.args[0], a.args[1:], a.title)
+        else:
+            if len(a.args) != 2:
+                ap.error(f"{a.kind} TRAJ.csv OUT.png")
+            check_out(a.args[1])
+            {"exchange": plot_exchange, "relative": plot_relative, "campaign": plot_campaign,
+             "keep": plot_keep}[a.kind](a.args[0], a.args[1], a.title)
+    except UserError as e:
+        sys.stderr.write(f"plot.py: error: {e}\n")
+        sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -34,6 +34,10 @@ if(NOT MASSX_DEBIAN_PYTHON)
 endif()
 add_test(NAME figures.render COMMAND ${MASSX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_figures.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
+# Every error path of scripts/plot.py (exit 2, one line, no traceback, nothing written), and what
+# the keep and sweep figures promise (all the data, the frame's directions, log axes).
+add_test(NAME figures.errors COMMAND ${MASSX_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot_errors_test.py
+         ${PROJECT_SOURCE_DIR})
 
 # massx sweep end to end: --jobs, --shard, kill and --resume, bad points.
 add_test(NAME sweep.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:massx>)

@@ -139,6 +139,8 @@ for name, args, words in cases:
     check(name + ": nothing written", set(os.listdir(outdir)) == before and not os.path.exists(out),
           f"{sorted(set(os.listdir(outdir)) - before)}")
     check(name + ": stdout empty", p.stdout == "", repr(p.stdout))
+    for f in set(os.listdir(outdir)) - before:  # a failure is this case's, not the next ones'
+        os.remove(os.path.join(outdir, f))
 
 # The figures' content, through the module (save() captured instead of writing a PNG).
 spec = importlib.util.spec_from_file_location("plot", plot)

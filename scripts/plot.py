@@ -6,15 +6,20 @@
   plot.py compare OUT.png TRAJ.csv[=LABEL] ...    relative orbits with projections (Fig. 11)
   plot.py keep TRAJ.csv OUT.png [--title T]      a campaign keep: the three components of the
                                                   relative position against time, the box and
-                                                  the exchanges marked
-  plot.py sweep ROWS.jsonl OUT.png --x POINTER [--y POINTER] --z RESULT [--title T]
-                                                  a result of a sweep: a colour map over two
+                                                  the exchanges marked; all of the data shown,
+                                                  samples outside the box in red
+  plot.py sweep ROWS.jsonl OUT.png --x POINTER [--y POINTER] --z RESULT [--grid GRID.json]
+          [--frame paper|rsw|lvlh] [--title T]    a result of a sweep: a colour map over two
                                                   axes, a line over one
 
 Trajectories are drawn as 2-D projections with equal scales, along-track against radial and
 along-track against cross-track, named by direction with the file's frame and units, with the
 throw and catch marked; a 3-D view with equal scaling is the extra panel. Sweep axes are named
-by their quantity and unit.
+by their quantity and unit, a vector's component by its direction in the scenario's frame (from
+--grid's base scenario, or --frame); a grid's logspace axis (or, without --grid, values evenly
+spaced in log) is drawn in log. Bad input (a missing or unreadable file, an unknown column or
+pointer, an output that cannot be written) is one line "plot.py: error: ..." and exit 2, with
+nothing written.
 Needs matplotlib (Debian: python3-matplotlib).
 """
 import argparse

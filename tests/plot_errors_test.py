@@ -199,5 +199,7 @@ check("sweep: geometric values drawn log, the frame from the grid",
       f.axes[0].get_xscale() == "log" and f.axes[0].get_ylabel() == "thrower velocity, radial x [m/s]",
       f"{f.axes[0].get_xscale()} {f.axes[0].get_ylabel()!r}")
 
+import shutil  # noqa: E402
+shutil.rmtree(d, ignore_errors=True)
 print(f"{passed} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)

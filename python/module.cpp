@@ -12,6 +12,7 @@
 #include "massx/commands.hpp"
 #include "massx/cw.hpp"
 #include "massx/exchange.hpp"
+#include "massx/oem.hpp"
 #include "massx/frames.hpp"
 #include "massx/scenario.hpp"
 #include "massx/sweep.hpp"
@@ -626,7 +627,7 @@ in m/s and s, capture probability). Releases the GIL.)");
         "truth",
         [](const py::object& sc, const py::object& te, const py::object& tm, const py::object& plan,
            const py::object& gravity, bool retarget, const py::object& revs, const py::object& trajectory,
-           const py::object& oem, const py::object& sr, const py::object& dv) {
+           const py::object& oem, const py::object& sr, const py::object& dv, const py::object& oem_version) {
             massx::TruthOptions o;
             o.te = opt_number("--te", te);
             o.tm = opt_number("--tm", tm);
@@ -636,6 +637,10 @@ in m/s and s, capture probability). Releases the GIL.)");
             o.retarget = retarget;
             o.revs = opt_count<int>("--revs", revs);
             if (!oem.is_none()) o.common.oem = py::str(oem);
+            if (!oem_version.is_none()) {
+                o.common.oem_version = opt_text("--oem-version", oem_version);
+                massx::check_oem_version(o.common.oem_version);
+            }
             safety_revs(o.common, sr);
             massx::check(o);
             return run(scenario_of(sc), massx::truth_command, o, trajectory);
@@ -643,12 +648,14 @@ in m/s and s, capture probability). Releases the GIL.)");
         py::arg("scenario"), py::kw_only(), py::arg("te") = none, py::arg("tm") = none, py::arg("plan") = none,
         py::arg("gravity") = none, py::arg("retarget") = false, py::arg("revs") = none,
         py::arg("trajectory") = none, py::arg("oem") = none, py::arg("safety_revs") = none, py::arg("dv") = none,
+        py::arg("oem_version") = none,
         R"(massx truth: the plan flown in two-body (+ J2) gravity (docs/truth.md).
 
 te, tm: absolute s, or plan as for error_budget; dv: [vx, vy, vz] m/s, scenario frame: fly
 that throw as given, not aimed (with te, tm; not with plan); gravity: "two-body" or "j2";
 retarget: correct the plan; revs: revolutions of the drift fit (default 10); oem: a CCSDS OEM
-file to write. Needs orbit.inclination_deg. Returns the CLI's JSON report: the miss at t_m (m,
+file to write; oem_version: "2.0" (default, one file) or "1.0" (GMAT's, one file per body, oem with
+-thrower, -catcher, -payload before its extension). Needs orbit.inclination_deg. Returns the CLI's JSON report: the miss at t_m (m,
 the scenario's frame), whether it is captured (else the payload is lost), the drift per
 revolution (m/rev), and "flight": every body's state before and after the throw and the catch
 of the flight the files show (the retarget's with retarget=True). trajectory as for exchange.)");

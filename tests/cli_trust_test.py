@@ -16,6 +16,9 @@ import tempfile
 
 MASSX, CONFIGS = sys.argv[1], sys.argv[2]
 TMP = tempfile.mkdtemp(prefix="massx-trust-")
+# OEM CREATION_DATE is the time of writing, or SOURCE_DATE_EPOCH (reproducible-builds.org) when set
+os.environ["SOURCE_DATE_EPOCH"] = "1700000000"
+CREATED = "2023-11-14T22:13:20.000000"
 failures = []
 
 
@@ -264,12 +267,12 @@ def check_oem(path, created, bodies, radius_km, what):
 # one segment per body, and a new one at each impulse: the thrower's recoil, the payload's launch
 # and catch, the catcher's merge. The CW plan misses by 10 m in truth: no merge, the payload flies
 # on (issue 23); the retargeted plan is caught
-segments, _ = check_oem(oem, "2026-12-13T10:00:00.000000", ["thrower", "catcher", "payload"], 6906.385, "truth")
+segments, _ = check_oem(oem, CREATED, ["thrower", "catcher", "payload"], 6906.385, "truth")
 check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segments] == ["thrower", "catcher", "payload"],
       "truth OEM of a missed plan: no segment at the catch, nobody merges (the throw is at the epoch)")
 rc, out, err = run("truth", iss_path, "--plan", "drift-stop", "--revs", 2, "--retarget", "--oem", oem)
 check(rc == 0, f"truth --retarget --oem: exit {rc} {err}")
-segments, _ = check_oem(oem, "2026-12-13T10:00:00.000000", ["thrower", "catcher", "payload"], 6906.385, "truth")
+segments, _ = check_oem(oem, CREATED, ["thrower", "catcher", "payload"], 6906.385, "truth")
 check([s.split("OBJECT_NAME = ")[1].split("\n")[0] for s in segments] == ["thrower", "catcher", "catcher", "payload", "payload"],
       "truth --retarget OEM: a new segment at the catch for the catcher and the payload (the throw is at the epoch)")
 oem_rules = os.path.join(os.path.dirname(os.path.abspath(__file__)), "oem_rules.py")
@@ -284,9 +287,7 @@ check(rows[0].strip() == "t,body,x,y,z,vx,vy,vz" and any(",relative," in l for l
 for cfg, radius in (("campaign-reshape-iss.json", 6906.385), ("campaign-keep.json", 6878.136)):
     coem = os.path.join(TMP, cfg + ".oem")
     d, _ = run_json("campaign", os.path.join(CONFIGS, cfg), "--oem", coem)
-    with open(os.path.join(CONFIGS, cfg)) as f:
-        created = json.load(f).get("epoch_utc", "2000-01-01T00:00:00").replace("Z", "") + ".000000"
-    _, seg = check_oem(coem, created, ["thrower", "catcher", "payload"], radius, cfg)
+    _, seg = check_oem(coem, CREATED, ["thrower", "catcher", "payload"], radius, cfg)
     rules = subprocess.run([sys.executable, oem_rules, coem], capture_output=True, text=True)
     check(rules.returncode == 0 and "WARN W04" not in rules.stdout,
           f"{cfg}: OEM against Orekit's reader rules (tests/oem_rules.py): {rules.stdout[-2000:]}")
@@ -297,6 +298,58 @@ for cfg, radius in (("campaign-reshape-iss.json", 6906.385), ("campaign-keep.jso
     aboard = sum(1 for k in range(n) if seg["payload"][k][1] in (seg["thrower"][k][1], seg["catcher"][k][1]))
     check(aboard > n // 2, f"{cfg}: the payload is aboard a satellite most of the time ({aboard} of {n})")
     check(len(d["sequence"]) >= 2, f"{cfg}: exchanges")
+
+# --oem-version 1.0: one file per body, to GMAT's reader rules (tests/oem_gmat_rules.py), the same
+# states as the 2.0 file; the 2.0 file breaks GMAT's rules (its version), which shows they can fail
+gmat_rules = os.path.join(os.path.dirname(os.path.abspath(__file__)), "oem_gmat_rules.py")
+
+
+def gmat_check(path, what):
+    r = subprocess.run([sys.executable, gmat_rules, path], capture_output=True, text=True)
+    check(r.returncode == 0 and "WARN" not in r.stdout,
+          f"{what}: OEM 1.0 against GMAT's reader rules (tests/oem_gmat_rules.py): {r.stdout[-2000:]}")
+
+
+def data_lines(text):
+    return [l for l in text.splitlines() if l[:1].isdigit() and len(l.split()) == 7]
+
+
+r = subprocess.run([sys.executable, gmat_rules, oem], capture_output=True, text=True)
+check(r.returncode == 1 and "FAIL G01" in r.stdout and "FAIL G16" in r.stdout,
+      f"the 2.0 file fails GMAT's rules on its version and its three objects: {r.stdout[-1500:]}")
+for args, what in (((iss_path, "--plan", "drift-stop", "--revs", 2, "--retarget"), "truth"),
+                   ((os.path.join(CONFIGS, "campaign-keep.json"),), "campaign keep")):
+    cmd = "truth" if what == "truth" else "campaign"
+    v2, v1 = os.path.join(TMP, "g2.oem"), os.path.join(TMP, "g1.oem")
+    rc2, _, err2 = run(cmd, *args, "--oem", v2)
+    rc1, _, err1 = run(cmd, *args, "--oem", v1, "--oem-version", "1.0")
+    check(rc1 == rc2 == 0, f"{what} --oem-version 1.0: {rc1} {err1.strip()} / {rc2} {err2.strip()}")
+    check(not os.path.exists(v1), f"{what} --oem-version 1.0 writes no FILE itself, one per body")
+    with open(v2) as f:
+        text2 = f.read()
+    rows1 = []
+    for body in ("thrower", "catcher", "payload"):
+        path = os.path.join(TMP, f"g1-{body}.oem")
+        check(os.path.exists(path), f"{what}: {path} written")
+        if not os.path.exists(path):
+            continue
+        gmat_check(path, f"{what} {body}")
+        with open(path) as f:
+            text1 = f.read()
+        check(text1.startswith(f"CCSDS_OEM_VERS = 1.0\nCREATION_DATE = {CREATED}\nORIGINATOR = massx\n"),
+              f"{what} {body}: 1.0 header")
+        check(set(l.split("= ")[1] for l in text1.splitlines() if l.startswith("OBJECT_NAME")) == {body},
+              f"{what} {body}: only {body} in its file")
+        rows1 += data_lines(text1)
+    check(rows1 == data_lines(text2), f"{what}: the 1.0 files hold the 2.0 file's data lines, body by body")
+rc, out, err = run("truth", iss_path, "--plan", "drift-stop", "--oem", oem, "--oem-version", "3.0")
+check(rc == 2 and "--oem-version" in err, f"--oem-version 3.0: {rc} {err.strip()}")
+env = dict(os.environ, SOURCE_DATE_EPOCH="yesterday")
+p = subprocess.run([MASSX, "truth", iss_path, "--plan", "drift-stop", "--oem", os.path.join(TMP, "sde.oem")],
+                   capture_output=True, text=True, env=env)
+check(p.returncode == 2 and "SOURCE_DATE_EPOCH" in p.stderr and "yesterday" in p.stderr,
+      f"a bad SOURCE_DATE_EPOCH: {p.returncode} {p.stderr.strip()}")
+
 rc, out, err = run("campaign", os.path.join(CONFIGS, "campaign-reshape.json"), "--oem", os.path.join(TMP, "x.oem"))
 check(rc == 2 and "--oem" in err and "truth" in err and not os.path.exists(os.path.join(TMP, "x.oem")),
       f"campaign --oem in CW: {rc} {err.strip()}")

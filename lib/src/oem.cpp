@@ -1,12 +1,18 @@
 #include "massx/oem.hpp"
 
 #include "massx/errors.hpp"
+#include "massx/report.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
+#include <stdexcept>
 
 namespace massx {
 
@@ -75,10 +81,14 @@ std::string format_utc(double seconds_since_2000) {
     return fmt::format("{:04d}-{:02d}-{:02d}T{:02d}:{:02d}:{:02d}.{:06d}", y, m, d, h, mi, s, frac);
 }
 
-std::string render_oem(const std::string& scenario_name, const std::vector<TruthSample>& samples, double epoch,
-                       double utc0) {
-    std::string out = fmt::format("CCSDS_OEM_VERS = 2.0\nCREATION_DATE = {}\nORIGINATOR = massx\n",
-                                  format_utc(utc0));
+namespace {
+
+/// The OEM text of `samples` (one body or several), CCSDS_OEM_VERS `version`.
+std::string render(const std::string& version, const std::string& scenario_name,
+                   const std::vector<TruthSample>& samples, double epoch, double utc0, double created) {
+    const bool v1 = version == "1.0";
+    std::string out = fmt::format("CCSDS_OEM_VERS = {}\nCREATION_DATE = {}\nORIGINATOR = massx\n", version,
+                                  format_utc(created));
     std::size_t i = 0;
     while (i < samples.size()) {
         // one segment per body, split at an impulse: two samples of one epoch (before, after)
@@ -86,11 +96,17 @@ std::string render_oem(const std::string& scenario_name, const std::vector<Truth
         while (j < samples.size() && std::strcmp(samples[j].body, samples[i].body) == 0 &&
                !(samples[j].t - samples[j - 1].t < 1e-6))
             ++j;
-        out += fmt::format("\nMETA_START\nOBJECT_NAME = {}\nOBJECT_ID = {}-{}\nCENTER_NAME = EARTH\n"
-                           "REF_FRAME = EME2000\nTIME_SYSTEM = UTC\nSTART_TIME = {}\nSTOP_TIME = {}\n"
+        // GMAT's reader requires INTERPOLATION (LAGRANGE) and a degree in 0..9; its CENTER_NAME is
+        // GMAT's body name, as its own 1.0 writer writes it and its OEM propagator compares it
+        const std::string interpolation =
+            v1 ? fmt::format("INTERPOLATION = LAGRANGE\nINTERPOLATION_DEGREE = {}\n", std::min<std::size_t>(7, j - i - 1))
+               : std::string();
+        out += fmt::format("\nMETA_START\nOBJECT_NAME = {}\nOBJECT_ID = {}-{}\nCENTER_NAME = {}\n"
+                           "REF_FRAME = EME2000\nTIME_SYSTEM = UTC\nSTART_TIME = {}\nSTOP_TIME = {}\n{}"
                            "META_STOP\n\n",
-                           samples[i].body, scenario_name, samples[i].body,
-                           format_utc(utc0 + samples[i].t - epoch), format_utc(utc0 + samples[j - 1].t - epoch));
+                           samples[i].body, scenario_name, samples[i].body, v1 ? "Earth" : "EARTH",
+                           format_utc(utc0 + samples[i].t - epoch), format_utc(utc0 + samples[j - 1].t - epoch),
+                           interpolation);
         for (std::size_t k = i; k < j; ++k) {
             const Inertial& x = samples[k].state;
             out += fmt::format("{} {:.9f} {:.9f} {:.9f} {:.12f} {:.12f} {:.12f}\n",
@@ -100,6 +116,70 @@ std::string render_oem(const std::string& scenario_name, const std::vector<Truth
         i = j;
     }
     return out;
+}
+
+} // namespace
+
+std::string render_oem(const std::string& scenario_name, const std::vector<TruthSample>& samples, double epoch,
+                       double utc0, double created) {
+    return render("2.0", scenario_name, samples, epoch, utc0, created);
+}
+
+double oem_creation_time() {
+    static constexpr double unix_2000 = 946684800.0; // 2000-01-01T00:00:00 UTC in Unix seconds
+    if (const char* env = std::getenv("SOURCE_DATE_EPOCH"); env != nullptr) {
+        char* end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(env, &end, 10);
+        if (*env == '\0' || *end != '\0' || errno != 0 || v < 0 || v > 7258118400LL)
+            throw InputError(fmt::format("SOURCE_DATE_EPOCH: \"{}\" is not an integer number of seconds since "
+                                         "1970-01-01T00:00:00 UTC (0 to 7258118400, year 2200)", env));
+        return static_cast<double>(v) - unix_2000;
+    }
+    return static_cast<double>(std::time(nullptr)) - unix_2000;
+}
+
+std::string oem_body_path(const std::string& path, const std::string& body) {
+    const std::size_t slash = path.find_last_of('/');
+    const std::size_t dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash) ||
+        dot == (slash == std::string::npos ? 0 : slash + 1))
+        return path + "-" + body;
+    return path.substr(0, dot) + "-" + body + path.substr(dot);
+}
+
+void check_oem_version(const std::string& version) {
+    for (const char* v : oem_versions)
+        if (version == v) return;
+    throw InputError(fmt::format("--oem-version: \"{}\" is not an OEM version massx writes (1.0 or 2.0)", version));
+}
+
+void check_oem_writable(const std::string& path, const std::string& version) {
+    check_oem_version(version);
+    if (version == "2.0") {
+        check_writable(path);
+        return;
+    }
+    for (const char* b : {"thrower", "catcher", "payload"}) check_writable(oem_body_path(path, b));
+}
+
+std::vector<OemFile> render_oem_files(const std::string& path, const std::string& version,
+                                      const std::string& scenario_name, const std::vector<TruthSample>& samples,
+                                      double epoch, double utc0, double created) {
+    if (version == "2.0") return {{path, render("2.0", scenario_name, samples, epoch, utc0, created)}};
+    if (version != "1.0")
+        throw std::invalid_argument("render_oem_files: version \"" + version + "\" is neither 1.0 nor 2.0");
+    std::vector<OemFile> files;
+    std::vector<std::string> bodies;
+    for (const TruthSample& s : samples)
+        if (std::find(bodies.begin(), bodies.end(), s.body) == bodies.end()) bodies.emplace_back(s.body);
+    for (const std::string& b : bodies) {
+        std::vector<TruthSample> mine;
+        for (const TruthSample& s : samples)
+            if (b == s.body) mine.push_back(s);
+        files.push_back({oem_body_path(path, b), render("1.0", scenario_name, mine, epoch, utc0, created)});
+    }
+    return files;
 }
 
 } // namespace massx

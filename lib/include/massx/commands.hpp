@@ -45,7 +45,8 @@ struct CommonOptions {
     bool csv = false;          ///< propagate only
     std::string trajectory;    ///< --trajectory FILE.csv, where offered
     bool trajectory_arrays = false; ///< Python: the trajectory into Outcome::trajectory (no file)
-    std::string oem; ///< --oem FILE, where offered: the bodies' inertial motion, CCSDS OEM 2.0 (KVN)
+    std::string oem; ///< --oem FILE, where offered: the bodies' inertial motion, CCSDS OEM (KVN)
+    std::string oem_version = "2.0"; ///< --oem-version: "2.0" one file, "1.0" one file per body (oem.hpp)
     bool progress = false; ///< a long run's progress on standard error (the command line, at a terminal)
     double safety_revs = default_safety_revs; ///< --safety-revs, where offered (safety.hpp)
     bool revs = false; ///< --show-revs: text times also in revolutions, angles also in degrees

@@ -25,7 +25,12 @@ void declare_campaign(CLI::App& app, CampaignOptions& o, unsigned /*threads*/) {
                    "epoch to one period after the last catch (CSV, as for exchange)");
     c->add_option("--oem", o.common.oem,
                   "Write the satellites' and the payload's inertial motion in the truth model (a keep, or "
-                  "\"model\": \"truth\") as a CCSDS OEM 2.0 file (KVN, EME2000, UTC from epoch_utc, km and km/s)");
+                  "\"model\": \"truth\") as a CCSDS OEM file (KVN, EME2000, UTC from epoch_utc, km and km/s; "
+                  "CREATION_DATE the time of writing, or SOURCE_DATE_EPOCH)");
+    c->add_option("--oem-version", o.common.oem_version,
+                  "2.0 (CCSDS 502.0-B-2, one file; default) or 1.0 (502.0-B-1, as GMAT reads it: one file "
+                  "per body, FILE with -thrower, -catcher, -payload before its extension)")
+        ->check(CLI::IsMember({"1.0", "2.0"}));
 }
 
 } // namespace commands
@@ -46,7 +51,9 @@ std::string write_oem(const CampaignOptions& o, const Scenario& sc, const TruthM
             return fmt::format("--oem: flown again from the epoch, catch {} (t_m = {:.3f} s) misses by {:.3e} m, "
                                "beyond errors.capture_radius = {} m; no OEM written", i / 2 + 1, flown[i].event.t,
                                flown[i].miss_norm, sc.errors.capture_radius);
-    write_file_atomically(o.common.oem, render_oem(sc.name, rows, sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+    for (const OemFile& f : render_oem_files(o.common.oem, o.common.oem_version, sc.name, rows, sc.problem.epoch,
+                                             sc.epoch_utc.value_or(0.0), oem_creation_time()))
+        write_file_atomically(f.path, f.text);
     return {};
 }
 
@@ -123,7 +130,7 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
         if (cs.model != CampaignModel::truth)
             throw InputError(sc.source + ": --oem: an OEM file holds inertial motion, which a reshape in CW does not "
                                          "have (\"model\": \"truth\" in the campaign block, or the goal keep)");
-        check_writable(o.common.oem);
+        check_oem_writable(o.common.oem, o.common.oem_version);
     }
     if (cs.keep) return run_keep(o, sc, cs);
     ReshapeReport rep;

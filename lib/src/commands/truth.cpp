@@ -38,8 +38,12 @@ void declare_truth(CLI::App& app, TruthOptions& o, unsigned /*threads*/) {
                    "Write the truth motion (CW coordinates of the scenario's frame about the "
                    "reference point, CSV as for exchange) from the epoch to the end of --revs");
     c->add_option("--oem", o.common.oem,
-                  "Write the three bodies' inertial motion as a CCSDS OEM 2.0 file (KVN, EME2000, "
-                  "UTC from epoch_utc, km and km/s)");
+                  "Write the three bodies' inertial motion as a CCSDS OEM file (KVN, EME2000, "
+                  "UTC from epoch_utc, km and km/s; CREATION_DATE the time of writing, or SOURCE_DATE_EPOCH)");
+    c->add_option("--oem-version", o.common.oem_version,
+                  "2.0 (CCSDS 502.0-B-2, one file; default) or 1.0 (502.0-B-1, as GMAT reads it: one file "
+                  "per body, FILE with -thrower, -catcher, -payload before its extension)")
+        ->check(CLI::IsMember({"1.0", "2.0"}));
     commands::add_dv(*c, o.dv,
                      "Fly this throw as given, not aimed: the payload's velocity relative to the "
                      "thrower at t_e [m/s], scenario frame (default: throw.dv); needs t_m")
@@ -93,7 +97,7 @@ std::optional<Vec3> given_dv(const Scenario& sc, const std::vector<double>& cli)
 
 Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
     if (!o.common.trajectory.empty()) check_writable(o.common.trajectory);
-    if (!o.common.oem.empty()) check_writable(o.common.oem);
+    if (!o.common.oem.empty()) check_oem_writable(o.common.oem, o.common.oem_version);
     const TruthModel m = truth_model(sc, o.gravity);
     const int revs = o.revs.value_or(sc.truth.revs);
     const std::optional<Vec3> dv_given = given_dv(sc, o.dv);
@@ -189,8 +193,10 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
                                                                          rep.flown.t_m, t);
                                       });
         if (!o.common.oem.empty())
-            write_file_atomically(o.common.oem, render_oem(sc.name, trajectory_samples(written.trajectory),
-                                                    sc.problem.epoch, sc.epoch_utc.value_or(0.0)));
+            for (const OemFile& f : render_oem_files(o.common.oem, o.common.oem_version, sc.name,
+                                                     trajectory_samples(written.trajectory), sc.problem.epoch,
+                                                     sc.epoch_utc.value_or(0.0), oem_creation_time()))
+                write_file_atomically(f.path, f.text);
     }
     out.warnings = rep.warnings;
     commands::render_into(out, o.common.format(), [&](Format f, nlohmann::ordered_json* j) {

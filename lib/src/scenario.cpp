@@ -617,6 +617,9 @@ void read_state(const Reader& r, const Scenario& sc, State& s, bool required) {
         const double A = value("A"), B = value("B");
         if (A < 0.0) fail(sc.source, o.at("A"), fmt::format("an amplitude cannot be negative, got {} m", A));
         if (B < 0.0) fail(sc.source, o.at("B"), fmt::format("an amplitude cannot be negative, got {} m", B));
+        // a mean motion out of its range is refused, by its path, with the other bodies' limits
+        // (validate_fields): no state to compute from it
+        if (!(sc.problem.omega > 0.0 && std::isfinite(sc.problem.omega))) return;
         const double phi = value("phi_deg") * pi / 180.0, psi = value("psi_deg") * pi / 180.0;
         Constants c;
         c << value("drift_per_rev") / (6.0 * pi), A * std::cos(phi), A * std::sin(phi),

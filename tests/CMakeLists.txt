@@ -56,6 +56,8 @@ add_test(NAME cli.trust COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR
 # payload; --dv flies a given throw.
 add_test(NAME cli.quickstart COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_quickstart_test.py
          $<TARGET_FILE_DIR:massx> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.infeasible COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_infeasible_test.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.workflow COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_workflow_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.flight COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_flight_test.py

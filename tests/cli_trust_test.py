@@ -154,7 +154,7 @@ rc, out, _ = run("solve-drift-stop", vmax)
 check("1 root dropped: |dv| above max_throw_speed" in out, "text says a root was dropped for speed")
 slow = scenario("p21-slow", lambda d: d.update(search={"flight_time": [0, 17135.95992867], "max_throw_speed": 0.5}))
 rc, out, err = run("solve-drift-stop", slow)
-check(rc == 1 and "max_throw_speed = 0.5 m/s (2 faster roots dropped)" in out and
+check(rc == 1 and "max_throw_speed = 0.5 m/s (2 faster roots dropped; the slowest needs |dv| = " in out and
       "max_throw_speed = 0.5" not in err,
       f"speed limit 0.5: exit {rc}, the reason once, in the report: {out.strip()} | {err.strip()}")
 # the error budget's drift-stop plan and the sweep take the same window

@@ -1,6 +1,7 @@
 #include "massx/drift_stop.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -109,6 +110,9 @@ namespace {
 
 std::string seconds(double x) { return fmt::format("{:.10g}", x); }
 
+/// Roots wanted below a window's start: every one of two periods (a few per period).
+constexpr std::size_t max_window_periods_roots = 1000;
+
 /// Checks the options and fills in the window that will be searched.
 DriftStopResult prepare(const ExchangeProblem& p, double t_e, const DriftStopOptions& o) {
     validate(p);
@@ -164,19 +168,27 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, const DriftStopOpt
     // Every root is checked on the full exchange (C̄1 = 0 to roundoff of the problem's size)
     // and against the speed limit as it is found, so that the scan goes on past the roots
     // that do not count.
-    auto keep = [&](double u) {
+    auto verified = [&](double u) -> std::optional<ExchangeResult> {
         ExchangeResult r = exchange(p, t_e, t_e + u / w);
         if (!r.ok() || std::abs(r.relative[0]) >
                            tol * (1.0 + r.thrown.dv.norm() / (w * length_scale(p))) +
-                               c1bar_time_resolution(p, r)) {
+                               c1bar_time_resolution(p, r))
+            return std::nullopt;
+        return r;
+    };
+    auto keep = [&](double u) {
+        std::optional<ExchangeResult> r = verified(u);
+        if (!r) {
             ++res.rejected_singular;
             return false;
         }
-        if (o.max_throw_speed && r.thrown.dv.squaredNorm() > v2) {
+        if (o.max_throw_speed && r->thrown.dv.squaredNorm() > v2) {
             ++res.rejected_speed;
+            const double v = r->thrown.dv.norm();
+            if (!res.slowest_dropped_speed || v < *res.slowest_dropped_speed) res.slowest_dropped_speed = v;
             return false;
         }
-        res.solutions.push_back(std::move(r));
+        res.solutions.push_back(std::move(*r));
         return true;
     };
     const RootWindow uw{w * res.flight_lo, w * res.flight_hi, res.flight_lo > 0.0};
@@ -195,10 +207,34 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, const DriftStopOpt
         res.reason = fmt::format("no catch time t_m with t_m - t_e in [{}, {}] s stops the relative "
                                  "drift",
                                  seconds(res.flight_lo), seconds(res.flight_hi));
-        if (res.rejected_speed > 0)
-            res.reason += fmt::format(" within max_throw_speed = {} m/s ({} faster root{} dropped)",
+        if (res.rejected_speed > 0) {
+            res.reason += fmt::format(" within max_throw_speed = {} m/s ({} faster root{} dropped; the "
+                                      "slowest needs |dv| = {} m/s: raise search.max_throw_speed to at least that)",
                                       seconds(*o.max_throw_speed), res.rejected_speed,
-                                      res.rejected_speed == 1 ? "" : "s");
+                                      res.rejected_speed == 1 ? "" : "s", seconds(*res.slowest_dropped_speed));
+        } else {
+            // the window binds: the nearest drift-stopping flights outside it, within two
+            // periods (no speed limit applies to them: none was dropped for speed)
+            auto is_root = [&](double u) { return verified(u).has_value(); };
+            std::size_t rej = 0;
+            const double top = std::min(res.flight_hi + 2.0 * per, max_time);
+            const std::vector<double> above =
+                drift_stop_flights(p, t_e, RootWindow{w * res.flight_hi, w * top, false}, 1, &rej, is_root);
+            if (!above.empty()) res.flight_above = above.front() / w;
+            if (res.flight_lo > 0.0) {
+                const std::vector<double> below = drift_stop_flights(
+                    p, t_e, RootWindow{w * std::max(0.0, res.flight_lo - 2.0 * per), w * res.flight_lo, false},
+                    max_window_periods_roots, &rej, is_root);
+                if (!below.empty()) res.flight_below = below.back() / w;
+            }
+            std::vector<std::string> near;
+            if (res.flight_below) near.push_back("the longest below it is " + seconds(*res.flight_below) + " s");
+            if (res.flight_above) near.push_back("the shortest above it is " + seconds(*res.flight_above) + " s");
+            if (!near.empty())
+                res.reason += fmt::format(" (of the drift-stopping flights from this t_e, {}: widen "
+                                          "search.flight_time or --window to include it)",
+                                          fmt::join(near, " and "));
+        }
     }
     return res;
 }

@@ -309,8 +309,13 @@ class Keeper {
             return false;
         }
         if (opt.status != OptimizeStatus::ok || opt.optima.empty()) {
+            // the campaign's keys: its throw times are the revolution's, not the user's
+            const std::string why =
+                opt.infeasibility
+                    ? describe(*opt.infeasibility, w, {"", "campaign.flight_time", "campaign.max_throw_speed", ""})
+                    : opt.reason;
             fail(r, fmt::format("at t = {:.1f} s no drift-stopping throw exists in CW ({}: {})", t,
-                                to_string(opt.status), opt.reason), t);
+                                to_string(opt.status), why), t);
             return false;
         }
         std::optional<Flown> best;

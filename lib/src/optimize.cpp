@@ -5,6 +5,7 @@
 #include "massx/slice.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -752,7 +753,191 @@ Fitness drift_stop_fitness(const ExchangeProblem& p, Objective o, const SearchWi
     return DriftStopNlp(p, o, w).fitness_at(t_e, flight_time);
 }
 
+namespace {
+
+OptimizeResult optimize_in(const ExchangeProblem& p, Objective o, const SearchWindow& w, bool diagnose);
+
+/// The drift-stopping throws (t_e, τ) on the slices of constant t_e and of constant τ of w, as
+/// sample_starts finds them (48 per period, edges included), with their |δv|; w's speed limit
+/// and separation bound are not applied.
+struct SliceRoot {
+    double t_e, tau, speed;
+};
+std::vector<SliceRoot> slice_roots(const ExchangeProblem& p, const SearchWindow& w) {
+    SearchWindow free = w;
+    free.max_throw_speed.reset();
+    free.min_separation.reset();
+    DriftStopCurve curve(p, Objective::min_dv, free);
+    const double T = period(p.omega);
+    std::vector<SliceRoot> out;
+    auto add = [&](double t_e, double tau) {
+        const ThrowEvaluation ev = curve.eval(t_e, tau);
+        if (ev.ok) out.push_back({t_e, tau, std::sqrt(ev.speed2)});
+    };
+    const double le = w.te_hi - w.te_lo, lt = w.flight_hi - w.flight_lo;
+    const auto ne = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * le / T)));
+    const auto nt = static_cast<std::size_t>(std::max(24.0, std::ceil(48.0 * lt / T)));
+    for (std::size_t i = 0; i <= ne; ++i) {
+        const double t_e = i == ne ? w.te_hi : w.te_lo + le * static_cast<double>(i) / ne;
+        for (const double u : curve.flights_at(t_e)) add(t_e, u / p.omega);
+    }
+    for (std::size_t j = 0; j <= nt; ++j) {
+        const double tau = j == nt ? w.flight_hi : w.flight_lo + lt * static_cast<double>(j) / nt;
+        if (tau > 0.0)
+            for (const double t_e : curve.throws_at(tau)) add(t_e, tau);
+    }
+    return out;
+}
+
+/// What binds in a window that optimize found infeasible (Infeasibility).
+Infeasibility diagnose_window(const ExchangeProblem& p, const SearchWindow& w) {
+    Infeasibility d;
+    const double T = period(p.omega);
+    SearchWindow free = w;
+    free.max_throw_speed.reset();
+    free.min_separation.reset();
+    const std::vector<SliceRoot> roots = slice_roots(p, w);
+    if (roots.empty()) {
+        // the window itself: its throw times with flights up to a longer horizon
+        SearchWindow wide = free;
+        wide.flight_lo = 0.0;
+        wide.flight_hi = std::min(max_window_periods * T, std::max(w.flight_hi + 2.0 * T, 2.0 * w.flight_hi));
+        d.flight_horizon = wide.flight_hi;
+        for (const SliceRoot& r : slice_roots(p, wide)) {
+            if (r.tau < w.flight_lo && (!d.flight_below || r.tau > *d.flight_below)) d.flight_below = r.tau;
+            if (r.tau > w.flight_hi && (!d.flight_above || r.tau < *d.flight_above)) d.flight_above = r.tau;
+        }
+        if (d.flight_below || d.flight_above) {
+            d.binding.emplace_back("flight_time");
+            return d;
+        }
+        // no flight at all from these throw times: the first later throw time with one
+        SearchWindow later = wide;
+        later.te_lo = w.te_hi;
+        later.te_hi = w.te_hi + std::min(max_window_periods * T, std::max(2.0 * T, w.te_hi - w.te_lo));
+        for (const SliceRoot& r : slice_roots(p, later))
+            if (!d.t_e_from || r.t_e < *d.t_e_from) d.t_e_from = r.t_e;
+        d.binding.emplace_back("t_e");
+        if (!d.t_e_from) d.binding.emplace_back("flight_time");
+        return d;
+    }
+    // the window holds drift-stopping throws: the speed limit and the separation, each alone
+    auto cheapest = [&](const SearchWindow& v) -> std::optional<double> {
+        const OptimizeResult r = optimize_in(p, Objective::min_dv, v, false);
+        if (r.optima.empty()) return std::nullopt;
+        return r.optima.front().exchange.thrown.dv.norm();
+    };
+    const std::optional<double> c_free = cheapest(free);
+    std::optional<double> c_sep;
+    if (w.min_separation) {
+        SearchWindow v = free;
+        v.min_separation = w.min_separation;
+        v.separation_revs = w.separation_revs;
+        c_sep = cheapest(v);
+    }
+    const bool speed_alone = w.max_throw_speed && c_free && *c_free > *w.max_throw_speed;
+    const bool sep_alone = w.min_separation && !c_sep;
+    if (w.max_throw_speed) {
+        d.cheapest_keeps_separation = c_sep.has_value();
+        d.cheapest_speed = c_sep ? c_sep : c_free;
+    }
+    if (w.min_separation) {
+        // the widest sampled throw, within the speed limit when one is
+        for (const bool within : {true, false}) {
+            if (within && !w.max_throw_speed) continue;
+            for (const SliceRoot& r : roots) {
+                if (within && !(r.speed <= *w.max_throw_speed)) continue;
+                const ExchangeResult e = exchange(p, r.t_e, r.t_e + r.tau);
+                if (!e.ok()) continue;
+                const double s = min_thrower_catcher(p, e, w.separation_revs).distance;
+                if (std::isfinite(s) && (!d.widest_separation || s > *d.widest_separation)) d.widest_separation = s;
+            }
+            d.widest_within_speed = within;
+            if (d.widest_separation) break;
+        }
+    }
+    if (speed_alone) d.binding.emplace_back("max_throw_speed");
+    if (sep_alone) d.binding.emplace_back("min_separation");
+    if (!speed_alone && !sep_alone && w.max_throw_speed && w.min_separation) {
+        d.binding.emplace_back("max_throw_speed");
+        d.binding.emplace_back("min_separation");
+    }
+    return d;
+}
+
+bool binds(const Infeasibility& d, std::string_view what) {
+    return std::find(d.binding.begin(), d.binding.end(), what) != d.binding.end();
+}
+
+/// The key to change, or without one (not the user's) what it bounds.
+std::string key_or(const std::string& key, const std::string& what) { return key.empty() ? what : key; }
+
+} // namespace
+
+std::string describe(const Infeasibility& d, const SearchWindow& w, const BoundNames& names) {
+    std::string out = "no throw in the window stops the relative drift";
+    if (w.max_throw_speed) out += " within |dv| <= " + num(*w.max_throw_speed) + " m/s";
+    if (w.min_separation)
+        out += std::string(w.max_throw_speed ? " and" : "") + " keeping the satellites at least " +
+               num(*w.min_separation) + " m apart (over " + num(w.separation_revs) +
+               " revolutions after the catch)";
+    const std::string flights = "[" + num(w.flight_lo) + ", " + num(w.flight_hi) + "] s";
+    const std::string throws = "[" + num(w.te_lo) + ", " + num(w.te_hi) + "] s";
+    if (binds(d, "flight_time") && !binds(d, "t_e")) {
+        out += ": the flight window binds";
+        if (w.max_throw_speed || w.min_separation)
+            out += std::string(", not the ") +
+                   (w.max_throw_speed && w.min_separation ? "speed limit or the separation"
+                    : w.max_throw_speed                   ? "speed limit"
+                                                          : "separation");
+        out += " (no drift-stopping throw has its flight time in " + flights + "; from the same throw times ";
+        std::vector<std::string> near;
+        if (d.flight_below) near.push_back("the longest flight below it is " + num(*d.flight_below) + " s");
+        if (d.flight_above) near.push_back("the shortest above it is " + num(*d.flight_above) + " s");
+        out += fmt::format("{}", fmt::join(near, " and ")) + "): widen " +
+               key_or(names.flight_time, "the flight window") + " to include it";
+        return out;
+    }
+    if (binds(d, "t_e")) {
+        out += ": no throw time in " + throws + " has a drift-stopping flight up to " +
+               num(d.flight_horizon) + " s";
+        if (d.t_e_from)
+            out += "; throws from t_e = " + num(*d.t_e_from) + " s have one: move " +
+                   key_or(names.t_e, "the throw window");
+        return out;
+    }
+    const bool speed = binds(d, "max_throw_speed"), sep = binds(d, "min_separation");
+    std::vector<std::string> parts;
+    if (speed && d.cheapest_speed)
+        parts.push_back("the cheapest drift-stopping throw in the window" +
+                        std::string(d.cheapest_keeps_separation && w.min_separation ? " that keeps the separation" : "") +
+                        " needs |dv| = " + num(*d.cheapest_speed) + " m/s: raise " +
+                        key_or(names.max_throw_speed, "the speed limit") + " to at least that");
+    if (sep && d.widest_separation)
+        parts.push_back("the widest drift-stopping throw found in the window" +
+                        std::string(d.widest_within_speed && w.max_throw_speed ? " within the speed limit" : "") +
+                        " keeps " + num(*d.widest_separation) + " m: lower " +
+                        key_or(names.min_separation, "the separation") + " to at most that");
+    if (speed && sep && !parts.empty())
+        out += d.binding.size() == 2 && d.cheapest_keeps_separation
+                   ? ": the speed limit and the separation bind together, each alone can be met ("
+                   : ": the speed limit and the separation both bind (";
+    else if (speed)
+        out += ": the speed limit binds (";
+    else if (sep)
+        out += ": the separation binds (";
+    if (parts.empty()) return out;
+    out += fmt::format("{}", fmt::join(parts, "; ")) + "), or widen the window";
+    return out;
+}
+
 OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindow& w) {
+    return optimize_in(p, o, w, true);
+}
+
+namespace {
+
+OptimizeResult optimize_in(const ExchangeProblem& p, Objective o, const SearchWindow& w, bool diagnose) {
     validate(p);
     validate(w);
     for (const double len : {w.te_hi - w.te_lo, w.flight_hi - w.flight_lo})
@@ -803,14 +988,31 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
         found.push_back(r && r->value <= starts[i].value ? *r : walker.descend_to_minimum(starts[i]));
     }
 
+    if (found.empty() && w.max_throw_speed) {
+        // Within a speed limit the feasible part of C̄1 = 0 can be an arc shorter than the
+        // slices' spacing, which no sample lands on (a pair 200 m apart, |dv| <= 0.0598 m/s and
+        // 192 m of separation). The cheapest throw without the limit (keeping the separation),
+        // found exactly, is feasible when it is within the limit: a start (for min-dv, the
+        // optimum).
+        SearchWindow v = w;
+        v.max_throw_speed.reset();
+        const OptimizeResult c = optimize_in(p, Objective::min_dv, v, false);
+        if (!c.optima.empty()) {
+            const ExchangeResult& e = c.optima.front().exchange;
+            if (const std::optional<Point> q = curve.accept(e.t_e, e.t_m - e.t_e)) {
+                auto r = refine(curve, walker, *q);
+                found.push_back(r && r->value <= q->value ? *r : walker.descend_to_minimum(*q));
+            }
+        }
+    }
     if (found.empty()) {
         res.status = OptimizeStatus::infeasible;
-        res.reason = "no throw in the window stops the relative drift";
-        if (w.max_throw_speed) res.reason += " within |dv| <= " + num(*w.max_throw_speed) + " m/s";
-        if (w.min_separation)
-            res.reason += std::string(w.max_throw_speed ? " and" : "") +
-                          " keeping the satellites at least " + num(*w.min_separation) + " m apart (over " +
-                          num(w.separation_revs) + " revolutions after the catch)";
+        if (diagnose) {
+            res.infeasibility = diagnose_window(p, w);
+            res.reason = describe(*res.infeasibility, w);
+        } else {
+            res.reason = "no throw in the window stops the relative drift";
+        }
         return counted(res);
     }
     collect_optima(curve, p, w, std::move(found), res);
@@ -820,5 +1022,7 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
     res.corrected = curve.corrected;
     return res;
 }
+
+} // namespace
 
 } // namespace massx

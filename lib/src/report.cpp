@@ -377,6 +377,9 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopReport& rep, Fo
         j["found"] = found;
         j["rejected_singular"] = r.rejected_singular;
         j["rejected_speed"] = r.rejected_speed;
+        if (r.slowest_dropped_speed) j["slowest_dropped_speed"] = *r.slowest_dropped_speed;
+        if (r.flight_below) j["flight_below"] = *r.flight_below;
+        if (r.flight_above) j["flight_above"] = *r.flight_above;
         if (!r.reason.empty()) j["reason"] = r.reason;
         json arr = json::array();
         for (std::size_t i = 0; i < r.solutions.size(); ++i) {
@@ -624,6 +627,19 @@ std::string_view value_unit(Objective o) {
     return "";
 }
 
+/// What binds in an infeasible search, and the values that are reachable (null: none found).
+json infeasibility_json(const Infeasibility& d) {
+    auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+    return {{"binding", d.binding},
+            {"flight_below", opt(d.flight_below)},
+            {"flight_above", opt(d.flight_above)},
+            {"flight_horizon", d.flight_horizon},
+            {"t_e_from", opt(d.t_e_from)},
+            {"cheapest_speed", opt(d.cheapest_speed)},
+            {"cheapest_keeps_separation", d.cheapest_keeps_separation},
+            {"widest_separation", opt(d.widest_separation)},
+            {"widest_within_speed", d.widest_within_speed}};
+}
 } // namespace
 
 std::string render_optimize(const Scenario& sc, const OptimizeReport& rep, Format f, json* json_out) {
@@ -641,6 +657,7 @@ std::string render_optimize(const Scenario& sc, const OptimizeReport& rep, Forma
             j["target"] = {{"A", target.A}, {"B", target.B}};
         }
         if (!r.reason.empty()) j["reason"] = r.reason;
+        if (r.infeasibility) j["infeasibility"] = infeasibility_json(*r.infeasibility);
         if (!r.optima.empty()) {
             json arr = json::array();
             for (std::size_t i = 0; i < r.optima.size(); ++i) arr.push_back(optimum_json(sc, r.optima[i], rep.safety[i]));

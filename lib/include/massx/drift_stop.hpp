@@ -118,6 +118,10 @@ struct DriftStopResult {
     std::size_t requested = 0;          ///< max_roots asked for
     std::size_t rejected_singular = 0;  ///< zeros of g dropped as singular throws
     std::size_t rejected_speed = 0;     ///< roots dropped because |δv| > max_throw_speed
+    std::optional<double> slowest_dropped_speed; ///< the least |δv| of those, m/s
+    /// No root in a window and none dropped for speed: the nearest drift-stopping flights
+    /// below flight_lo and above flight_hi, within two periods of the window, s.
+    std::optional<double> flight_below, flight_above;
     std::vector<ExchangeResult> solutions; ///< strictly increasing t_m
 };
 

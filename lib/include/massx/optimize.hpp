@@ -105,9 +105,50 @@ struct Optimum {
     std::vector<std::string> active_bounds; ///< "t_e.lo", "t_e.hi", "flight_time.lo", ...
 };
 
+/// Why a search window holds no drift-stopping throw, found by relaxing each bound in turn
+/// (the speed limit and the separation dropped: does the window hold any? then each restored
+/// alone), with the nearest values that are reachable.
+struct Infeasibility {
+    /// What binds, in order: "t_e" (no throw time of the window has a drift-stopping flight
+    /// within the flight horizon), "flight_time" (the window's flights hold none, flights
+    /// outside it do), "max_throw_speed", "min_separation" (each alone, or both together when
+    /// neither alone does). Empty: none does (the roots found did not verify to precision).
+    std::vector<std::string> binding;
+    /// The flight window relaxed to (0, horizon]: the nearest drift-stopping flights below
+    /// flight_lo and above flight_hi from throws in the t_e window (sampled on the slices of
+    /// constant t_e: each is a real throw), s.
+    std::optional<double> flight_below, flight_above;
+    double flight_horizon = 0.0; ///< s, the horizon they were searched to
+    /// No flight up to the horizon from the t_e window: the first throw time after it that has
+    /// one (sampled), s.
+    std::optional<double> t_e_from;
+    /// The least |δv| of the drift-stopping throws in the window (exact: min-dv), keeping the
+    /// separation bound when that alone can be kept, m/s.
+    std::optional<double> cheapest_speed;
+    bool cheapest_keeps_separation = false; ///< cheapest_speed honours min_separation
+    /// The largest thrower–catcher minimum distance among the sampled drift-stopping throws of
+    /// the window (within the speed limit when any is), m: a lower bound of the best, reached
+    /// by a real throw.
+    std::optional<double> widest_separation;
+    bool widest_within_speed = false; ///< widest_separation honours max_throw_speed
+};
+
+/// The scenario keys a no-answer message names (the campaign's differ from search's; an empty
+/// t_e: the throw times are not the user's).
+struct BoundNames {
+    std::string t_e = "search.t_e", flight_time = "search.flight_time",
+                max_throw_speed = "search.max_throw_speed", min_separation = "search.min_separation";
+};
+
+/// The one-line reason of an infeasible search over w: what binds, the reachable values, and
+/// the key to change.
+[[nodiscard]] std::string describe(const Infeasibility& d, const SearchWindow& w,
+                                   const BoundNames& names = {});
+
 struct OptimizeResult {
     OptimizeStatus status = OptimizeStatus::ok;
     std::string reason;
+    std::optional<Infeasibility> infeasibility; ///< status infeasible: what binds
     Objective objective = Objective::min_dv;
     SearchWindow window;
     std::vector<Optimum> optima; ///< distinct local optima, best first

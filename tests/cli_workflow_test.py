@@ -129,6 +129,29 @@ check(c.returncode == 1 and "the closest found ends at A = " in c.stdout and "dr
 check("2 free times cannot meet 3 conditions; searched only for the closest sequence" in c.stdout
       and "not tried" not in c.stdout, "one exchange: the note says it was searched for the closest only")
 
+# a long Monte Carlo shows its progress at a terminal, and nothing elsewhere (issue 25, item 10)
+import pty
+mfd, sfd = pty.openpty()
+proc = subprocess.Popen([MASSX, "error-budget", cfg, "--samples", "1e7", "--threads", "1"],
+                        stdout=subprocess.PIPE, stderr=sfd)
+os.close(sfd)
+tty = b""
+while True:
+    try:
+        chunk = os.read(mfd, 4096)
+    except OSError:  # the child closed its end
+        break
+    if not chunk:
+        break
+    tty += chunk
+out = proc.stdout.read()
+proc.wait()
+os.close(mfd)
+check(proc.returncode == 0 and b"Monte Carlo, 10000000 of 10000000 samples" in tty and b"Monte Carlo" in out,
+      "error-budget --samples 1e7 at a terminal shows its progress")
+c = run("error-budget", cfg, "--samples", "1e7", "--threads", "1")
+check(c.returncode == 0 and "samples   " not in c.stderr, "error-budget not at a terminal shows none")
+
 if failures:
     print(f"{len(failures)} failed")
     sys.exit(1)

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 using namespace massx;
 
@@ -203,6 +205,28 @@ TEST(error_budget, monte_carlo_is_deterministic_across_threads) {
     EXPECT_EQ(a.drift_mean, b.drift_mean);
     m.seed = 100;
     EXPECT_NE(monte_carlo(paper21(), 0.0, tm21, m, 1).miss_percentiles, a.miss_percentiles);
+}
+
+TEST(error_budget, monte_carlo_progress_counts_every_block_and_changes_nothing) {
+    // more samples than two progress blocks, not a multiple of one: the callback sees each
+    // block's end in order and the total last, and the result is the one without it
+    ErrorModel m;
+    m.throw_time_sigma = 0.5;
+    m.velocity_covariance = 1e-8 * Mat3::Identity();
+    m.samples = 2 * monte_carlo_progress_block + 4099;
+    m.seed = 7;
+    std::vector<std::uint64_t> seen;
+    const MonteCarloResult a = monte_carlo(paper21(), 0.0, tm21, m, 2, [&](std::uint64_t done, std::uint64_t total) {
+        EXPECT_EQ(total, m.samples);
+        seen.push_back(done);
+    });
+    const std::vector<std::uint64_t> expected{monte_carlo_progress_block, 2 * monte_carlo_progress_block, m.samples};
+    EXPECT_EQ(seen, expected);
+    const MonteCarloResult b = monte_carlo(paper21(), 0.0, tm21, m, 1);
+    EXPECT_EQ(a.captured, b.captured);
+    EXPECT_EQ(a.miss_percentiles, b.miss_percentiles);
+    EXPECT_EQ(a.drift_percentiles, b.drift_percentiles);
+    EXPECT_EQ(a.drift_mean, b.drift_mean);
 }
 
 TEST(error_budget, refuses_bad_plans) {

@@ -244,7 +244,7 @@ PlannedThrow plan_throw(const ExchangeProblem& p, std::string_view plan, double 
 }
 
 MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
-                             const ErrorModel& model, unsigned threads) {
+                             const ErrorModel& model, unsigned threads, const MonteCarloProgress& progress) {
     const ExchangeResult ex = exchange(p, t_e, t_m);
     if (!ex.ok())
         throw std::invalid_argument("monte_carlo: the planned throw is singular");
@@ -293,17 +293,23 @@ MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
             drift[i] = 6.0 * pi * (c1t - c1c);
         }
     };
+    // block by block, so that a progress callback runs between them; each sample depends on
+    // its index alone, so the blocks and the threads change no result
     const unsigned nt = std::max(1u, std::min(threads, max_threads));
-    if (nt == 1 || n < min_parallel_samples) {
-        run(0, n);
-    } else {
-        std::vector<std::thread> pool;
-        const std::uint64_t chunk = (n + nt - 1) / nt;
-        for (unsigned t = 0; t < nt; ++t) {
-            const std::uint64_t lo = t * chunk, hi = std::min(n, lo + chunk);
-            if (lo < hi) pool.emplace_back(run, lo, hi);
+    for (std::uint64_t b0 = 0; b0 < n; b0 += monte_carlo_progress_block) {
+        const std::uint64_t b1 = std::min(n, b0 + monte_carlo_progress_block), bn = b1 - b0;
+        if (nt == 1 || bn < min_parallel_samples) {
+            run(b0, b1);
+        } else {
+            std::vector<std::thread> pool;
+            const std::uint64_t chunk = (bn + nt - 1) / nt;
+            for (unsigned t = 0; t < nt; ++t) {
+                const std::uint64_t lo = b0 + t * chunk, hi = std::min(b1, lo + chunk);
+                if (lo < hi) pool.emplace_back(run, lo, hi);
+            }
+            for (auto& th : pool) th.join();
         }
-        for (auto& th : pool) th.join();
+        if (progress) progress(b1, n);
     }
 
     MonteCarloResult r;

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -125,8 +126,15 @@ struct PlannedThrow {
 /// The warning for a Monte Carlo without an error source.
 [[nodiscard]] Warning no_error_source_warning(std::uint64_t samples);
 
-/// Monte Carlo over the error model; deterministic for a seed, whatever the thread count.
+/// A long Monte Carlo's progress: called from the calling thread after each block of
+/// monte_carlo_progress_block samples with the samples done and the total. It sees no result.
+using MonteCarloProgress = std::function<void(std::uint64_t done, std::uint64_t total)>;
+inline constexpr std::uint64_t monte_carlo_progress_block = std::uint64_t{1} << 20;
+
+/// Monte Carlo over the error model; deterministic for a seed, whatever the thread count (and
+/// with or without progress).
 [[nodiscard]] MonteCarloResult monte_carlo(const ExchangeProblem& p, double t_e, double t_m,
-                                           const ErrorModel& model, unsigned threads = 1);
+                                           const ErrorModel& model, unsigned threads = 1,
+                                           const MonteCarloProgress& progress = {});
 
 } // namespace massx

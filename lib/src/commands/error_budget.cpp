@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <limits>
 
 namespace massx {
@@ -54,7 +55,18 @@ Outcome run_error_budget(const ErrorBudgetOptions& o, const Scenario& sc_in) {
     ErrorBudget b = error_budget(sc.problem, t.t_e, t.t_m, sc.errors.capture_radius);
     out.warnings = exchange_warnings(sc, ex);
     if (sc.has_errors || o.samples) {
-        b.monte_carlo = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, o.threads);
+        MonteCarloProgress progress;
+        if (o.common.progress) // at a terminal, once a run has taken half a second
+            progress = [start = std::chrono::steady_clock::now(),
+                        last = std::chrono::steady_clock::time_point{}](std::uint64_t done, std::uint64_t total) mutable {
+                const auto now = std::chrono::steady_clock::now();
+                if (now - start < std::chrono::milliseconds(500) || (done < total && now - last < std::chrono::milliseconds(200)))
+                    return;
+                last = now;
+                fmt::print(stderr, "\rmassx error-budget: Monte Carlo, {} of {} samples   ", done, total);
+                if (done == total) fmt::print(stderr, "\n");
+            };
+        b.monte_carlo = monte_carlo(sc.problem, t.t_e, t.t_m, sc.errors, o.threads, progress);
         if (!has_error_source(sc.errors)) out.warnings.push_back(no_error_source_warning(sc.errors.samples));
     }
     const ErrorBudgetReport rep = error_budget_report(sc, std::move(b), source, out.warnings);

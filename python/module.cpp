@@ -467,7 +467,7 @@ PYBIND11_MODULE(massx, m) {
 One satellite throws a payload that another catches (Clohessy-Wiltshire relative motion;
 Shestakov & Ivanov, KIAM preprint 69, 2014). Units are SI (m, m/s, s, kg, rad); times are
 absolute (s, the scenario's epoch included); vectors are in the scenario's frame ("paper",
-"rsw" or "lvlh", README "Frames") unless a function says otherwise; the constants C1..C6 are
+"rsw" or "lvlh", docs/cli.md "Frames") unless a function says otherwise; the constants C1..C6 are
 always those of eq. (4) in the paper's frame.
 
 Each subcommand function returns what `massx SUBCOMMAND SCENARIO --json` prints, parsed
@@ -494,7 +494,7 @@ class NoAnswer(Exception):
 )",
              m.attr("__dict__"));
 
-    py::class_<PyScenario>(m, "Scenario", R"(A validated scenario (README "Scenario files").
+    py::class_<PyScenario>(m, "Scenario", R"(A validated scenario (docs/cli.md "Scenario files").
 
 Immutable: change its dict and read it again, Scenario.from_dict(d).)")
         .def_static("load", &scenario_load, py::arg("path"),
@@ -676,7 +676,7 @@ trajectory as for exchange (thrower, catcher, payload, relative).)");
           py::arg("resume") = false, py::arg("out") = none,
           R"(massx sweep: a grid of scenarios through one subcommand, one row per point.
 
-grid: a grid file name or a dict (README "sweep"; a relative "base" is then relative to the
+grid: a grid file name or a dict (docs/cli.md "sweep"; a relative "base" is then relative to the
 current directory). jobs: threads (default all cores; the rows do not depend on it); shard:
 (I, N), the I-th of N contiguous blocks; resume and out as --resume and --out. Returns the
 rows in index order: dicts (JSONL grids) or the CSV lines (str). Releases the GIL.)");
@@ -695,7 +695,7 @@ an array of shape tau.shape + (6,), Phi(tau) @ state.)");
 propagate samples them: an array of shape t.shape + (6,) (m, m/s) in the scenario's frame.)");
     m.def("drift_stop_dvx", &drift_stop_dvx, py::arg("scenario"), py::arg("payload_mass") = none,
           R"(The closed-form along-track ejection velocity that stops the drift, m/s:
-dvx* = omega M_t M_c (C1_t - C1_c) / (m (M_t + M_c + m)), whatever t_e and t_m (README
+dvx* = omega M_t M_c (C1_t - C1_c) / (m (M_t + M_c + m)), whatever t_e and t_m (docs/cli.md
 "Model"). With payload_mass (kg, any shape), one value per mass: an array of that shape.)");
     m.def("throw_dv", &throw_dv, py::arg("scenario"), py::arg("t_e"), py::arg("t_m"), py::kw_only(),
           py::arg("status") = false,

@@ -124,7 +124,7 @@ def series(rows, body, t_max=None, t_min=None):
 
 
 # Each frame's columns x, y, z as directions: (column, sign) of along-track, cross-track (along
-# the orbit normal) and radial (away from Earth); README "Frames".
+# the orbit normal) and radial (away from Earth); docs/cli.md "Frames".
 DIRECTIONS = {"paper": {"along": (0, 1), "cross": (1, 1), "radial": (2, 1)},
               "rsw": {"along": (1, 1), "cross": (2, 1), "radial": (0, 1)},
               "qsw": {"along": (1, 1), "cross": (2, 1), "radial": (0, 1)},
@@ -369,7 +369,7 @@ RESULT_UNITS = {"t_e": ("throw time t_e", "s"), "t_m": ("catch time t_m", "s"), 
                 "timing_max_error_linear": ("timing error bound", "s")}
 
 
-# The scenario frames' axes x, y, z by direction (README "Frames").
+# The scenario frames' axes x, y, z by direction (docs/cli.md "Frames").
 FRAME_AXES = {"paper": ("along-track", "orbit normal", "radial"),
               "rsw": ("radial", "along-track", "orbit normal"),
               "qsw": ("radial", "along-track", "orbit normal"),

@@ -247,7 +247,7 @@ def test_sweep_is_the_clis(grid, tmp_path):
 # ---- vectorised against scalar, and against an independent route -----------------------------
 
 def frames_of(config):
-    """The scenario in each of the three frames (vectors rotated by hand: README "Frames")."""
+    """The scenario in each of the three frames (vectors rotated by hand: docs/cli.md "Frames")."""
     with open(config) as f:
         d = json.load(f)
     assert d.get("frame", "paper") == "paper"

@@ -128,7 +128,7 @@ struct Command {
     std::unique_ptr<CommandArgs> (*setup)(CLI::App& app, unsigned threads_default) = nullptr;
     /// Answers the options `setup` returned (or Python filled and checked) on a scenario.
     Outcome (*run)(const CommandArgs& o, const Scenario* sc) = nullptr;
-    /// The results columns of a sweep row (README "sweep"); empty: not offered by the sweep.
+    /// The results columns of a sweep row (docs/cli.md "sweep"); empty: not offered by the sweep.
     std::span<const SweepColumn> columns;
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-/// The two kinds of failure massx reports (README "Exit codes"):
+/// The two kinds of failure massx reports (docs/cli.md "Exit codes"):
 ///   - InputError: bad input from the user — a scenario field, a file, a command-line value.
 ///     Its message names the field or option and the value. Exit code 2.
 ///   - anything else that escapes (std::logic_error, std::runtime_error, a std::invalid_argument

@@ -166,7 +166,7 @@ void declare(CLI::App& app, unsigned threads_default, bool all, Invocation& chos
 const char* const description =
     "massx: satellite formation flying control by mass exchange.\n"
     "One satellite throws a payload that another catches; both get an impulse.\n"
-    "Scenarios are JSON files (see README.md). Units: SI (m, m/s, s, kg, rad); keys ending in\n"
+    "Scenarios are JSON files (see docs/cli.md). Units: SI (m, m/s, s, kg, rad); keys ending in\n"
     "_deg are degrees; orbit.altitude is m above R_E = 6378136.3 m.\n"
     "Exit codes: 0 ok, 1 no answer (e.g. no root in the window), 2 bad input or "
     "usage, 3 internal error.";

@@ -30,7 +30,7 @@ void read_shard(const std::string& v, SweepCommandOptions& s) {
 
 void declare_sweep(CLI::App& app, SweepCommandOptions& s, unsigned threads_default) {
     auto* sw = add_command(app, "sweep", "Run a grid of scenarios through one subcommand, one row per point");
-    sw->add_option("grid", s.grid, "Grid file (JSON): base scenario, command, axes (see README)")->required();
+    sw->add_option("grid", s.grid, "Grid file (JSON): base scenario, command, axes (see docs/cli.md)")->required();
     s.jobs = threads_default;
     sw->add_option("--jobs", s.jobs, "Threads (default: all cores); the rows do not depend on it")
         ->transform(integral_number())
@@ -67,7 +67,7 @@ Outcome run_sweep_command(const SweepCommandOptions& o) {
     out.log = fmt::format("massx sweep: {} points in this shard, {} already done, {} ok, {} no solution, "
                           "{} errors, {:g} s\n",
                           s.points, s.skipped, s.ok, s.no_solution, s.error, s.seconds);
-    // every point of this run failed: nothing was answered (exit 1), see README
+    // every point of this run failed: nothing was answered (exit 1), see docs/cli.md
     const std::size_t ran = s.ok + s.no_solution + s.error;
     out.answered = !(ran > 0 && s.ok == 0);
     return out;

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/QR>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -373,68 +375,369 @@ class Keeper {
 
 } // namespace
 
+namespace {
+
+/// The truth state where an exchange of a campaign starts: both satellites, who holds the
+/// payload, and when (the epoch, or the previous catch).
+struct TruthLeg {
+    std::array<Inertial, 2> x{Inertial::Zero(), Inertial::Zero()};
+    int holder = 0;
+    double t = 0.0;
+};
+
+/// One exchange of a campaign flown in truth from `from`: thrown at t_e by the holder, caught at
+/// t_m by the other, the throw retargeted from dv0 to hit (retarget_revs > 0: t_m moved to stop
+/// the drift over so many revolutions), the drift over drift_revs measured after the catch (0:
+/// none). The leg after the catch goes to `next` when the retargeting converges.
+TruthCampaignStep fly_truth_step(const TruthModel& m, const ExchangeProblem& p, const TruthLeg& from,
+                                 const CampaignStep& st, double t_e, double t_m, const Vec3& dv0, int retarget_revs,
+                                 int drift_revs, TruthLeg& next) {
+    const ReferenceOrbit& ref = m.reference;
+    const int h = from.holder, c = 1 - h;
+    const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
+    const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
+    ExchangeProblem q;
+    q.omega = ref.omega();
+    q.epoch = from.t;
+    q.thrower = {mass[hi], inertial_to_cw(ref, from.t, from.x[hi])};
+    q.catcher = {mass[ci], inertial_to_cw(ref, from.t, from.x[ci])};
+    q.payload_mass = p.payload_mass;
+    TruthModel mm = m;
+    if (m.drag && h == 1) std::swap(mm.drag->thrower, mm.drag->catcher);
+    TruthCampaignStep s;
+    s.from = h;
+    s.to = c;
+    s.dv_cw = st.result.thrown.dv;
+    s.t_e_cw = st.result.t_e;
+    s.t_m_cw = st.result.t_m;
+    s.retarget = retarget(mm, q, t_e, t_m, dv0, retarget_revs);
+    if (!s.retarget.ok()) return s;
+    const Retarget& rt = s.retarget;
+    s.t_e = rt.t_e;
+    s.t_m = rt.t_m;
+    s.dv = rt.dv;
+    s.dv_inertial = to_inertial(ref, rt.t_e, rt.dv);
+    const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, drift_revs);
+    next.x[hi] = fl.thrower_after;
+    next.x[ci] = fl.catcher_after;
+    next.holder = c;
+    next.t = rt.t_m;
+    s.drift_per_rev = fl.drift_per_rev;
+    s.relative_after = relative_state(next.x[0], next.x[1]);
+    s.after = constants_from_state(s.relative_after, 0.0, q.omega);
+    const Shape sh = shape(s.after);
+    s.A = sh.A;
+    s.B = sh.B;
+    return s;
+}
+
+/// The target's conditions in truth (TruthReach): A (or C2, C3 when the target's A is 0), B (or
+/// C5, C6), the drift.
+std::vector<TruthReachCondition> reach_conditions(const ReshapeTarget& t, const Constants& c, double drift) {
+    std::vector<TruthReachCondition> out;
+    const Shape sh = shape(c);
+    if (t.A > 0.0) out.push_back({"A", sh.A - t.A, truth_reach_size_tol});
+    else out.insert(out.end(), {{"C2", c[1], truth_reach_size_tol}, {"C3", c[2], truth_reach_size_tol}});
+    if (t.B > 0.0) out.push_back({"B", sh.B - t.B, truth_reach_size_tol});
+    else out.insert(out.end(), {{"C5", c[4], truth_reach_size_tol}, {"C6", c[5], truth_reach_size_tol}});
+    out.push_back({"drift", drift, retarget_drift_tol});
+    return out;
+}
+
+/// The largest |value| / tolerance.
+double worst_scaled(const std::vector<TruthReachCondition>& cs) {
+    double w = 0.0;
+    for (const TruthReachCondition& c : cs) w = std::max(w, std::abs(c.value) / c.tolerance);
+    return w;
+}
+
+/// Solves the last event times of a campaign flown in truth (out, its legs `starts`) so that it
+/// ends at the goal's target (keep.hpp's fly_campaign_in_truth); fills out.reach and, when the
+/// target is not reached, out.ok and out.reason.
+class TruthReacher {
+  public:
+    TruthReacher(const TruthModel& m, const ExchangeProblem& p, const CampaignFlight& f, int drift_revs,
+                 const TruthReshapeGoal& g, const std::vector<TruthLeg>& starts, TruthCampaign& out)
+        : m_(m), p_(p), f_(f), revs_(drift_revs), g_(g), starts_(starts), out_(out), n_(out.steps.size()),
+          T_(period(m.reference.omega())) {
+        for (const TruthCampaignStep& s : out.steps) times_.insert(times_.end(), {s.t_e, s.t_m});
+        const std::size_t nc = reach_conditions(g.target, Constants::Zero(), 0.0).size();
+        for (std::size_t k = 0; k < std::min(nc, 2 * n_); ++k) free_.push_back(2 * n_ - 1 - k);
+        first_ = free_.back() / 2;
+        for (auto it = free_.rbegin(); it != free_.rend(); ++it)
+            out_.reach.moved.push_back(fmt::format("{} {}", *it % 2 == 0 ? "t_e" : "t_m", *it / 2 + 1));
+    }
+
+    void run() {
+        TruthReach& r = out_.reach;
+        r.tried = true;
+        Eval cur = eval(times_, false);
+        if (!cur.ok) return fail("the retargeted sequence cannot be flown again: " + cur.why);
+        std::vector<double> tt = times_;
+        const auto np = static_cast<Eigen::Index>(free_.size());
+        const auto nc = static_cast<Eigen::Index>(cur.conditions.size());
+        std::string stop;
+        while (worst_scaled(cur.conditions) > truth_reach_aim && r.steps < truth_reach_max_steps) {
+            // the Jacobian of the scaled conditions in the free times, forward differences
+            Eigen::MatrixXd J(nc, np);
+            const Eigen::VectorXd r0 = scaled(cur);
+            for (Eigen::Index j = 0; j < np; ++j) {
+                std::optional<Eval> e;
+                double h = 1e-4 * T_;
+                for (double sign : {1.0, -1.0}) {
+                    std::vector<double> t1 = tt;
+                    t1[free_[static_cast<std::size_t>(j)]] += sign * h;
+                    if (blocking(tt, t1).first < 1.0) continue;
+                    e = eval(t1, false);
+                    if (e->ok) {
+                        h *= sign;
+                        break;
+                    }
+                }
+                if (!e || !e->ok) {
+                    stop = fmt::format("the truth flight fails when {} moves by {:.3f} s{}", name(j), h,
+                                       e ? ": " + e->why : " (both ways leave a limit)");
+                    break;
+                }
+                J.col(j) = (scaled(*e) - r0) / h;
+            }
+            if (!stop.empty()) break;
+            Eigen::VectorXd d = J.completeOrthogonalDecomposition().solve(-r0);
+            if (!d.allFinite()) {
+                stop = "the Jacobian is singular";
+                break;
+            }
+            // at most a twentieth of a period per time, and within the limits
+            d *= std::min(1.0, 0.05 * T_ / d.cwiseAbs().maxCoeff());
+            std::vector<double> t1 = tt;
+            for (Eigen::Index j = 0; j < np; ++j) t1[free_[static_cast<std::size_t>(j)]] += d[j];
+            const auto [alpha, limit] = blocking(tt, t1);
+            ++r.steps;
+            r.blocked = alpha < 1.0 ? limit : "";
+            bool moved = false;
+            for (double a = alpha; a > alpha / 100.0 && a > 0.0; a /= 2.0) {
+                std::vector<double> ta = tt;
+                for (Eigen::Index j = 0; j < np; ++j) ta[free_[static_cast<std::size_t>(j)]] += a * d[j];
+                Eval e = eval(ta, false);
+                if (e.ok && scaled(e).norm() < r0.norm()) {
+                    tt = ta;
+                    cur = std::move(e);
+                    moved = true;
+                    break;
+                }
+            }
+            if (!moved) {
+                stop = alpha > 0.0 ? "no step along the Gauss–Newton direction reduces the residual" : "";
+                break;
+            }
+        }
+        // the point reached, flown with every drift measured, into the report
+        Eval fin = eval(tt, true);
+        if (!fin.ok) return fail("the solution cannot be flown again: " + fin.why);
+        for (std::size_t k = first_; k < n_; ++k) out_.steps[k] = fin.steps[k - first_];
+        out_.final = fin.end.x;
+        out_.holder = fin.end.holder;
+        out_.total_dv = 0.0;
+        for (const TruthCampaignStep& s : out_.steps) out_.total_dv += s.dv.norm();
+        r.conditions = fin.conditions;
+        if (worst_scaled(fin.conditions) > 1.0) {
+            const TruthReachCondition* w = &fin.conditions.front();
+            for (const TruthReachCondition& c : fin.conditions)
+                if (std::abs(c.value) / c.tolerance > std::abs(w->value) / w->tolerance) w = &c;
+            std::string moved;
+            for (const std::string& s : r.moved) moved += (moved.empty() ? "" : ", ") + s;
+            std::string why = !r.blocked.empty() ? fmt::format("; the step is stopped by {}", r.blocked)
+                              : !stop.empty()    ? "; " + stop
+                                                 : "";
+            return fail(fmt::format("the target cannot be reached in truth by moving {}: after {} step{}, {} is off by "
+                                    "{:.4g} {} (tolerance {:g}){}",
+                                    moved, r.steps, r.steps == 1 ? "" : "s", w->name, w->value,
+                                    w->name == "drift" ? "m/rev" : "m", w->tolerance, why));
+        }
+        verify();
+    }
+
+  private:
+    struct Eval {
+        bool ok = false;
+        std::string why;
+        std::vector<TruthCampaignStep> steps; ///< exchanges first_..n−1
+        TruthLeg end;
+        std::vector<TruthReachCondition> conditions;
+    };
+
+    [[nodiscard]] std::string name(Eigen::Index j) const {
+        return out_.reach.moved[free_.size() - 1 - static_cast<std::size_t>(j)];
+    }
+
+    [[nodiscard]] static Eigen::VectorXd scaled(const Eval& e) {
+        Eigen::VectorXd v(static_cast<Eigen::Index>(e.conditions.size()));
+        for (std::size_t i = 0; i < e.conditions.size(); ++i)
+            v[static_cast<Eigen::Index>(i)] = e.conditions[i].value / e.conditions[i].tolerance;
+        return v;
+    }
+
+    /// The moved exchanges flown at the times tt, from the truth states before the first of
+    /// them, each retargeted to hit (from the sequence's δv); the drift after each catch with
+    /// `every_drift`, else after the last only.
+    [[nodiscard]] Eval eval(const std::vector<double>& tt, bool every_drift) {
+        ++out_.reach.flights;
+        Eval e;
+        TruthLeg leg = starts_[first_];
+        for (std::size_t k = first_; k < n_; ++k) {
+            const bool last = k + 1 == n_;
+            TruthLeg next;
+            TruthCampaignStep s;
+            try {
+                s = fly_truth_step(m_, p_, leg, f_.steps[k], tt[2 * k], tt[2 * k + 1], out_.steps[k].dv, 0,
+                                   last || every_drift ? revs_ : 0, next);
+            } catch (const std::exception& x) { // a candidate that takes a body out of the model
+                e.why = fmt::format("exchange {}: {}", k + 1, x.what());
+                return e;
+            }
+            if (!s.retarget.ok()) {
+                e.why = fmt::format("exchange {}: {}", k + 1, s.retarget.reason);
+                return e;
+            }
+            e.steps.push_back(s);
+            leg = next;
+        }
+        e.end = leg;
+        e.conditions = reach_conditions(g_.target, e.steps.back().after, e.steps.back().drift_per_rev);
+        e.ok = true;
+        return e;
+    }
+
+    /// The limits on the event times tt, each as a slack that is ≥ 0 when met, with its name.
+    [[nodiscard]] std::vector<std::pair<double, std::string>> slacks(const std::vector<double>& tt) const {
+        const CampaignLimits& l = g_.limits;
+        std::vector<std::pair<double, std::string>> s;
+        for (std::size_t k = 0; k < n_; ++k) {
+            const double te = tt[2 * k], tm = tt[2 * k + 1];
+            if (k == 0) s.emplace_back(te - p_.epoch, fmt::format("the epoch (t_e 1 >= {} s)", p_.epoch));
+            else
+                s.emplace_back(te - tt[2 * k - 1] - l.min_gap,
+                               fmt::format("min_gap = {} s (t_e {} - t_m {})", l.min_gap, k + 1, k));
+            s.emplace_back(tm - te - l.flight_lo, fmt::format("the flight window (t_m {} - t_e {} >= {} s)", k + 1,
+                                                              k + 1, l.flight_lo));
+            s.emplace_back(l.flight_hi - (tm - te), fmt::format("the flight window (t_m {} - t_e {} <= {} s)", k + 1,
+                                                                k + 1, l.flight_hi));
+            s.emplace_back(p_.epoch + l.horizon - tm,
+                           fmt::format("the horizon (t_m {} <= {} s)", k + 1, p_.epoch + l.horizon));
+        }
+        return s;
+    }
+
+    /// How far (0..1) the times may go from t0 towards t1 within the limits (a limit already
+    /// broken at t0 may not get worse), and the first limit that stops them.
+    [[nodiscard]] std::pair<double, std::string> blocking(const std::vector<double>& t0,
+                                                          const std::vector<double>& t1) const {
+        const auto s0 = slacks(t0), s1 = slacks(t1);
+        double alpha = 1.0;
+        std::string which;
+        for (std::size_t i = 0; i < s0.size(); ++i) {
+            const double lo = std::min(s0[i].first, 0.0);
+            if (s1[i].first >= lo) continue;
+            const double a = std::max(0.0, (s0[i].first - lo) / (s0[i].first - s1[i].first));
+            if (a < alpha) alpha = a, which = s0[i].second;
+        }
+        return {alpha, which};
+    }
+
+    /// The sequence flown again from the epoch as one flight, its end measured.
+    void verify() {
+        TruthReach& r = out_.reach;
+        std::vector<FlightEvent> ev;
+        for (const TruthCampaignStep& s : out_.steps) {
+            ev.push_back(throw_event(static_cast<std::size_t>(s.from), plan_payload, s.t_e, s.dv_inertial));
+            ev.push_back(catch_event(plan_payload, static_cast<std::size_t>(s.to), s.t_m));
+        }
+        std::vector<FlightBody> b = plan_bodies(m_, p_);
+        const double t_end = out_.steps.back().t_m;
+        const FlightResult fr = fly(m_, b, ev, p_.epoch, t_end);
+        for (std::size_t k = 0; k < b.size(); ++k) {
+            b[k].state = fr.end.x[k];
+            b[k].aboard = fr.end.aboard[k];
+        }
+        const TruthCampaignStep& last = out_.steps.back();
+        const Shape sh = shape(constants_from_state(relative_state(fr.end.x[0], fr.end.x[1]), 0.0, m_.reference.omega()));
+        r.check_A = sh.A;
+        r.check_B = sh.B;
+        r.check_drift_per_rev = truth_drift(m_, b, static_cast<std::size_t>(last.from),
+                                            static_cast<std::size_t>(last.to), t_end, revs_)
+                                    .drift_per_rev;
+        const std::vector<TruthReachCondition> again =
+            reach_conditions(g_.target, constants_from_state(relative_state(fr.end.x[0], fr.end.x[1]), 0.0,
+                                                             m_.reference.omega()),
+                             r.check_drift_per_rev);
+        if (worst_scaled(again) > 1.0)
+            return fail(fmt::format("the solution flown again from the epoch as one flight ends at A = {:.4f} m, B = "
+                                    "{:.4f} m, drift {:.3e} m/rev: beyond the tolerances ({} m, {} m/rev)",
+                                    r.check_A, r.check_B, r.check_drift_per_rev, truth_reach_size_tol,
+                                    retarget_drift_tol));
+        r.verified = true;
+        r.reached = true;
+    }
+
+    void fail(const std::string& why) {
+        out_.ok = false;
+        out_.reason = why;
+    }
+
+    const TruthModel& m_;
+    const ExchangeProblem& p_;
+    const CampaignFlight& f_;
+    int revs_;
+    const TruthReshapeGoal& g_;
+    const std::vector<TruthLeg>& starts_;
+    TruthCampaign& out_;
+    std::size_t n_;
+    double T_;
+    std::vector<double> times_;      ///< t_e 1, t_m 1, t_e 2, ... as retargeted
+    std::vector<std::size_t> free_;  ///< indices into times_ that move, the last first
+    std::size_t first_ = 0;          ///< the first exchange they move
+};
+
+} // namespace
+
 TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& p, const CampaignFlight& f,
-                                    int drift_revs) {
+                                    int drift_revs, const std::optional<TruthReshapeGoal>& goal) {
     if (drift_revs < 1 || drift_revs > max_truth_revs)
         throw std::invalid_argument(fmt::format("drift_revs: must be in [1, {}], got {}", max_truth_revs, drift_revs));
     if (!f.ok) throw std::invalid_argument("fly_campaign_in_truth: the CW campaign was not flown: " + f.reason);
     validate(p);
     const ReferenceOrbit& ref = m.reference;
     TruthCampaign out;
-    std::array<Inertial, 2> x{cw_to_inertial(ref, p.epoch, p.thrower.state), cw_to_inertial(ref, p.epoch, p.catcher.state)};
-    const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
-    int holder = 0;
-    double t = p.epoch;
+    TruthLeg leg{{cw_to_inertial(ref, p.epoch, p.thrower.state), cw_to_inertial(ref, p.epoch, p.catcher.state)}, 0,
+                 p.epoch};
+    std::vector<TruthLeg> starts;
     for (std::size_t i = 0; i < f.steps.size(); ++i) {
         const CampaignStep& st = f.steps[i];
-        const int h = holder, c = 1 - h;
-        const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
-        if (st.from != h)
+        if (st.from != leg.holder)
             throw std::invalid_argument("fly_campaign_in_truth: exchange thrown by a satellite without the payload");
-        ExchangeProblem q;
-        q.omega = ref.omega();
-        q.epoch = t;
-        q.thrower = {mass[hi], inertial_to_cw(ref, t, x[hi])};
-        q.catcher = {mass[ci], inertial_to_cw(ref, t, x[ci])};
-        q.payload_mass = p.payload_mass;
-        TruthModel mm = m;
-        if (m.drag && h == 1) std::swap(mm.drag->thrower, mm.drag->catcher);
         const bool last = i + 1 == f.steps.size();
         const ExchangeResult& e = st.result;
-        TruthCampaignStep s;
-        s.from = h;
-        s.to = c;
-        s.dv_cw = e.thrown.dv;
-        s.t_m_cw = e.t_m;
+        starts.push_back(leg);
+        TruthLeg next;
         // revs 0: the hit only (the drift of an intermediate orbit is the plan's to keep)
-        s.retarget = retarget(mm, q, e.t_e, e.t_m, e.thrown.dv, last ? drift_revs : 0);
+        const TruthCampaignStep s =
+            fly_truth_step(m, p, leg, st, e.t_e, e.t_m, e.thrown.dv, last ? drift_revs : 0, drift_revs, next);
         if (!s.retarget.ok()) {
             out.ok = false;
             out.reason = fmt::format("exchange {} (t_e = {:.3f} s) cannot be retargeted in truth: {}", i + 1, e.t_e,
                                      s.retarget.reason);
             break;
         }
-        const Retarget& rt = s.retarget;
-        s.t_e = rt.t_e;
-        s.t_m = rt.t_m;
-        s.dv = rt.dv;
-        s.dv_inertial = to_inertial(ref, rt.t_e, rt.dv);
-        const TruthFlight fl = fly_plan(mm, q, rt.t_e, rt.t_m, rt.dv, drift_revs);
-        x[hi] = fl.thrower_after;
-        x[ci] = fl.catcher_after;
-        s.drift_per_rev = fl.drift_per_rev;
-        s.relative_after = relative_state(x[0], x[1]);
-        s.after = constants_from_state(s.relative_after, 0.0, q.omega);
-        const Shape sh = shape(s.after);
-        s.A = sh.A;
-        s.B = sh.B;
-        out.total_dv += rt.dv.norm();
+        out.total_dv += s.dv.norm();
         out.steps.push_back(s);
-        holder = c;
-        t = rt.t_m;
+        leg = next;
     }
-    out.final = x;
-    out.holder = holder;
+    out.final = leg.x;
+    out.holder = leg.holder;
+    if (goal && out.ok && !out.steps.empty()) {
+        TruthReacher reach(m, p, f, drift_revs, *goal, starts, out);
+        reach.run();
+    }
     return out;
 }
 

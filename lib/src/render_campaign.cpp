@@ -38,10 +38,28 @@ json truth_sequence_json(const Scenario& sc, const TruthCampaign& tc) {
                        {"flight_time", x.t_m - x.t_e}, {"dv", vec(from_paper(x.dv, sc.frame))},
                        {"dv_norm", x.dv.norm()}, {"dv_inertial", vec(x.dv_inertial)},
                        {"miss_norm", x.retarget.miss_norm}, {"retarget_iterations", x.retarget.iterations},
-                       {"cw", {{"t_m", x.t_m_cw}, {"dv", vec(from_paper(x.dv_cw, sc.frame))},
+                       {"cw", {{"t_e", x.t_e_cw}, {"t_m", x.t_m_cw}, {"dv", vec(from_paper(x.dv_cw, sc.frame))},
                                {"dv_norm", x.dv_cw.norm()}}},
                        {"after", {{"C", consts(x.after)}, {"A", x.A}, {"B", x.B}, {"drift_per_rev", x.drift_per_rev}}}});
     return seq;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s;
+}
+
+json reach_json(const TruthReach& r) {
+    json conditions = json::array();
+    for (const TruthReachCondition& c : r.conditions)
+        conditions.push_back({{"name", c.name}, {"value", c.value}, {"tolerance", c.tolerance}});
+    json j{{"reached", r.reached}, {"moved", r.moved}, {"conditions", conditions}, {"steps", r.steps},
+           {"flights", r.flights}};
+    if (!r.blocked.empty()) j["blocked_by"] = r.blocked;
+    if (r.verified)
+        j["flown_again"] = {{"A", r.check_A}, {"B", r.check_B}, {"drift_per_rev", r.check_drift_per_rev}};
+    return j;
 }
 
 /// The limits and the target a candidate breaks, with by how much.
@@ -114,6 +132,7 @@ json reshape_json(const Scenario& sc, const ReshapeReport& rep) {
         j["truth_model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"drag", m.drag.has_value()}, {"rtol", m.rtol},
                             {"drift_revs", cs.drift_revs}, {"ok", tc.ok}};
         if (!tc.ok) j["truth_model"]["reason"] = tc.reason;
+        if (tc.reach.tried) j["truth_model"]["reach"] = reach_json(tc.reach);
         if (!tc.steps.empty()) {
             const TruthCampaignStep& last = tc.steps.back();
             j["final"] = {{"C", consts(last.after)}, {"A", last.A}, {"B", last.B},
@@ -135,22 +154,34 @@ json reshape_json(const Scenario& sc, const ReshapeReport& rep) {
 }
 
 std::string truth_campaign_text(const CampaignSpec& cs, const TruthModel& m, const TruthCampaign& tc) {
-    std::string text = fmt::format("  in truth ({}), each throw retargeted to hit, the last to stop the "
-                                   "truth drift over {} revolutions:\n",
-                                   gravity_words(m), cs.drift_revs);
+    const TruthReach& r = tc.reach;
+    std::string text =
+        r.tried ? fmt::format("  in truth ({}), each throw retargeted to hit, then {} solved so that the orbit after "
+                              "the last catch is the target (A, B to {} m, the drift over {} revolutions to {} m/rev):\n",
+                              gravity_words(m), joined(r.moved), truth_reach_size_tol, cs.drift_revs, retarget_drift_tol)
+                : fmt::format("  in truth ({}), each throw retargeted to hit, the last to stop the "
+                              "truth drift over {} revolutions:\n",
+                              gravity_words(m), cs.drift_revs);
     for (std::size_t i = 0; i < tc.steps.size(); ++i) {
         const TruthCampaignStep& x = tc.steps[i];
         text += fmt::format(
-            "  {:>2} {:<18} t_e {:.3f} s, t_m {:.3f} s ({:+.3f} s), |dv| {:.6f} m/s ({:+.2e}), miss {:.1e} m, "
-            "after: A = {:.3f} m, B = {:.3f} m, drift = {:.3e} m/rev\n",
-            i + 1, fmt::format("{} -> {}", satellite(x.from), satellite(x.to)), x.t_e, x.t_m, x.t_m - x.t_m_cw,
-            x.dv.norm(), x.dv.norm() - x.dv_cw.norm(), x.retarget.miss_norm, x.A, x.B, x.drift_per_rev);
+            "  {:>2} {:<18} t_e {:.3f} s ({:+.3f} s), t_m {:.3f} s ({:+.3f} s), |dv| {:.6f} m/s ({:+.2e}), miss "
+            "{:.1e} m, after: A = {:.3f} m, B = {:.3f} m, drift = {:.3e} m/rev\n",
+            i + 1, fmt::format("{} -> {}", satellite(x.from), satellite(x.to)), x.t_e, x.t_e - x.t_e_cw, x.t_m,
+            x.t_m - x.t_m_cw, x.dv.norm(), x.dv.norm() - x.dv_cw.norm(), x.retarget.miss_norm, x.A, x.B,
+            x.drift_per_rev);
     }
-    text += tc.ok ? fmt::format("  in truth: total throw speed {:.6f} m/s; final A = {:.3f} m, B = {:.3f} "
-                                "m (target {} m, {} m), drift {:.3e} m/rev\n",
-                                tc.total_dv, tc.steps.back().A, tc.steps.back().B, cs.target.A, cs.target.B,
-                                tc.steps.back().drift_per_rev)
-                  : "  in truth: FAILED: " + tc.reason + "\n";
+    if (tc.ok && !tc.steps.empty())
+        text += fmt::format("  in truth: total throw speed {:.6f} m/s; final A = {:.4f} m, B = {:.4f} "
+                            "m (target {} m, {} m), drift {:.3e} m/rev\n",
+                            tc.total_dv, tc.steps.back().A, tc.steps.back().B, cs.target.A, cs.target.B,
+                            tc.steps.back().drift_per_rev);
+    else if (!tc.ok)
+        text += "  in truth: FAILED: " + tc.reason + "\n";
+    if (r.verified)
+        text += fmt::format("  in truth: target reached in {} Gauss-Newton step{} ({} truth flights); flown again "
+                            "from the epoch as one flight: A = {:.4f} m, B = {:.4f} m, drift {:.3e} m/rev\n",
+                            r.steps, r.steps == 1 ? "" : "s", r.flights, r.check_A, r.check_B, r.check_drift_per_rev);
     return text;
 }
 

@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -160,11 +161,11 @@ using KeepProgress = std::function<void(double, std::size_t)>;
 /// One exchange of a CW campaign flown again in the truth model.
 struct TruthCampaignStep {
     int from = 0, to = 1;
-    double t_e = 0.0, t_m = 0.0;     ///< as flown (only the last catch is moved, to stop the drift)
+    double t_e = 0.0, t_m = 0.0;     ///< as flown (the plan's, but for the times the reach solve moves)
     Vec3 dv = Vec3::Zero();          ///< retargeted, the model's reference axes at t_e (paper frame)
     Vec3 dv_cw = Vec3::Zero();       ///< the CW plan's
     Vec3 dv_inertial = Vec3::Zero(); ///< retargeted, inertial
-    double t_m_cw = 0.0;             ///< the CW plan's catch
+    double t_e_cw = 0.0, t_m_cw = 0.0; ///< the CW plan's throw and catch
     Retarget retarget;               ///< its status, miss and iterations
     State relative_after = State::Zero(); ///< satellite 0 about 1 in 1's frame just after the catch
     Constants after = Constants::Zero();  ///< CW constants of relative_after (rate: the reference's)
@@ -172,22 +173,77 @@ struct TruthCampaignStep {
     double drift_per_rev = 0.0;      ///< truth, over drift_revs after this catch, m/rev
 };
 
+/// Tolerance on A and B of a reshape flown in truth (issue 25), m.
+inline constexpr double truth_reach_size_tol = 0.01;
+/// The reach solve aims at this fraction of the tolerances (A, B and retarget_drift_tol) and
+/// accepts anything within them.
+inline constexpr double truth_reach_aim = 0.1;
+/// Gauss–Newton steps of the reach solve, at most.
+inline constexpr int truth_reach_max_steps = 12;
+
+/// What the truth flight of a reshape is asked to end at, and within which limits its times move.
+struct TruthReshapeGoal {
+    ReshapeTarget target;  ///< A, B (the phases, when given, are not solved for in truth)
+    CampaignLimits limits; ///< the gap, the flight window and the horizon bound every moved time
+};
+
+/// One condition of the target in truth: its value after the last catch and its tolerance.
+struct TruthReachCondition {
+    std::string name; ///< "A", "B" ("C2", "C3" for A = 0, "C5", "C6" for B = 0) or "drift"
+    double value = 0.0;     ///< A − target (m), the constant itself (m) or the drift (m/rev)
+    double tolerance = 0.0; ///< truth_reach_size_tol, or retarget_drift_tol
+};
+
+/// How the last exchanges of a reshape flown in truth were solved to end at the target.
+///
+/// "Ends at the target in truth" means: the relative orbit just after the last catch (satellite 0
+/// about 1 in 1's frame, its CW constants at the reference's rate: TruthCampaignStep::A and B)
+/// has |A − A_target| and |B − B_target| within truth_reach_size_tol, and the truth drift over
+/// drift_revs revolutions after that catch (truth.hpp's fit) is within retarget_drift_tol.
+struct TruthReach {
+    bool tried = false;    ///< a goal was given and the sequence was flown
+    bool reached = false;  ///< every condition within tolerance, in the solve and flown again
+    std::vector<std::string> moved; ///< the times the solve moves, e.g. "t_m 1", "t_e 2", "t_m 2"
+    std::vector<TruthReachCondition> conditions; ///< at the solution (or the closest point)
+    int steps = 0;         ///< Gauss–Newton steps taken
+    int flights = 0;       ///< truth evaluations of the moved exchanges (each: hits and drift)
+    std::string blocked;   ///< a limit that stopped the last step ("" when none)
+    /// The solution flown again from the epoch as one flight (every throw and catch as events,
+    /// the drift over drift_revs after the last catch): its A, B (m) and drift (m/rev).
+    bool verified = false;
+    double check_A = 0.0, check_B = 0.0, check_drift_per_rev = 0.0;
+};
+
 struct TruthCampaign {
-    bool ok = true;     ///< every exchange retargeted
+    bool ok = true;     ///< every exchange retargeted (and, with a goal, the target reached)
     std::string reason; ///< else why, and the steps stop before the exchange that failed
     std::vector<TruthCampaignStep> steps;
     std::array<Inertial, 2> final{Inertial::Zero(), Inertial::Zero()}; ///< just after the last catch
     int holder = 0;
     double total_dv = 0.0; ///< Σ|δv_i| as flown, m/s
+    TruthReach reach;      ///< with a goal
 };
 
 /// Flies a CW campaign (fly_campaign's, from the problem p in m's reference frame) in the truth
 /// model, exchange by exchange from the truth states at the previous catch: each throw
 /// retargeted (truth.hpp's retarget) so that it hits; the last one also so that the truth drift
 /// over drift_revs revolutions after it is zero (its t_m moves; the earlier t_m are the plan's).
+/// With a goal, the sequence so retargeted is then made to end at the goal's target in truth
+/// (TruthReach): as many of the last event times as the target has conditions (t_m n, t_e n,
+/// t_m n−1, ... for n exchanges: three for A, B and the drift) are solved by Gauss–Newton
+/// (forward-difference Jacobian, steps of 1e-4 period; a least-squares step when fewer times
+/// than conditions, a minimum-norm one otherwise) with the truth flight as the function: every
+/// candidate re-flies the moved exchanges from the truth states before the first of them, each
+/// throw retargeted to hit, then measures A, B after the last catch and the drift after it. A
+/// step is cut to stay within the goal's gap, flight window and horizon (the speed limit is
+/// check_truth_limits'); it is halved until it reduces the largest scaled residual's norm. The
+/// solution is flown again from the epoch as one flight and must meet the tolerances there too;
+/// else ok is false and the reason names the condition that is not met and by how much (and the
+/// limit that blocks, when one does), the steps being the closest point found.
 /// The satellites' roles, masses and drag follow the payload as in keep().
 [[nodiscard]] TruthCampaign fly_campaign_in_truth(const TruthModel& m, const ExchangeProblem& p,
-                                                  const CampaignFlight& f, int drift_revs);
+                                                  const CampaignFlight& f, int drift_revs,
+                                                  const std::optional<TruthReshapeGoal>& goal = std::nullopt);
 
 /// An exchange to fly again: who throws, when, and the throw velocity in inertial axes.
 struct TruthEvent {

@@ -152,7 +152,9 @@ Outcome run_campaign(const CampaignOptions& o, const Scenario& sc) {
     // then the truth one, the CW plan under "cw"
     if (cs.model == CampaignModel::truth && r.found) {
         const TruthModel& m = rep.model.emplace(truth_model(sc));
-        TruthCampaign& tc = rep.truth.emplace(fly_campaign_in_truth(m, sc.problem, f, cs.drift_revs));
+        // the sequence retargeted, then its last times solved so that it ends at the target in truth
+        TruthCampaign& tc =
+            rep.truth.emplace(fly_campaign_in_truth(m, sc.problem, f, cs.drift_revs, TruthReshapeGoal{cs.target, cs.limits}));
         check_truth_limits(tc, sc.problem, cs.limits);
         if (!o.common.oem.empty() && tc.ok) {
             std::vector<TruthEvent> ev;

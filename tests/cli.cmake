@@ -117,11 +117,18 @@ massx_cli(campaign.unreachable 1 "goal NOT met: no sequence of at most 2 exchang
 massx_cli(campaign.unreachable_json 1 "\"met\": false,.*\"reason\": \"no sequence.*\"violations\": \\[.*\"constraint\""
           campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_unreachable.json --json)
 massx_cli(campaign.no_block 2 "/campaign: required by campaign" campaign ${CFG}/paper-3.json)
-# a reshape flown in truth: the CW sequence retargeted exchange by exchange
-massx_cli(campaign.reshape_truth 0 "in truth .two-body \\+ J2 gravity., each throw retargeted.*2 catcher -> thrower t_e 3428.275 s, t_m 4355.5.*in truth: total throw speed 1.50.*final A = 101.3.*B = 98.1"
+# a reshape flown in truth: the CW sequence retargeted exchange by exchange, then its last three
+# times solved so that it ends at the target in truth (issue 25: it ended at A = 101.3, B = 98.1)
+massx_cli(campaign.reshape_truth 0 "in truth .two-body \\+ J2 gravity., each throw retargeted to hit, then t_m 1, t_e 2, t_m 2 solved.*2 catcher -> thrower t_e 3440.8[0-9]* s \\(\\+12.5[0-9]* s\\), t_m 4368.2.*in truth: total throw speed 1.48.*final A = 100.00[0-9]* m, B = (100.00|99.99)[0-9]* m \\(target 100 m, 100 m\\), drift -?[0-9.]*e-0[4-9] m/rev.*target reached in [0-9]+ Gauss-Newton steps? \\([0-9]+ truth flights\\); flown again from the epoch as one flight: A = 100.00"
           campaign ${CFG}/campaign-reshape-iss.json)
-massx_cli(campaign.reshape_truth_json 0 "\"sequence\": \\[.*\"miss_norm\".*\"cw\": {.*\"truth_model\": {.*\"ok\": true"
+massx_cli(campaign.reshape_truth_json 0 "\"sequence\": \\[.*\"miss_norm\".*\"cw\": {[^\"]*\"t_e\": 3428.27.*\"truth_model\": {.*\"ok\": true,.*\"reach\": {[^\"]*\"reached\": true,[^\"]*\"moved\": \\[[^\"]*\"t_m 1\",[^\"]*\"t_e 2\",[^\"]*\"t_m 2\"[^\"]*\\],.*\"name\": \"A\",.*\"tolerance\": 0.01.*\"name\": \"drift\",.*\"tolerance\": 0.001.*\"flown_again\": {[^\"]*\"A\": (100.00|99.99)"
           campaign ${CFG}/campaign-reshape-iss.json --json)
+# flights of at least 927.6 s: the CW sequence exists, the truth one that ends at the target is
+# shorter, so the reach is stopped by the window, and says by how much it misses (exit 1)
+massx_cli(campaign.reshape_truth_blocked 1 "in truth: FAILED: the target cannot be reached in truth by moving t_m 1, t_e 2, t_m 2: after [0-9]+ steps?, (A|B|drift) is off by -?[0-9.e-]+ (m|m/rev) \\(tolerance 0.0[01]*\\); the step is stopped by the flight window \\(t_m 2 - t_e 2 >= 927.6 s\\)"
+          campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_truth_reach_blocked.json)
+massx_cli(campaign.reshape_truth_blocked_json 1 "\"ok\": false,.*\"reason\": \"the target cannot be reached in truth.*\"reach\": {[^\"]*\"reached\": false,.*\"blocked_by\": \"the flight window \\(t_m 2 - t_e 2 >= 927.6 s\\)\""
+          campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_truth_reach_blocked.json --json)
 massx_cli(campaign.reshape_truth_breaks_a_limit 1 "exchange 2 retargeted in truth breaks a limit: its throw speed 1.279.* exceeds max_throw_speed = 1.276"
           campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_truth_speed_limit.json)
 # the goal keep: the bundled 30 days, its JSON and trajectory, a box that cannot be held

@@ -208,6 +208,23 @@ Vec3 sample_at(const KeepResult& r, double when) {
     return Vec3::Zero();
 }
 
+/// The drift after a catch at t0, fitted by the test: a + b τ + two harmonics of the period T, on
+/// every fifth of the replay's 200 samples a revolution (the 40 of the definition, truth.hpp), over
+/// revs revolutions; −b, m/rev.
+double fitted_drift(const std::vector<std::pair<double, double>>& along, double t0, double T, int revs) {
+    std::vector<std::pair<double, double>> every5;
+    for (std::size_t k = 0; k < along.size(); k += 5) every5.push_back(along[k]);
+    EXPECT_EQ(every5.size(), static_cast<std::size_t>(40 * revs + 1));
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(every5.size()), 6);
+    Eigen::VectorXd a(X.rows());
+    for (Eigen::Index k = 0; k < X.rows(); ++k) {
+        const double tau = every5[static_cast<std::size_t>(k)].first - t0, w = 2 * pi / T;
+        X.row(k) << 1, tau / T, std::cos(w * tau), std::sin(w * tau), std::cos(2 * w * tau), std::sin(2 * w * tau);
+        a[k] = every5[static_cast<std::size_t>(k)].second;
+    }
+    return -X.colPivHouseholderQr().solve(a)[1];
+}
+
 Scenario bundled() { return load_scenario(std::string(MASSX_SOURCE_DIR) + "/configs/campaign-keep.json"); }
 
 } // namespace
@@ -265,19 +282,7 @@ TEST(keep, each_exchange_replayed_on_its_own_to_a_micrometre) {
         std::vector<std::pair<double, double>> along;
         const ReplayResult rp =
             replay(sc, m, ev, x.t_m + revs * T, nullptr, &x.states_planned, x.planned_at, x.from, &along, T);
-        // the drift after the catch, fitted by the test: a + b τ + two harmonics of the period, on
-        // every fifth of the replay's 200 samples a revolution (the 40 of the definition, truth.hpp)
-        std::vector<std::pair<double, double>> every5;
-        for (std::size_t k = 0; k < along.size(); k += 5) every5.push_back(along[k]);
-        ASSERT_EQ(every5.size(), static_cast<std::size_t>(40 * revs + 1));
-        Eigen::MatrixXd X(static_cast<Eigen::Index>(every5.size()), 6);
-        Eigen::VectorXd a(X.rows());
-        for (Eigen::Index k = 0; k < X.rows(); ++k) {
-            const double tau = every5[static_cast<std::size_t>(k)].first - x.t_m, w = 2 * pi / T;
-            X.row(k) << 1, tau / T, std::cos(w * tau), std::sin(w * tau), std::cos(2 * w * tau), std::sin(2 * w * tau);
-            a[k] = every5[static_cast<std::size_t>(k)].second;
-        }
-        const double drift = -X.colPivHouseholderQr().solve(a)[1];
+        const double drift = fitted_drift(along, x.t_m, T, revs);
         worst_drift = std::max(worst_drift, std::abs(drift));
         // the reported drift is of the thrower about the catcher of the exchange; the test's of
         // satellite 0 about satellite 1: the sign flips when satellite 0 catches
@@ -443,6 +448,47 @@ TEST(keep, a_reshape_flown_in_truth_replays_to_a_micrometre) {
               << (rp.after_catch[0].head<3>() - tc.steps[0].relative_after.head<3>()).norm() << ", "
               << (rp.after_catch[1].head<3>() - tc.steps[1].relative_after.head<3>()).norm() << " m; final A "
               << tc.steps.back().A << " m, B " << tc.steps.back().B << " m\n";
+}
+
+TEST(keep, a_reshape_in_truth_ends_at_its_target_by_the_tests_own_integration) {
+    // issue 25: configs/campaign-reshape-iss.json through the campaign command, the throws of its
+    // JSON report flown again from the epoch by the test's own integration; just after the last
+    // catch, A and B from the test's relative state by eq. (5) written out here, and the drift
+    // over drift_revs revolutions after it by the test's own fit: the target A = B = 100 m to
+    // 1 cm, no drift to 1e-3 m/rev (the CW sequence retargeted in truth ended 1.4 and 1.9 m off)
+    const std::string path = std::string(MASSX_SOURCE_DIR) + "/configs/campaign-reshape-iss.json";
+    const Scenario sc = load_scenario(path);
+    CampaignOptions o;
+    o.common.scenario = path;
+    o.common.json = true;
+    const Outcome out = run_campaign(o, sc);
+    ASSERT_TRUE(out.answered) << out.reason;
+    std::vector<Event> ev;
+    for (const auto& x : out.json.at("sequence")) {
+        const auto& d = x.at("dv_inertial");
+        ev.push_back({x.at("from") == "thrower" ? 0 : 1, x.at("t_e").get<double>(), x.at("t_m").get<double>(),
+                      Vec3(d[0].get<double>(), d[1].get<double>(), d[2].get<double>()), {}, {}, false});
+    }
+    ASSERT_EQ(ev.size(), 2u);
+    const TruthModel m = truth_model(sc);
+    const int revs = sc.campaign->drift_revs;
+    const double T = 2 * pi * std::sqrt(std::pow(m.reference.radius, 3) / MU), w = 2 * pi / T;
+    std::vector<std::pair<double, double>> along;
+    const ReplayResult rp = replay(sc, m, ev, ev.back().t_m + revs * T, nullptr, nullptr, 0.0, 0, &along);
+    EXPECT_LT(rp.worst_miss, retarget_miss_tol) << "every reported throw hits in the test's flight";
+    // along-track, cross-track, radial: z = 2 C1 + A sin(φ + θ), y = B sin(ψ + θ) (eqs. (5)-(7))
+    const State& s = rp.after_catch.back();
+    const double A = std::hypot(s[5] / w, 2 * s[3] / w + 3 * s[2]), B = std::hypot(s[1], s[4] / w);
+    const double drift = fitted_drift(along, ev.back().t_m, T, revs);
+    EXPECT_NEAR(A, sc.campaign->target.A, 0.01);
+    EXPECT_NEAR(B, sc.campaign->target.B, 0.01);
+    EXPECT_LT(std::abs(drift), 1e-3);
+    // and the report says what the test measured
+    EXPECT_NEAR(out.json.at("final").at("A").get<double>(), A, 1e-5);
+    EXPECT_NEAR(out.json.at("final").at("B").get<double>(), B, 1e-5);
+    std::cout << "reshape in truth, the test's own flight: A - target = " << A - sc.campaign->target.A
+              << " m, B - target = " << B - sc.campaign->target.B << " m, drift " << drift
+              << " m/rev, miss " << rp.worst_miss << " m\n";
 }
 
 TEST(keep, closest_keeps_the_size_that_min_dv_erodes) {

@@ -171,6 +171,11 @@ std::string truth_campaign_text(const CampaignSpec& cs, const TruthModel& m, con
             x.t_m - x.t_m_cw, x.dv.norm(), x.dv.norm() - x.dv_cw.norm(), x.retarget.miss_norm, x.A, x.B,
             x.drift_per_rev);
     }
+    // the reach first: a limit that check_truth_limits finds broken after it is the last word
+    if (r.verified)
+        text += fmt::format("  in truth: target reached in {} Gauss-Newton step{} ({} truth flights); flown again "
+                            "from the epoch as one flight: A = {:.4f} m, B = {:.4f} m, drift {:.3e} m/rev\n",
+                            r.steps, r.steps == 1 ? "" : "s", r.flights, r.check_A, r.check_B, r.check_drift_per_rev);
     if (tc.ok && !tc.steps.empty())
         text += fmt::format("  in truth: total throw speed {:.6f} m/s; final A = {:.4f} m, B = {:.4f} "
                             "m (target {} m, {} m), drift {:.3e} m/rev\n",
@@ -178,10 +183,6 @@ std::string truth_campaign_text(const CampaignSpec& cs, const TruthModel& m, con
                             tc.steps.back().drift_per_rev);
     else if (!tc.ok)
         text += "  in truth: FAILED: " + tc.reason + "\n";
-    if (r.verified)
-        text += fmt::format("  in truth: target reached in {} Gauss-Newton step{} ({} truth flights); flown again "
-                            "from the epoch as one flight: A = {:.4f} m, B = {:.4f} m, drift {:.3e} m/rev\n",
-                            r.steps, r.steps == 1 ? "" : "s", r.flights, r.check_A, r.check_B, r.check_drift_per_rev);
     return text;
 }
 

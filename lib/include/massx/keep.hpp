@@ -161,7 +161,8 @@ using KeepProgress = std::function<void(double, std::size_t)>;
 /// One exchange of a CW campaign flown again in the truth model.
 struct TruthCampaignStep {
     int from = 0, to = 1;
-    double t_e = 0.0, t_m = 0.0;     ///< as flown (the plan's, but for the times the reach solve moves)
+    double t_e = 0.0, t_m = 0.0;     ///< as flown: the plan's, but for the last catch (moved to stop the
+                                     ///< drift) and, with a goal, the times TruthReach::moved
     Vec3 dv = Vec3::Zero();          ///< retargeted, the model's reference axes at t_e (paper frame)
     Vec3 dv_cw = Vec3::Zero();       ///< the CW plan's
     Vec3 dv_inertial = Vec3::Zero(); ///< retargeted, inertial
@@ -236,7 +237,7 @@ struct TruthCampaign {
 /// candidate re-flies the moved exchanges from the truth states before the first of them, each
 /// throw retargeted to hit, then measures A, B after the last catch and the drift after it. A
 /// step is cut to stay within the goal's gap, flight window and horizon (the speed limit is
-/// check_truth_limits'); it is halved until it reduces the largest scaled residual's norm. The
+/// check_truth_limits'); it is halved until it reduces the norm of the scaled residuals. The
 /// solution is flown again from the epoch as one flight and must meet the tolerances there too;
 /// else ok is false and the reason names the condition that is not met and by how much (and the
 /// limit that blocks, when one does), the steps being the closest point found.

@@ -448,3 +448,63 @@ TEST(truth, drag_decays_a_circular_orbit_at_the_textbook_rate) {
     // no drag without a ballistic coefficient
     EXPECT_EQ(fly(m, {x0}, 0.0, T, {0.0})[0], fly(model(false), {x0}, 0.0, T)[0]);
 }
+
+namespace {
+/// −slope per revolution of a least-squares constant + line + two harmonics over the samples
+/// in [t0, t1] (the test's own fit: the drift a window measures, that of its middle when the
+/// drift changes linearly).
+double window_drift(const std::vector<double>& t, const std::vector<double>& y, double t0, double t1, double T) {
+    std::vector<std::array<double, 6>> rows;
+    std::vector<double> ys;
+    for (std::size_t k = 0; k < t.size(); ++k)
+        if (t[k] >= t0 - 1e-9 && t[k] <= t1 + 1e-9) {
+            const double tau = (t[k] - t0) / T, u = 2 * pi * tau;
+            rows.push_back({1.0, tau, std::cos(u), std::sin(u), std::cos(2 * u), std::sin(2 * u)});
+            ys.push_back(y[k]);
+        }
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), 6);
+    Eigen::VectorXd v(static_cast<Eigen::Index>(rows.size()));
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        for (int c = 0; c < 6; ++c) X(static_cast<Eigen::Index>(k), c) = rows[k][static_cast<std::size_t>(c)];
+        v[static_cast<Eigen::Index>(k)] = ys[k];
+    }
+    return -(X.transpose() * X).ldlt().solve(X.transpose() * v)[1];
+}
+} // namespace
+
+TEST(truth, drift_rate_is_a_parabola_exactly_and_the_drift_change_of_a_real_flight) {
+    // a synthetic separation a + b τ + c τ² + harmonics: the rate is −2c per revolution exactly
+    const double T = 5600.0;
+    std::vector<double> t, y;
+    for (int k = 0; k <= 400; ++k) {
+        const double tau = k / 40.0, u = 2 * pi * tau;
+        t.push_back(100.0 + tau * T);
+        y.push_back(3.0 - 1.5 * tau + 0.02 * tau * tau + 40 * std::cos(u) - 7 * std::sin(u) + 2 * std::sin(2 * u));
+    }
+    EXPECT_NEAR(drift_rate_per_day(t, y, 100.0, T), -0.04 * 86400.0 / T, 1e-9);
+    EXPECT_THROW((void)drift_rate_per_day({1, 2, 3}, {1, 2, 3}, 0.0, T), std::invalid_argument);
+    // the retargeted 2.1 plan, with and without drag: the rate fitted over 10 revolutions
+    // against the change of the drift between revolutions 0-10 and 30-40 of a 40-revolution
+    // flight (middles 30 T apart), each window's drift by the test's own fit
+    for (const bool drag : {false, true}) {
+        TruthModel m = model(true);
+        if (drag) {
+            DragModel d;
+            d.thrower = d.catcher = {2.2, 0.04};
+            d.payload = {2.2, 0.01};
+            m.drag = d;
+        }
+        ExchangeProblem p = test::paper21();
+        p.omega = m.reference.omega();
+        const Retarget rt = retarget(m, p, 0.0, 8070.0, exchange(p, 0.0, 8070.0).thrown.dv, 10);
+        ASSERT_TRUE(rt.ok()) << rt.reason;
+        const double Tm = period(m.reference.omega());
+        const TruthFlight f = fly_plan(m, p, rt.t_e, rt.t_m, rt.dv, 10), g = fly_plan(m, p, rt.t_e, rt.t_m, rt.dv, 40);
+        const double d1 = window_drift(g.sample_t, g.sample_along, rt.t_m, rt.t_m + 10 * Tm, Tm);
+        const double d2 = window_drift(g.sample_t, g.sample_along, rt.t_m + 30 * Tm, rt.t_m + 40 * Tm, Tm);
+        const double finite = (d2 - d1) / (30 * Tm) * 86400.0;
+        EXPECT_NEAR(f.drift_rate_per_day, finite, 0.05 * std::abs(finite) + 0.02)
+            << (drag ? "drag" : "J2") << ": " << f.drift_rate_per_day << " vs " << finite;
+        if (drag) EXPECT_LT(f.drift_rate_per_day, -1.0); // the payload's drag: a real change
+    }
+}

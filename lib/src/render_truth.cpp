@@ -81,7 +81,7 @@ json truth_json(const Scenario& sc, const TruthReport& r) {
     j["truth"] = {{"miss", vec(from_paper(f.miss, sc.frame))}, {"miss_norm", f.miss_norm},
                   {"captured", f.captured}, {"capture_radius", r.capture_radius},
                   {"payload", f.captured ? "caught" : "lost"}, {"drift_per_rev", f.drift_per_rev},
-                  {"drift_of", drift_of}, {"A", f.A}, {"B", f.B},
+                  {"drift_rate_per_day", f.drift_rate_per_day}, {"drift_of", drift_of}, {"A", f.A}, {"B", f.B},
                   {"min_distance", {{"t", closest.t}, {"distance", closest.distance}}}};
     if (r.retarget) {
         const Retarget& rt = *r.retarget;
@@ -92,6 +92,7 @@ json truth_json(const Scenario& sc, const TruthReport& r) {
                          {"dv_change_norm", change.norm()}, {"t_m_change", rt.t_m - t.t_m},
                          {"miss_norm", rt.miss_norm}, {"drift_per_rev", rt.drift_per_rev},
                          {"iterations", rt.iterations}, {"drift_iterations", rt.drift_iterations}};
+        if (r.retargeted) j["retarget"]["drift_rate_per_day"] = r.retargeted->drift_rate_per_day;
         if (!rt.ok()) j["retarget"]["reason"] = rt.reason;
     }
     j["flight"] = flight_json(sc, m, r.retargeted ? "retargeted" : "plan", r.flown, r.written());
@@ -122,6 +123,8 @@ std::string truth_text(const Scenario& sc, const TruthReport& r) {
     if (!f.captured)
         text += "  the payload is lost: it flies on by itself; the truth drift is that of thrower and catcher "
                 "without it\n";
+    if (m.drag)
+        text += fmt::format("  with drag the truth drift changes by {:+.3e} m/rev per day\n", f.drift_rate_per_day);
     text += safety_text(sc, r.safety);
     const Approach closest = *f.closest;
     text += fmt::format("    in truth: closest thrower-catcher {:.3f} m at t = {:.3f} s (the same horizon, the "
@@ -135,6 +138,10 @@ std::string truth_text(const Scenario& sc, const TruthReport& r) {
                             "(change {:.3e} m/s), miss {:.2e} m, drift {:.2e} m/rev, {} flights\n",
                             to_string(rt.status), rt.t_m, rt.t_m - t.t_m, dv[0], dv[1], dv[2], change.norm(), rt.miss_norm,
                             rt.drift_per_rev, rt.iterations);
+        if (m.drag && r.retargeted)
+            text += fmt::format("  with drag that drift then changes by {:+.3e} m/rev per day: it is stopped at the "
+                                "catch, not for good\n",
+                                r.retargeted->drift_rate_per_day);
     }
     if (r.files && r.retargeted) text += "  --trajectory and --oem: the retargeted flight\n";
     return text;

@@ -76,13 +76,31 @@ void check_revs(int revs, int lo) {
 
 } // namespace
 
+double drift_rate_per_day(const std::vector<double>& t, const std::vector<double>& along, double t0, double T) {
+    if (t.size() != along.size() || t.size() < 10 || !(T > 0.0))
+        throw std::invalid_argument(fmt::format("drift_rate_per_day: needs at least 10 samples (got {} and {}) and a "
+                                                "positive period (got {})", t.size(), along.size(), T));
+    const auto ns = static_cast<Eigen::Index>(t.size());
+    Eigen::MatrixXd X(ns, 9);
+    Eigen::VectorXd yv(ns);
+    for (Eigen::Index k = 0; k < ns; ++k) {
+        const double tau = (t[static_cast<std::size_t>(k)] - t0) / T, u = 2.0 * pi * tau;
+        X.row(k) << 1.0, tau, tau * tau, std::cos(u), std::sin(u), std::cos(2.0 * u), std::sin(2.0 * u),
+            tau * std::cos(u), tau * std::sin(u);
+        yv[k] = along[static_cast<std::size_t>(k)];
+    }
+    const Eigen::VectorXd c = X.colPivHouseholderQr().solve(yv);
+    return -2.0 * c[2] * 86400.0 / T;
+}
+
 TruthDrift truth_drift(const TruthModel& m, const std::vector<FlightBody>& bodies, std::size_t a, std::size_t b,
                        double t0, int revs) {
     check_revs(revs, 1);
     const double T = period(m.reference.omega());
     AlongTrackRecorder along(a, b, drift_times(t0, T, revs));
     (void)fly(m, bodies, {}, t0, along.times().back(), {&along});
-    return {fit_drift(along.times(), along.along(), t0, T), along.times(), along.along()};
+    return {fit_drift(along.times(), along.along(), t0, T), drift_rate_per_day(along.times(), along.along(), t0, T),
+            along.times(), along.along()};
 }
 
 TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, const TruthPlan& plan,
@@ -149,6 +167,7 @@ TruthFlight fly_plan(const TruthModel& m, const ExchangeProblem& p, const TruthP
         f.sample_t = along->times();
         f.sample_along = along->along();
         f.drift_per_rev = fit_drift(f.sample_t, f.sample_along, plan.t_m, T);
+        f.drift_rate_per_day = drift_rate_per_day(f.sample_t, f.sample_along, plan.t_m, T);
     }
     if (closest) f.closest = Approach{closest->t(), closest->distance()};
     if (trajectory) f.trajectory = trajectory->rows();

@@ -75,6 +75,7 @@ struct TruthFlight {
     EventRecord throw_event, catch_event; ///< every body's state before and after each
     Mat3 miss_from_dv = Mat3::Zero(); ///< ∂miss/∂δv (inertial), s, when asked for
     double drift_per_rev = 0.0; ///< after the catch, m per revolution (0 when revs = 0)
+    double drift_rate_per_day = 0.0; ///< how fast that drift changes (drift_rate_per_day()), m/rev per day
     double A = 0.0, B = 0.0;    ///< the relative orbit's CW size in the catcher's frame at t_m
     std::vector<double> sample_t, sample_along; ///< the drift samples, s and m
     std::optional<Approach> closest; ///< thrower–catcher, with TruthOutputs::safety_revs
@@ -89,10 +90,22 @@ struct TruthFlight {
 /// [1, max_truth_revs].
 struct TruthDrift {
     double drift_per_rev = 0.0;
+    double drift_rate_per_day = 0.0; ///< drift_rate_per_day() of the samples, m/rev per day
     std::vector<double> sample_t, sample_along;
 };
 [[nodiscard]] TruthDrift truth_drift(const TruthModel& m, const std::vector<FlightBody>& bodies, std::size_t a,
                                      std::size_t b, double t0, int revs);
+
+/// How fast the drift changes (with drag it grows), m/rev per day: the along-track samples
+/// (t, along) from t0 fitted with a constant, a line, a parabola c₂ τ² (τ = (t − t0)/T in
+/// revolutions), the first two harmonics of the period T and the first harmonic growing
+/// linearly (τ cos, τ sin: J2 turns the relative ellipse, which fixed harmonics would leave as
+/// a spurious parabola, 4.35 m/rev per day over 10 revolutions of the 2.1 plan without drag,
+/// falling as 1/revs²); the drift −(c₁ + 2 c₂ τ) per revolution changes by −2 c₂ per
+/// revolution, −2 c₂ · 86400/T per day. The same sign as drift_per_rev. Throws
+/// std::invalid_argument with fewer than 10 samples or T not positive.
+[[nodiscard]] double drift_rate_per_day(const std::vector<double>& t, const std::vector<double>& along, double t0,
+                                        double T);
 
 /// Flies the plan once (flight.hpp: its three bodies through its throw and its catch, from the
 /// problem's epoch) with what `want` asks for. After a missed catch the drift and the closest

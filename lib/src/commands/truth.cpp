@@ -179,6 +179,7 @@ Outcome run_truth(const TruthOptions& o, const Scenario& sc) {
             // the corrected plan flown once more: what the files and the flight block show
             rep.flown = {r.t_e, r.t_m, r.dv, R};
             TruthOutputs w;
+            w.revs = revs; // its drift's rate of change (with drag the drift comes back)
             if (rep.files) with_files(w, r.t_m);
             rep.retargeted = fly_plan(m, sc.problem, rep.flown, w);
         }

@@ -10,21 +10,38 @@
 
 namespace massx {
 
-double KeepBox::excess(const Vec3& rho, const char** axis) const {
+double KeepBox::excess(const Vec3& rho, const char** axis, const char** face) const {
     double worst = 0.0;
     const char* which = "";
-    auto check = [&](const BoxAxis& a, double v, const char* name) {
-        const double e = std::max(a.lo - v, v - a.hi);
-        if (e > worst) {
-            worst = e;
-            which = name;
-        }
+    const char* side = "";
+    auto check = [&](const BoxAxis& a, double v, const char* name, const char* lo_face, const char* hi_face) {
+        if (a.lo - v > worst) worst = a.lo - v, which = name, side = lo_face;
+        if (v - a.hi > worst) worst = v - a.hi, which = name, side = hi_face;
     };
-    check(along_track, rho[0], "along_track");
-    check(cross_track, rho[1], "cross_track");
-    check(radial, rho[2], "radial");
+    check(along_track, rho[0], "along_track", "-along_track", "+along_track");
+    check(cross_track, rho[1], "cross_track", "-cross_track", "+cross_track");
+    check(radial, rho[2], "radial", "-radial", "+radial");
     if (axis) *axis = which;
+    if (face) *face = side;
     return worst;
+}
+
+double KeepBox::face_at(const std::string& face) const {
+    for (const auto& [a, name] : {std::pair{&along_track, "along_track"}, std::pair{&cross_track, "cross_track"},
+                                  std::pair{&radial, "radial"}}) {
+        if (face == std::string("+") + name) return a->hi;
+        if (face == std::string("-") + name) return a->lo;
+    }
+    throw std::invalid_argument("KeepBox::face_at: no face \"" + face + "\"");
+}
+
+std::string_view to_string(KeepVerdict v) {
+    switch (v) {
+    case KeepVerdict::held: return "held";
+    case KeepVerdict::violated: return "violated";
+    case KeepVerdict::stopped: return "stopped";
+    }
+    return "held";
 }
 
 void validate(const KeepOptions& o) {
@@ -80,6 +97,22 @@ struct Node {
     Vec3 rho = Vec3::Zero();
 };
 
+/// The truth drift's rate of change, m/rev per day: the along-track separation of d (from t0,
+/// period T) fitted with a constant, a line, a parabola c₂ τ² and two harmonics (τ in
+/// revolutions); the drift −(c₁ + 2 c₂ τ) per revolution changes by −2 c₂ per revolution.
+double drift_rate_per_day(const TruthDrift& d, double t0, double T) {
+    const auto n = static_cast<Eigen::Index>(d.sample_t.size());
+    Eigen::MatrixXd X(n, 7);
+    Eigen::VectorXd y(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+        const double tau = (d.sample_t[static_cast<std::size_t>(k)] - t0) / T, u = 2.0 * pi * tau;
+        X.row(k) << 1.0, tau, tau * tau, std::cos(u), std::sin(u), std::cos(2.0 * u), std::sin(2.0 * u);
+        y[k] = d.sample_along[static_cast<std::size_t>(k)];
+    }
+    const Eigen::VectorXd c = X.colPivHouseholderQr().solve(y);
+    return -2.0 * c[2] * 86400.0 / T;
+}
+
 class Keeper {
   public:
     Keeper(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o)
@@ -101,22 +134,47 @@ class Keeper {
                                                     rho0[0], rho0[1], rho0[2], axis));
         double t = p_.epoch, last_catch = -std::numeric_limits<double>::infinity();
         r.samples.push_back({t, rho0});
+        const KeepShapeSample s0 = shape_sample(t, s);
+        r.shapes.push_back(s0);
+        r.nominal = o_.nominal ? *o_.nominal : ShapeTarget{s0.A, s0.B};
+        nominal_ = r.nominal;
         std::vector<Node> ahead; // the nodes after t, flown without an exchange
-        while (t < end_) {
+        bool stop = false;
+        while (t < end_ && !stop) {
             const double horizon = std::min(end_, t + keep_lookahead_revs * T_);
             if (ahead.empty()) coast(s, t, horizon, ahead);
             else if (ahead.back().t < horizon) coast(ahead.back().s, ahead.back().t, horizon, ahead);
             const auto exit = std::find_if(ahead.begin(), ahead.end(),
                                            [&](const Node& k) { return o_.box.excess(k.rho) > 0.0; });
-            if (exit != ahead.end() && plan(r, s, t, exit->t, last_catch, ahead)) {
+            Planned planned = Planned::nothing;
+            if (exit != ahead.end()) planned = plan(r, s, t, exit->t, last_catch, ahead);
+            if (planned == Planned::flown) {
+                for (KeepPlanFailure& f : r.failures) f.recovered = true;
                 last_catch = t = r.exchanges.back().t_m;
+                r.shapes.push_back(shape_sample(t, s));
             } else {
-                // nothing to do (or nothing possible): one revolution on
+                // nothing to do (or nothing possible): one revolution on; but when no exchange could
+                // be planned and the exit comes within it, or no more may be made, the keep stops
+                // here with the revolutions flown ahead
                 const auto k = std::min<std::size_t>(keep_samples_per_rev, ahead.size());
-                for (std::size_t i = 0; i < k; ++i) r.samples.push_back({ahead[i].t, ahead[i].rho});
-                s = ahead[k - 1].s;
-                t = ahead[k - 1].t;
-                ahead.erase(ahead.begin(), ahead.begin() + static_cast<std::ptrdiff_t>(k));
+                const bool unplanned = planned == Planned::failed && exit->t <= ahead[k - 1].t;
+                stop = planned == Planned::stop || unplanned;
+                const std::size_t n = stop ? ahead.size() : k;
+                for (std::size_t i = 0; i < n; ++i) {
+                    r.samples.push_back({ahead[i].t, ahead[i].rho});
+                    if ((i + 1) % keep_samples_per_rev == 0 || i + 1 == n) r.shapes.push_back(shape_sample(ahead[i].t, ahead[i].s));
+                }
+                if (stop) {
+                    const KeepPlanFailure& f = r.failures.back();
+                    r.verdict = KeepVerdict::stopped;
+                    r.stopped_at = f.t;
+                    r.reason = fmt::format("stopped at t = {:.1f} s (day {:.2f}): {}", f.t, f.t / 86400.0, f.reason);
+                    if (unplanned)
+                        r.reason += fmt::format("; without an exchange the box is left at t = {:.1f} s", f.exit_at);
+                }
+                s = ahead[n - 1].s;
+                t = ahead[n - 1].t;
+                ahead.erase(ahead.begin(), ahead.begin() + static_cast<std::ptrdiff_t>(n));
             }
             if (progress) progress(t - p_.epoch, r.exchanges.size());
         }
@@ -125,27 +183,31 @@ class Keeper {
         r.final1 = s.x[1];
         r.holder = s.holder;
         // satellite 0 as the "thrower" of the along-track separation, as in the box
-        r.final_drift_per_rev = truth_drift(m_, bodies(s), 0, 1, t, o_.drift_revs).drift_per_rev;
-        // violations: runs of samples outside the box
-        bool open = false;
-        for (const KeepSample& k : r.samples) {
-            const char* ax = "";
-            const double e = o_.box.excess(k.rho, &ax);
-            if (e <= 0.0) {
-                open = false;
-                continue;
-            }
-            if (!open) r.violations.push_back({k.t, k.t, e, ax});
-            open = true;
-            KeepViolation& v = r.violations.back();
-            v.t_end = k.t;
-            if (e > v.worst) v.worst = e, v.axis = ax;
+        const TruthDrift fd = truth_drift(m_, bodies(s), 0, 1, t, o_.drift_revs);
+        r.final_drift_per_rev = fd.drift_per_rev;
+        r.final_drift_rate_per_day = drift_rate_per_day(fd, t, T_);
+        r.shape_min = r.shape_max = {r.shapes.front().A, r.shapes.front().B};
+        for (const KeepShapeSample& k : r.shapes) {
+            r.shape_min = {std::min(r.shape_min.A, k.A), std::min(r.shape_min.B, k.B)};
+            r.shape_max = {std::max(r.shape_max.A, k.A), std::max(r.shape_max.B, k.B)};
         }
-        if (!r.violations.empty()) {
+        auto dev = [](double v, double v0) { return v0 > 0.0 ? std::abs(v - v0) / v0 : 0.0; };
+        for (const KeepShapeSample& k : r.shapes)
+            r.shape_deviation = {std::max(r.shape_deviation.A, dev(k.A, r.nominal.A)),
+                                 std::max(r.shape_deviation.B, dev(k.B, r.nominal.B))};
+        find_violations(r);
+        for (std::size_t i = 0; i < r.violations.size(); ++i) {
+            r.time_outside += r.violations[i].duration();
+            if (r.violations[i].worst > r.violations[r.worst_violation].worst) r.worst_violation = i;
+        }
+        if (r.verdict != KeepVerdict::stopped && !r.violations.empty()) {
             const KeepViolation& v = r.violations.front();
-            fail(r, fmt::format("the relative motion leaves the box at t = {:.1f} s ({} by {:.3f} m)", v.t_start,
-                                v.axis, v.worst), v.t_start);
+            r.verdict = KeepVerdict::violated;
+            r.reason = fmt::format("the relative motion leaves the box at t = {:.1f} s ({} by {:.3f} m): {}", v.t_start,
+                                   v.face, v.worst, v.cause);
         }
+        r.held = r.verdict == KeepVerdict::held;
+        if (!r.held) advise(r);
         for (const KeepExchange& x : r.exchanges) {
             r.total_dv += x.dv.norm();
             r.satellite_dv[x.from] += x.dv_from.norm();
@@ -215,15 +277,6 @@ class Keeper {
         return s;
     }
 
-    /// The first thing that went wrong, in time, is the reason.
-    void fail(KeepResult& r, const std::string& why, double t) {
-        if (r.held || t < fail_t_) {
-            r.reason = why;
-            fail_t_ = t;
-        }
-        r.held = false;
-    }
-
     /// One candidate exchange flown from t: the nodes to its catch and after it.
     struct Flown {
         KeepExchange x;
@@ -270,20 +323,97 @@ class Keeper {
         return f;
     }
 
-    /// Plans, retargets and flies an exchange at t (the pair s there). On success appends it and
-    /// its samples to r, leaves s at its catch and `ahead` after it, and returns true; else
-    /// returns false (r.reason says why).
-    bool plan(KeepResult& r, Pair& s, double t, double exit_at, double last_catch, std::vector<Node>& ahead) {
+    /// What a check's plan came to.
+    enum class Planned { nothing, flown, waiting, failed, stop };
+
+    /// Something the plans did that a later violation may be due to: (time, cause).
+    struct PlanNote {
+        double t = 0.0;
+        std::string cause;
+    };
+
+    /// A plan that found no exchange: recorded, with what to change when it is the keep's end.
+    Planned failed(KeepResult& r, double t, double exit_at, std::string why, std::vector<KeepAdvice> advice,
+                   Planned what = Planned::failed) {
+        r.failures.push_back({t, exit_at, why, false});
+        notes_.push_back({t, "no exchange could be planned at t = " + fmt::format("{:.1f} s", t) + ": " + why});
+        failure_advice_ = std::move(advice);
+        return what;
+    }
+
+    /// The relative orbit's A, B at t (KeepShapeSample).
+    [[nodiscard]] KeepShapeSample shape_sample(double t, const Pair& s) const {
+        const double w = reference_through(s.x[1], t, m_.reference.mu).omega();
+        const Shape sh = shape(constants_from_state(relative_state(s.x[0], s.x[1]), 0.0, w));
+        return {t, sh.A, sh.B};
+    }
+
+    /// What to change when the CW search at t finds no drift-stopping throw: the same search
+    /// with each limit relaxed in turn (no speed limit; flights from 0 to two revolutions, or
+    /// the window's end when longer; both), the cheapest throw each finds.
+    [[nodiscard]] std::vector<KeepAdvice> relax(const ExchangeProblem& q, const SearchWindow& w, double t) const {
+        std::vector<KeepAdvice> out;
+        auto cheapest = [&](SearchWindow v) -> std::optional<ExchangeResult> {
+            try {
+                const OptimizeResult o = optimize(q, Objective::min_dv, v);
+                if (o.status == OptimizeStatus::ok && !o.optima.empty()) return o.optima.front().exchange;
+            } catch (const std::invalid_argument&) {
+            }
+            return std::nullopt;
+        };
+        SearchWindow fast = w;
+        fast.max_throw_speed.reset();
+        SearchWindow wide = w;
+        wide.flight_lo = 0.0;
+        wide.flight_hi = std::max(w.flight_hi, 2.0 * T_);
+        SearchWindow both = wide;
+        both.max_throw_speed.reset();
+        const std::string flights = fmt::format("[{}, {}] s", o_.flight_lo, o_.flight_hi);
+        if (w.max_throw_speed)
+            if (const auto e = cheapest(fast))
+                out.push_back({"campaign.max_throw_speed",
+                               fmt::format("at t = {:.1f} s the cheapest drift-stopping throw with flights in {} needs "
+                                           "|dv| = {:.6f} m/s (the limit is {} m/s)", t, flights, e->thrown.dv.norm(),
+                                           o_.max_throw_speed)});
+        if (wide.flight_hi > w.flight_hi || w.flight_lo > 0.0)
+            if (const auto e = cheapest(wide))
+                out.push_back({"campaign.flight_time",
+                               fmt::format("at t = {:.1f} s drift-stopping throws exist with flights outside {}: the "
+                                           "cheapest flies {:.1f} s (|dv| = {:.6f} m/s)", t, flights, e->t_m - e->t_e,
+                                           e->thrown.dv.norm())});
+        if (out.empty() && w.max_throw_speed)
+            if (const auto e = cheapest(both))
+                out.push_back({"campaign.flight_time and campaign.max_throw_speed",
+                               fmt::format("at t = {:.1f} s only both relaxed give a drift-stopping throw: the cheapest "
+                                           "flies {:.1f} s with |dv| = {:.6f} m/s", t, e->t_m - e->t_e,
+                                           e->thrown.dv.norm())});
+        if (out.empty())
+            out.push_back({"campaign.flight_time",
+                           fmt::format("at t = {:.1f} s no drift-stopping throw exists in the coming revolution even "
+                                       "with flights in [0, {:.1f}] s and no speed limit", t, wide.flight_hi)});
+        return out;
+    }
+
+    /// Plans, retargets and flies an exchange at t (the pair s there). When one is flown, appends
+    /// it and its samples to r, leaves s at its catch and `ahead` after it.
+    Planned plan(KeepResult& r, Pair& s, double t, double exit_at, double last_catch, std::vector<Node>& ahead) {
         const int h = s.holder, c = 1 - h;
         const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
-        if (r.exchanges.size() >= o_.max_exchanges) {
-            fail(r, fmt::format("at t = {:.1f} s a keep would need more than max_exchanges = {} exchanges", t,
-                                o_.max_exchanges), t);
-            return false;
-        }
+        if (r.exchanges.size() >= o_.max_exchanges)
+            return failed(r, t, exit_at,
+                          fmt::format("the keep needs more than max_exchanges = {} exchanges", o_.max_exchanges),
+                          {{"campaign.max_exchanges",
+                            fmt::format("{} exchanges were made by t = {:.1f} s (day {:.2f}) of {:.2f} days",
+                                        r.exchanges.size(), t, t / 86400.0, o_.duration / 86400.0)}},
+                          Planned::stop);
         // the mechanism reloads: a throw allowed only beyond the coming revolution is planned
         // later, from the states there (a CW plan made days ahead would not hold)
-        if (last_catch + o_.min_gap > t + T_) return false;
+        if (last_catch + o_.min_gap > t + T_) {
+            notes_.push_back({t, fmt::format("the mechanism reloads only at t = {:.1f} s (min_gap {} s after the catch "
+                                             "at {:.1f} s)", last_catch + o_.min_gap, o_.min_gap, last_catch)});
+            reload_ = {last_catch, exit_at};
+            return Planned::waiting;
+        }
         ++r.plans;
         const ReferenceOrbit local = reference_through(s.x[ci], t, m_.reference.mu);
         ExchangeProblem q;
@@ -301,21 +431,22 @@ class Keeper {
         w.flight_lo = o_.flight_lo;
         w.flight_hi = o_.flight_hi;
         if (std::isfinite(o_.max_throw_speed)) w.max_throw_speed = o_.max_throw_speed;
+        // closest aims at the nominal orbit; thrower − catcher of this exchange is ±(satellite 0 − 1),
+        // and A, B do not depend on the sign
+        w.closest_target = nominal_;
         OptimizeResult opt;
         try {
             opt = optimize(q, o_.objective, w);
         } catch (const std::invalid_argument& e) { // a problem the search refuses (limits of exchange.hpp)
-            fail(r, fmt::format("at t = {:.1f} s no exchange can be planned: {}", t, e.what()), t);
-            return false;
+            return failed(r, t, exit_at, fmt::format("no exchange can be planned: {}", e.what()), {});
         }
-        if (opt.status != OptimizeStatus::ok || opt.optima.empty()) {
-            fail(r, fmt::format("at t = {:.1f} s no drift-stopping throw exists in CW ({}: {})", t,
-                                to_string(opt.status), opt.reason), t);
-            return false;
-        }
+        if (opt.status != OptimizeStatus::ok || opt.optima.empty())
+            return failed(r, t, exit_at,
+                          fmt::format("no drift-stopping throw in CW ({}: {})", to_string(opt.status), opt.reason),
+                          relax(q, w, t));
         std::optional<Flown> best;
         const std::size_t n = std::min(keep_max_candidates, opt.optima.size());
-        std::string why;
+        std::string why, key = "campaign.flight_time";
         for (std::size_t i = 0; i < n; ++i) {
             const ExchangeResult& e = opt.optima[i].exchange;
             ++r.retargets;
@@ -332,17 +463,20 @@ class Keeper {
             if (lc.flight_out > campaign_time_slack) {
                 why = fmt::format("candidate {}: retargeted, its flight time {:.3f} s leaves [{}, {}] s", i + 1, tau,
                                   o_.flight_lo, o_.flight_hi);
+                key = "campaign.flight_time";
                 continue;
             }
             if (lc.speed_excess > 0.0) {
                 why = fmt::format("candidate {}: retargeted, its throw speed {:.6f} m/s exceeds {} m/s", i + 1,
                                   rt.dv.norm(), o_.max_throw_speed);
+                key = "campaign.max_throw_speed";
                 continue;
             }
             Flown f = fly_exchange(mm, s, t, rt);
             if (!f.x.caught) {
                 why = fmt::format("candidate {}: retargeted, its payload misses the catcher by {:.3e} m (capture "
                                   "radius {} m) in the keep's flight", i + 1, f.x.miss_norm, o_.capture_radius);
+                key = "errors.capture_radius";
                 continue;
             }
             f.x.planned_at = t;
@@ -352,15 +486,98 @@ class Keeper {
             if (!best || f.x.excess < best->x.excess) best = std::move(f);
             if (best->x.excess <= 0.0) break;
         }
-        if (!best) {
-            fail(r, fmt::format("at t = {:.1f} s no CW optimum could be retargeted in truth ({})", t, why), t);
-            return false;
-        }
+        if (!best)
+            return failed(r, t, exit_at, fmt::format("no CW optimum could be flown in truth ({})", why),
+                          {{key, fmt::format("at t = {:.1f} s the {} CW optima tried could not be flown: the last, {}",
+                                             t, n, why)}});
+        KeepExchange& x = best->x;
+        // the drift's rate of change after the catch (drag makes it grow): the same drift
+        // samples as the retargeting's, flown from the catch
+        const Pair& after = best->flight.back().s;
+        x.drift_rate_per_day =
+            drift_rate_per_day(truth_drift(mm, bodies(after), static_cast<std::size_t>(x.from),
+                                           static_cast<std::size_t>(x.to), x.t_m, o_.drift_revs),
+                               x.t_m, period(mm.reference.omega()));
+        notes_.push_back({t, x.excess > 0.0
+                                 ? fmt::format("the best of the exchanges planned at t = {:.1f} s (of {} CW optima "
+                                               "tried) leaves the box by {:.3f} m", t, n, x.excess)
+                                 : fmt::format("it came sooner than the {} revolutions checked after the catch at "
+                                               "t = {:.1f} s", keep_lookahead_revs, x.t_m)});
         for (const Node& k : best->flight) r.samples.push_back({k.t, k.rho});
-        s = best->flight.back().s;
+        s = after;
         ahead = std::move(best->after);
-        r.exchanges.push_back(best->x);
-        return true;
+        r.exchanges.push_back(x);
+        return Planned::flown;
+    }
+
+    /// Violations: runs of samples outside the box, each with its face, the times it was left and
+    /// re-entered (the face's excess interpolated linearly to zero) and its cause: the last thing
+    /// the plans did before it.
+    void find_violations(KeepResult& r) const {
+        const std::vector<KeepSample>& k = r.samples;
+        auto face_excess = [&](const KeepSample& x, const std::string& face) {
+            const double at = o_.box.face_at(face);
+            const double v = face.find("along") != std::string::npos ? x.rho[0]
+                             : face.find("cross") != std::string::npos ? x.rho[1] : x.rho[2];
+            return face[0] == '+' ? v - at : at - v;
+        };
+        auto crossing = [&](const KeepSample& in, const KeepSample& out, const std::string& face) {
+            const double a = face_excess(in, face), b = face_excess(out, face);
+            return b > a ? out.t + (in.t - out.t) * b / (b - a) : out.t;
+        };
+        for (std::size_t i = 0; i < k.size(); ++i) {
+            const char *ax = "", *fc = "";
+            const double e = o_.box.excess(k[i].rho, &ax, &fc);
+            if (e <= 0.0) continue;
+            const bool open = i > 0 && o_.box.excess(k[i - 1].rho) > 0.0;
+            if (!open) {
+                KeepViolation v;
+                v.t_start = v.t_end = k[i].t;
+                v.left = i > 0 ? crossing(k[i - 1], k[i], fc) : k[i].t;
+                r.violations.push_back(v);
+            }
+            KeepViolation& v = r.violations.back();
+            v.t_end = k[i].t;
+            v.reentered = i + 1 < k.size() ? crossing(k[i + 1], k[i], fc) : k[i].t;
+            if (e > v.worst) v.worst = e, v.worst_t = k[i].t, v.axis = ax, v.face = fc;
+        }
+        for (KeepViolation& v : r.violations) {
+            v.face_at = o_.box.face_at(v.face);
+            v.cause = "no check saw it coming";
+            for (const PlanNote& n : notes_)
+                if (n.t <= v.t_start) v.cause = n.cause;
+        }
+    }
+
+    /// What to change, when the keep was not held: for a keep that stopped, what its last plan
+    /// found; for violations, each face crossed and the reload that left it unattended.
+    void advise(KeepResult& r) const {
+        if (r.verdict == KeepVerdict::stopped) {
+            r.advice = failure_advice_;
+            return;
+        }
+        std::vector<std::string> faces;
+        for (const KeepViolation& v : r.violations) {
+            if (std::find(faces.begin(), faces.end(), v.face) != faces.end()) continue;
+            faces.push_back(v.face);
+            double worst = 0.0, when = 0.0;
+            for (const KeepViolation& u : r.violations)
+                if (u.face == v.face && u.worst > worst) worst = u.worst, when = u.worst_t;
+            const double to = v.face[0] == '+' ? v.face_at + worst : v.face_at - worst;
+            r.advice.push_back({"campaign.box." + v.axis,
+                                fmt::format("the samples reach {:.3f} m beyond the {} face at {} m (t = {:.1f} s): "
+                                            "a face at {:.3f} m would contain them", worst, v.face, v.face_at, when, to)});
+        }
+        if (reload_) {
+            const double gap = reload_->second - reload_->first;
+            r.advice.push_back({"campaign.min_gap",
+                                fmt::format("the box was left at t = {:.1f} s while the mechanism reloaded (min_gap "
+                                            "{} s after the catch at {:.1f} s): a throw before the exit needs a "
+                                            "min_gap below {:.1f} s", reload_->second, o_.min_gap, reload_->first, gap)});
+        }
+        r.advice.push_back({"campaign.flight_time, campaign.max_throw_speed",
+                            fmt::format("wider limits give each plan more drift-stopping throws to choose from ({} "
+                                        "CW optima are tried in truth per plan)", keep_max_candidates)});
     }
 
     const TruthModel& m_;
@@ -368,7 +585,10 @@ class Keeper {
     const KeepOptions& o_;
     double T_, dt_, end_;
     std::array<double, 2> mass_{};
-    double fail_t_ = std::numeric_limits<double>::infinity();
+    ShapeTarget nominal_;
+    std::vector<PlanNote> notes_;
+    std::vector<KeepAdvice> failure_advice_;
+    std::optional<std::pair<double, double>> reload_; ///< the last catch and the exit a reload waited through
 };
 
 } // namespace

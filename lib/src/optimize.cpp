@@ -67,6 +67,10 @@ void validate(const SearchWindow& w) {
     if (!(w.separation_revs > 0.0) || !(w.separation_revs <= max_safety_revs))
         bad(fmt::format("the separation horizon must be in (0, {}] revolutions, got {}", max_safety_revs,
                         w.separation_revs));
+    if (w.closest_target && (!std::isfinite(w.closest_target->A) || !std::isfinite(w.closest_target->B) ||
+                             !(w.closest_target->A >= 0.0) || !(w.closest_target->B >= 0.0)))
+        bad(fmt::format("closest_target: A and B must be finite and >= 0, got {}, {}", w.closest_target->A,
+                        w.closest_target->B));
     if (w.min_separation && !(w.separation_revs <= max_separation_revs))
         bad(fmt::format("min_separation: the horizon must be at most {} revolutions, got {}",
                         max_separation_revs, w.separation_revs));
@@ -84,14 +88,21 @@ namespace {
 /// transition matrix and takes the impulse map and its rate from one sine and cosine; the
 /// values are those of thrower_state, catcher_state, relative_constants, impulse_map and
 /// impulse_map_rate, operation for operation.
+/// The sizes closest measures from: the target's, else those of the initial relative orbit dc0.
+ShapeTarget closest_sizes(const Constants& dc0, const std::optional<ShapeTarget>& target) {
+    if (target) return *target;
+    const Shape s = shape(dc0);
+    return {s.A, s.B};
+}
+
 class ThrowEvaluator {
   public:
-    ThrowEvaluator(const ExchangeProblem& p, Objective o)
+    ThrowEvaluator(const ExchangeProblem& p, Objective o, const std::optional<ShapeTarget>& target = {})
         : p_(p), o_(o), dc0_(thrower_constants(p) - catcher_constants(p)) {
         const double m = p.payload_mass;
         mu_ = m / (p.catcher.mass + m);
         kick_ = m / p.thrower.mass + mu_;
-        if (o == Objective::closest) s0_ = shape(dc0_);
+        if (o == Objective::closest) s0_ = closest_sizes(dc0_, target);
     }
 
     [[nodiscard]] ThrowEvaluation operator()(double t_e, double tau) const {
@@ -143,7 +154,7 @@ class ThrowEvaluator {
     Constants dc0_;
     /// m/(M_c + m), and m/M_t + m/(M_c + m): how much of a throw δv the relative constants feel
     double mu_ = 0.0, kick_ = 0.0;
-    Shape s0_{};
+    ShapeTarget s0_{};
 };
 
 } // namespace
@@ -259,7 +270,7 @@ class DriftStopNlp final : public NlpProblem {
         : p_(p), o_(o), w_(w), omega_(p.omega) {
         const Constants ct = thrower_constants(p), cc = catcher_constants(p);
         len_scale_ = length_scale(p); // not C4: the search must not depend on the time origin
-        const Shape s0 = shape(ct - cc);
+        const ShapeTarget s0 = closest_sizes(ct - cc, w.closest_target);
         switch (o) {
         case Objective::closest: obj_scale_ = 1.0 / (s0.A * s0.A + s0.B * s0.B + 1.0); break;
         case Objective::min_dv: {
@@ -345,7 +356,7 @@ class DriftStopNlp final : public NlpProblem {
     SearchWindow w_;
     double omega_;
     double len_scale_ = 1.0, obj_scale_ = 1.0;
-    ThrowEvaluator evaluator_{p_, o_};
+    ThrowEvaluator evaluator_{p_, o_, w_.closest_target};
 };
 
 /// A sample or a refined point: x = t_e (absolute s), y = τ (s); feasible when the throw exists
@@ -360,7 +371,7 @@ class DriftStopCurve {
   public:
     DriftStopCurve(const ExchangeProblem& p, Objective o, const SearchWindow& w)
         : p_(p), w_(w), omega_(p.omega), period_(period(p.omega)), slices_(p), nlp_(p, o, w),
-          evaluator_(p, o) {}
+          evaluator_(p, o, w.closest_target) {}
 
     [[nodiscard]] double c1_tolerance() const { return 1e-9 * nlp_.len_scale(); }
     [[nodiscard]] const DriftStopNlp& nlp() const { return nlp_; }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace massx {
@@ -214,7 +215,26 @@ json keep_json(const Scenario& sc, const KeepReport& rep) {
                    {"drift_revs", k.drift_revs}, {"objective", std::string(to_string(k.objective))}};
     if (std::isfinite(k.max_throw_speed)) j["limits"]["max_throw_speed"] = k.max_throw_speed;
     j["met"] = r.held;
+    j["verdict"] = std::string(to_string(r.verdict));
     if (!r.held) j["reason"] = r.reason;
+    if (r.verdict == KeepVerdict::stopped) j["stopped_at"] = r.stopped_at;
+    json advice = json::array();
+    for (const KeepAdvice& a : r.advice) advice.push_back({{"key", a.key}, {"text", a.text}});
+    j["what_to_change"] = advice;
+    json failures = json::array();
+    for (const KeepPlanFailure& f : r.failures)
+        failures.push_back({{"t", f.t}, {"exit_at", f.exit_at}, {"reason", f.reason}, {"recovered", f.recovered}});
+    j["plan_failures"] = failures;
+    json shapes_t = json::array(), shapes_a = json::array(), shapes_b = json::array();
+    for (const KeepShapeSample& k : r.shapes) {
+        shapes_t.push_back(k.t);
+        shapes_a.push_back(k.A);
+        shapes_b.push_back(k.B);
+    }
+    j["shape"] = {{"nominal", {{"A", r.nominal.A}, {"B", r.nominal.B}}},
+                  {"A", {{"min", r.shape_min.A}, {"max", r.shape_max.A}, {"deviation", r.shape_deviation.A}}},
+                  {"B", {{"min", r.shape_min.B}, {"max", r.shape_max.B}, {"deviation", r.shape_deviation.B}}},
+                  {"samples", {{"t", shapes_t}, {"A", shapes_a}, {"B", shapes_b}}}};
     json seq = json::array();
     for (const KeepExchange& x : r.exchanges) {
         const Shape sh = shape(x.after);
@@ -223,7 +243,8 @@ json keep_json(const Scenario& sc, const KeepReport& rep) {
                        {"dv", vec(x.dv)}, {"dv_norm", x.dv.norm()}, {"dv_inertial", vec(x.dv_inertial)},
                        {"dv_cw", vec(x.dv_cw)}, {"dv_from", vec(x.dv_from)}, {"dv_to", vec(x.dv_to)},
                        {"miss_norm", x.miss_norm}, {"candidate", x.candidate}, {"box_excess", x.excess},
-                       {"after", {{"C", consts(x.after)}, {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", x.drift_per_rev}}}});
+                       {"after", {{"C", consts(x.after)}, {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", x.drift_per_rev},
+                                  {"drift_rate_per_day", x.drift_rate_per_day}}}});
     }
     j["sequence"] = seq;
     j["total_dv"] = r.total_dv;
@@ -231,16 +252,25 @@ json keep_json(const Scenario& sc, const KeepReport& rep) {
     // C, A, B: CW constants of the osculating relative state; the drift: truth's, flown on
     j["final"] = {{"t", r.end}, {"position", vec(rep.final_relative.head<3>())}, {"C", consts(rep.final_constants)},
                   {"A", sh.A}, {"B", sh.B}, {"drift_per_rev", r.final_drift_per_rev},
-                  {"holder", satellite(r.holder)}};
+                  {"drift_rate_per_day", r.final_drift_rate_per_day}, {"holder", satellite(r.holder)}};
     json viol = json::array();
     for (const KeepViolation& v : r.violations)
-        viol.push_back({{"t_start", v.t_start}, {"t_end", v.t_end}, {"worst", v.worst}, {"axis", v.axis}});
+        viol.push_back({{"t_start", v.t_start}, {"t_end", v.t_end}, {"left", v.left}, {"reentered", v.reentered},
+                        {"duration", v.duration()}, {"worst", v.worst}, {"worst_t", v.worst_t}, {"axis", v.axis},
+                        {"face", v.face}, {"face_at", v.face_at}, {"cause", v.cause}});
     j["violations"] = viol;
+    j["time_outside"] = r.time_outside;
     j["propellant_equivalent"] = propellant_json(rep.propellant);
     j["search"] = {{"plans", r.plans}, {"retargets", r.retargets}, {"samples", r.samples.size()},
                    {"samples_per_rev", keep_samples_per_rev}};
     if (r.held && !rep.oem_error.empty()) j["reason"] = rep.oem_error;
     return j;
+}
+
+/// "+along_track" as words: "+along-track".
+std::string face_words(std::string face) {
+    std::replace(face.begin(), face.end(), '_', '-');
+    return face;
 }
 
 std::string keep_text(const Scenario& sc, const KeepReport& rep) {
@@ -253,27 +283,55 @@ std::string keep_text(const Scenario& sc, const KeepReport& rep) {
         "radial [{}, {}] m\n",
         sc.name, gravity_words(rep.model), k.duration / 86400.0, k.duration / T, k.box.along_track.lo,
         k.box.along_track.hi, k.box.cross_track.lo, k.box.cross_track.hi, k.box.radial.lo, k.box.radial.hi);
-    text += r.held ? fmt::format("  HELD: no violation in {} samples; {} exchange{}, total throw speed {:.6f} m/s\n",
-                                 r.samples.size(), r.exchanges.size(), r.exchanges.size() == 1 ? "" : "s", r.total_dv)
-                   : fmt::format("  NOT HELD: {}; {} violation{}, {} exchange{}, total throw speed {:.6f} m/s\n",
-                                 r.reason, r.violations.size(), r.violations.size() == 1 ? "" : "s",
-                                 r.exchanges.size(), r.exchanges.size() == 1 ? "" : "s", r.total_dv);
+    const std::string exchanges = fmt::format("{} exchange{}, total throw speed {:.6f} m/s", r.exchanges.size(),
+                                              r.exchanges.size() == 1 ? "" : "s", r.total_dv);
+    switch (r.verdict) {
+    case KeepVerdict::held:
+        text += fmt::format("  HELD: no violation in {} samples; {}\n", r.samples.size(), exchanges);
+        break;
+    case KeepVerdict::violated: {
+        const KeepViolation& w = r.violations[r.worst_violation];
+        text += fmt::format("  HELD WITH {} VIOLATION{} totalling {:.1f} s, worst {:.3f} m beyond the {} face at t = "
+                            "{:.1f} s; {}\n  first: {}\n",
+                            r.violations.size(), r.violations.size() == 1 ? "" : "S", r.time_outside, w.worst,
+                            face_words(w.face), w.worst_t, exchanges, r.reason);
+        break;
+    }
+    case KeepVerdict::stopped:
+        text += fmt::format("  STOPPED at t = {:.1f} s (day {:.2f} of {:.2f}): {}; {} before\n", r.stopped_at,
+                            r.stopped_at / 86400.0, k.duration / 86400.0, r.reason, exchanges);
+        break;
+    }
+    text += fmt::format("  shape (objective {}): A {:.3f} to {:.3f} m, B {:.3f} to {:.3f} m over the keep; nominal A "
+                        "= {:.3f} m, B = {:.3f} m, departures up to {:.1f} % and {:.1f} %\n",
+                        to_string(k.objective), r.shape_min.A, r.shape_max.A, r.shape_min.B, r.shape_max.B,
+                        r.nominal.A, r.nominal.B, 100.0 * r.shape_deviation.A, 100.0 * r.shape_deviation.B);
+    for (const KeepAdvice& a : r.advice) text += fmt::format("  to change: {}: {}\n", a.key, a.text);
     text += fmt::format("  satellites' own velocity changes: thrower {:.6f} m/s, catcher {:.6f} m/s\n",
                         r.satellite_dv[0], r.satellite_dv[1]);
     text += propellant_text(rep.propellant);
     if (!r.exchanges.empty())
-        text += fmt::format("  {:>3} {:<18} {:>10} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9}\n", "#", "throws",
-                            "t_e [d]", "t_m [d]", "flight[s]", "|dv| [m/s]", "miss [m]", "drift[m/r]", "A [m]",
-                            "B [m]");
+        text += fmt::format("  {:>3} {:<18} {:>10} {:>10} {:>9} {:>10} {:>10} {:>10} {:>12} {:>9} {:>9}\n", "#",
+                            "throws", "t_e [d]", "t_m [d]", "flight[s]", "|dv| [m/s]", "miss [m]", "drift[m/r]",
+                            "[m/r per d]", "A [m]", "B [m]");
     for (std::size_t i = 0; i < r.exchanges.size(); ++i) {
         const KeepExchange& x = r.exchanges[i];
-        text += fmt::format("  {:>3} {:<18} {:>10.4f} {:>10.4f} {:>9.1f} {:>10.6f} {:>10.2e} {:>10.2e} {:>9.2f} {:>9.2f}\n",
-                            i + 1, fmt::format("{} -> {}", satellite(x.from), satellite(x.to)), x.t_e / 86400.0,
-                            x.t_m / 86400.0, x.t_m - x.t_e, x.dv.norm(), x.miss_norm, x.drift_per_rev, x.A, x.B);
+        text += fmt::format(
+            "  {:>3} {:<18} {:>10.4f} {:>10.4f} {:>9.1f} {:>10.6f} {:>10.2e} {:>10.2e} {:>+12.3e} {:>9.2f} {:>9.2f}\n",
+            i + 1, fmt::format("{} -> {}", satellite(x.from), satellite(x.to)), x.t_e / 86400.0, x.t_m / 86400.0,
+            x.t_m - x.t_e, x.dv.norm(), x.miss_norm, x.drift_per_rev, x.drift_rate_per_day, x.A, x.B);
     }
     for (const KeepViolation& v : r.violations)
-        text += fmt::format("  violation: {:.1f} s to {:.1f} s, {} by up to {:.3f} m\n", v.t_start, v.t_end, v.axis,
-                            v.worst);
+        text += fmt::format("  violation: {:.1f} s to {:.1f} s ({:.1f} s outside), {:.3f} m beyond the {} face at {} m "
+                            "(t = {:.1f} s); {}\n",
+                            v.left, v.reentered, v.duration(), v.worst, face_words(v.face), v.face_at, v.worst_t,
+                            v.cause);
+    for (const KeepPlanFailure& f : r.failures)
+        if (f.recovered)
+            text += fmt::format("  note: at t = {:.1f} s no exchange could be planned ({}); a later check planned "
+                                "one\n", f.t, f.reason);
+    text += fmt::format("  after the keep (t = {:.1f} s): drift {:.3e} m/rev, changing by {:+.3e} m/rev per day\n",
+                        r.end, r.final_drift_per_rev, r.final_drift_rate_per_day);
     text += fmt::format("  search: {} exchanges planned, {} CW optima retargeted in truth; box checked at {} "
                         "samples per revolution\n",
                         r.plans, r.retargets, keep_samples_per_rev);

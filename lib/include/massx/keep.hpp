@@ -13,11 +13,12 @@
 ///  1. the CW problem at t: a circular Kepler reference through the catching satellite (the one
 ///     without the payload) at t, radius |r|, its orbit plane and argument of latitude; both
 ///     satellites' states mapped into it (inertial_to_cw);
-///  2. the drift-stopping throws in CW: optimize (min-dv: the cheapest; or closest: the size of
-///     the relative orbit kept) with t_e in one revolution from max(t, last catch + min_gap), the
+///  2. the drift-stopping throws in CW: optimize (closest, the default: the one leaving the
+///     relative orbit's A, B nearest the formation's nominal ones, KeepResult::nominal; or
+///     min-dv: the cheapest) with t_e in one revolution from max(t, last catch + min_gap), the
 ///     flight window and the throw-speed limit (when the mechanism reloads beyond the coming
 ///     revolution, the plan waits for the revolution it reloads in);
-///  3. each CW optimum in turn, cheapest first (at most keep_max_candidates): retargeted in
+///  3. each CW optimum in turn, best first (at most keep_max_candidates): retargeted in
 ///     truth (truth.hpp's retarget: it hits the catcher to retarget_miss_tol and stops the truth
 ///     drift over drift_revs revolutions), then flown with the box checked from t to
 ///     keep_lookahead_revs after the catch. The first that keeps the box is flown; when none
@@ -25,6 +26,11 @@
 /// The satellite that caught the payload throws it next time; masses and ballistic coefficients
 /// follow the payload (c_d A of the satellite over its mass, plus the payload's mass while it
 /// holds it). Violations are the samples outside the box, merged into intervals.
+///
+/// A plan that fails (no drift-stopping throw in CW, none retargeted) is tried again at the
+/// next revolution while the exit it was for is still ahead; when the exit comes with no
+/// exchange planned, or max_exchanges is reached, the keep stops there (verdict stopped): the
+/// revolutions flown ahead are kept, no more exchanges are made and the result ends.
 ///
 /// Units: kg, m, m/s, s. Absolute times, like the problem's epoch.
 
@@ -36,7 +42,9 @@
 #include <cstddef>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace massx {
@@ -66,8 +74,11 @@ struct BoxAxis {
 struct KeepBox {
     BoxAxis along_track, cross_track, radial;
     /// How far a relative position (x along-track, y cross-track, z radial) lies outside, m (0
-    /// inside), and on which axis ("along_track", "cross_track" or "radial"; "" inside).
-    [[nodiscard]] double excess(const Vec3& rho, const char** axis = nullptr) const;
+    /// inside), on which axis ("along_track", "cross_track" or "radial"; "" inside) and beyond
+    /// which face ("+along_track" beyond hi, "-along_track" beyond lo, ...; "" inside).
+    [[nodiscard]] double excess(const Vec3& rho, const char** axis = nullptr, const char** face = nullptr) const;
+    /// The position of a face ("+radial": radial.hi, ...), m; throws std::invalid_argument on another name.
+    [[nodiscard]] double face_at(const std::string& face) const;
 };
 
 struct KeepOptions {
@@ -77,9 +88,12 @@ struct KeepOptions {
     double flight_lo = 0.0, flight_hi = 0.0; ///< s, every flight time t_m − t_e
     double max_throw_speed = std::numeric_limits<double>::infinity(); ///< m/s
     int drift_revs = 10;    ///< revolutions the truth drift after each catch is measured over
-    /// How each exchange is chosen among the drift-stopping throws: min_dv (the cheapest throw,
-    /// the default) or closest (the relative orbit's size kept as it is at the planning time).
-    Objective objective = Objective::min_dv;
+    /// How each exchange is chosen among the drift-stopping throws: closest (the default: the
+    /// one whose relative orbit after the catch has A, B nearest `nominal`) or min_dv (the
+    /// cheapest throw, which lets each drift stop shrink the in-plane ellipse).
+    Objective objective = Objective::closest;
+    /// closest's target sizes, m; without them the formation's own at the epoch (KeepResult::nominal).
+    std::optional<ShapeTarget> nominal;
     std::size_t max_exchanges = max_keep_exchanges; ///< the keep fails when it needs more
     /// A catch merges within this distance (m); a candidate whose payload misses is not flown.
     double capture_radius = 1.0;
@@ -106,7 +120,12 @@ struct KeepExchange {
     Constants after = Constants::Zero(); ///< relative orbit (satellite 0 − 1) at the catch, CW
                                          ///< constants in satellite 1's frame at rate q.omega
     double A = 0.0, B = 0.0;
-    std::size_t candidate = 0;   ///< which CW optimum was flown (0: the cheapest)
+    std::size_t candidate = 0;   ///< which CW optimum was flown (0: the best)
+    /// How fast the truth drift changes after the catch, m/rev per day (with drag it grows): a
+    /// least-squares fit of a constant, a line, a parabola and two harmonics of the exchange's
+    /// period to the along-track separation (truth.hpp's definition) over drift_revs; the rate is
+    /// −2 c₂ T · 86400 for the parabola's c₂ (m/s²). Same sign convention as drift_per_rev.
+    double drift_rate_per_day = 0.0;
     /// Both satellites' inertial states at planned_at (0, 1) and just after the catch, so that
     /// each exchange can be flown again on its own.
     std::array<Inertial, 2> states_planned{Inertial::Zero(), Inertial::Zero()};
@@ -123,13 +142,63 @@ struct KeepSample {
 /// A stretch of time outside the box.
 struct KeepViolation {
     double t_start = 0.0, t_end = 0.0; ///< first and last sample outside, s
+    /// When the box was left and re-entered, s: the excess interpolated linearly to zero between
+    /// the last sample inside and the first outside (and the last outside and the first inside
+    /// again); t_end when the result ends outside.
+    double left = 0.0, reentered = 0.0;
     double worst = 0.0;                 ///< largest excess, m
-    std::string axis;                   ///< of the largest excess
+    double worst_t = 0.0;               ///< when, s
+    std::string axis;                   ///< of the largest excess ("along_track", ...)
+    std::string face;                   ///< which face it lies beyond ("+along_track", "-radial", ...)
+    double face_at = 0.0;               ///< that face's position, m
+    std::string cause;                  ///< why no exchange kept it in, one line
+    [[nodiscard]] double duration() const { return reentered - left; }
+};
+
+/// A plan that found no exchange to fly: when, why, and the exit it was for.
+struct KeepPlanFailure {
+    double t = 0.0;       ///< s, the planning time
+    double exit_at = 0.0; ///< s, the first sample outside the box it was for
+    std::string reason;   ///< one line
+    bool recovered = false; ///< an exchange was planned for the same exit later
+};
+
+/// held: no sample outside the box; violated: the keep ran to its end but left the box (every
+/// exchange it needed was planned; the flown ones, or the reload, could not keep it in); stopped:
+/// an exchange the box needed could not be planned, and the keep stopped (KeepResult::stopped_at).
+enum class KeepVerdict { held, violated, stopped };
+[[nodiscard]] std::string_view to_string(KeepVerdict v);
+
+/// One thing to change in the scenario, with what the keep measured: the key (a JSON path under
+/// the campaign block, e.g. "campaign.flight_time") and one line.
+struct KeepAdvice {
+    std::string key;
+    std::string text;
+};
+
+/// A relative orbit's sizes at one time: CW constants of the osculating relative state
+/// (satellite 0 − 1 in 1's frame at the reference's rate), as each exchange's A, B.
+struct KeepShapeSample {
+    double t = 0.0, A = 0.0, B = 0.0;
 };
 
 struct KeepResult {
-    bool held = true;   ///< no violation and every exchange retargeted
-    std::string reason; ///< when not held: the first thing that went wrong, one line
+    bool held = true;   ///< verdict == held
+    KeepVerdict verdict = KeepVerdict::held;
+    std::string reason; ///< when not held: the verdict's cause, one line
+    double stopped_at = 0.0; ///< s, the planning time the keep stopped at (verdict stopped)
+    std::vector<KeepPlanFailure> failures; ///< every plan that found no exchange, in time order
+    std::vector<KeepAdvice> advice;        ///< when not held: what to change
+    /// The formation's A, B at the epoch (the closest objective's target unless
+    /// KeepOptions::nominal gives one), and at every revolution and just after every catch.
+    ShapeTarget nominal;
+    std::vector<KeepShapeSample> shapes;
+    ShapeTarget shape_min, shape_max; ///< over `shapes`, m
+    /// The largest relative departure from `nominal` over `shapes`: max |A − A₀| / A₀ and
+    /// max |B − B₀| / B₀ (0 for a zero nominal size).
+    ShapeTarget shape_deviation;
+    double time_outside = 0.0;         ///< Σ duration() of the violations, s
+    std::size_t worst_violation = 0;   ///< index of the violation with the largest excess
     std::vector<KeepExchange> exchanges;
     std::vector<KeepViolation> violations;
     std::vector<KeepSample> samples; ///< every sample, time-ordered (at an event: after it)
@@ -137,6 +206,7 @@ struct KeepResult {
     Inertial final0 = Inertial::Zero(), final1 = Inertial::Zero(); ///< at `end`, inertial
     int holder = 0;                  ///< who holds the payload at the end
     double final_drift_per_rev = 0.0; ///< truth drift over drift_revs from `end` (no more exchanges), m/rev
+    double final_drift_rate_per_day = 0.0; ///< its rate of change (KeepExchange::drift_rate_per_day), m/rev per day
     double total_dv = 0.0;           ///< Σ|δv_i| of the throws, m/s
     double satellite_dv[2] = {0.0, 0.0}; ///< Σ|Δv| of each satellite's velocity changes, m/s
     std::size_t plans = 0;           ///< exchanges planned (CW searches)

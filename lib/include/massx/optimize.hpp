@@ -1,6 +1,7 @@
 #pragma once
 /// The optimisation problems of paper §3, subject to C̄1 = 0 (no relative drift afterwards):
-///   closest  Φ1 = (Ā − A)² + (B̄ − B)²  (A, B of the initial relative orbit), m²
+///   closest  Φ1 = (Ā − A)² + (B̄ − B)²  (A, B of the initial relative orbit, or the window's
+///            closest_target), m²
 ///   min-dv   Φ2 = |δv|², (m/s)²
 ///   min-time Φ3 = t_m − t_e, s
 /// over a window of throw times t_e and flight times τ = t_m − t_e, optionally with |δv| ≤ v.
@@ -44,6 +45,11 @@ inline constexpr double max_separation_revs = 100.0;
 [[nodiscard]] std::string_view to_string(Objective o);
 [[nodiscard]] std::optional<Objective> parse_objective(std::string_view name);
 
+/// Sizes of a relative orbit to stay close to (eq. (6)'s A and B), m.
+struct ShapeTarget {
+    double A = 0.0, B = 0.0;
+};
+
 struct SearchWindow {
     double te_lo = 0.0, te_hi = 0.0;         ///< throw time, absolute s
     double flight_lo = 0.0, flight_hi = 0.0; ///< τ = t_m − t_e, s (flight_lo ≥ 0)
@@ -52,6 +58,9 @@ struct SearchWindow {
     /// after the catch (safety.hpp, min_thrower_catcher), m.
     std::optional<double> min_separation;
     double separation_revs = default_safety_revs; ///< the horizon of min_separation
+    /// closest: the A, B that Φ1 measures from (finite, >= 0); without it the initial relative
+    /// orbit's (paper §3). A keep aims at its formation's starting sizes (keep.hpp).
+    std::optional<ShapeTarget> closest_target;
 };
 
 /// One orbital period from the epoch for t_e, (0, one period] for τ, no speed or separation
@@ -76,7 +85,8 @@ struct ThrowEvaluation {
 
 /// The local program that the search refines each start point with (nlp.hpp), at (t_e, τ):
 ///   f    = k Φ, with k making Φ of order one (1/(A² + B² + 1) for closest, 1/(ωL)² for min-dv,
-///          ω for min-time; A, B of the initial relative orbit, L = length_scale(p)),
+///          ω for min-time; A, B of the initial relative orbit or w.closest_target,
+///          L = length_scale(p)),
 ///   eq   = {C̄1 / L},
 ///   ineq = {|δv|² / v² − 1} with a speed limit v (w.max_throw_speed), then
 ///          {1 − s / d} with a separation bound d (w.min_separation; s the thrower–catcher

@@ -58,6 +58,9 @@ add_test(NAME cli.quickstart COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURC
          $<TARGET_FILE_DIR:massx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.workflow COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_workflow_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
+# Issue 25 item 2: the keep report's verdict, faces, what to change, exit codes.
+add_test(NAME cli.keep COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_keep_test.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.flight COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_flight_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 

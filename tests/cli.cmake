@@ -132,5 +132,5 @@ massx_cli(campaign.keep_json 0 "\"goal\": \"keep\",.*\"model\": \"truth\",.*\"tr
           campaign ${KEEP} --json)
 add_test(NAME cli.campaign.keep_trajectory COMMAND ${CMAKE_COMMAND} -E env bash -c
          "out=$(mktemp -u).csv && '${MASSX_BIN}' campaign '${KEEP}' --trajectory \"$out\" > /dev/null && grep -q '^t,along_track,cross_track,radial$' \"$out\" && grep -q 'throws at' \"$out\" && test $(wc -l < \"$out\") -gt 30000 && rm -f \"$out\"")
-massx_cli(campaign.keep_not_held 1 "NOT HELD: the relative motion leaves the box at t = .*along_track by.*violation"
+massx_cli(campaign.keep_not_held 1 "HELD WITH [0-9]+ VIOLATIONS totalling [0-9.]+ s, worst [0-9.]+ m beyond the [+-]along-track face.*to change: campaign.box.along_track.*violation: .* beyond the [+-]along-track face at"
           campaign ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_keep_small_box.json)

@@ -451,6 +451,7 @@ TEST(keep, closest_keeps_the_size_that_min_dv_erodes) {
     Scenario sc = bundled();
     const TruthModel m = truth_model(sc);
     KeepOptions k = *sc.campaign->keep;
+    k.objective = Objective::min_dv;
     const KeepResult dv = keep(m, sc.problem, k);
     k.objective = Objective::closest;
     const KeepResult cl = keep(m, sc.problem, k);
@@ -478,7 +479,7 @@ TEST(keep, a_long_reload_is_waited_for_and_the_first_failure_is_the_reason) {
     EXPECT_FALSE(r.held);
     ASSERT_FALSE(r.violations.empty());
     char first[64];
-    std::snprintf(first, sizeof first, "leaves the box at t = %.1f s", r.violations.front().t_start);
+    std::snprintf(first, sizeof first, "leaves the box at t = %.1f s", r.violations.front().left);
     EXPECT_NE(r.reason.find(first), std::string::npos) << r.reason;
     const double T = period(m.reference.omega());
     double last = -1e300;

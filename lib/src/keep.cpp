@@ -168,7 +168,7 @@ class Keeper {
                     const KeepPlanFailure& f = r.failures.back();
                     r.verdict = KeepVerdict::stopped;
                     r.stopped_at = f.t;
-                    r.reason = fmt::format("stopped at t = {:.1f} s (day {:.2f}): {}", f.t, f.t / 86400.0, f.reason);
+                    r.reason = f.reason;
                     if (unplanned)
                         r.reason += fmt::format("; without an exchange the box is left at t = {:.1f} s", f.exit_at);
                 }
@@ -203,8 +203,8 @@ class Keeper {
         if (r.verdict != KeepVerdict::stopped && !r.violations.empty()) {
             const KeepViolation& v = r.violations.front();
             r.verdict = KeepVerdict::violated;
-            r.reason = fmt::format("the relative motion leaves the box at t = {:.1f} s ({} by {:.3f} m): {}", v.t_start,
-                                   v.face, v.worst, v.cause);
+            r.reason = fmt::format("the relative motion leaves the box at t = {:.1f} s ({:.3f} m beyond the {} face): {}",
+                                   v.left, v.worst, v.face, v.cause);
         }
         r.held = r.verdict == KeepVerdict::held;
         if (!r.held) advise(r);

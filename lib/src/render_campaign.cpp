@@ -298,7 +298,7 @@ std::string keep_text(const Scenario& sc, const KeepReport& rep) {
         break;
     }
     case KeepVerdict::stopped:
-        text += fmt::format("  STOPPED at t = {:.1f} s (day {:.2f} of {:.2f}): {}; {} before\n", r.stopped_at,
+        text += fmt::format("  STOPPED at t = {:.1f} s (day {:.2f} of {:.2f}): {}; {} until then\n", r.stopped_at,
                             r.stopped_at / 86400.0, k.duration / 86400.0, r.reason, exchanges);
         break;
     }

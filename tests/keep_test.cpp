@@ -111,11 +111,21 @@ State relative(const Y& y) {
     return s;
 }
 
+/// The relative orbit's sizes (paper eq. (6)) from the test's relative state, at the rate
+/// ω = sqrt(μ / r₁³) of the circle through satellite 1: the radial oscillation about its centre
+/// 2 C₁ (C₁ = ẋ/ω + 2z, the drift) and the cross-track oscillation, each as sqrt(u² + (u̇/ω)²).
+std::pair<double, double> sizes(const Y& y) {
+    const State s = relative(y);
+    const double w = std::sqrt(MU / std::pow(pos(y, 1).norm(), 3));
+    const double c1 = s[3] / w + 2 * s[2];
+    return {std::hypot(s[2] - 2 * c1, s[5] / w), std::hypot(s[1], s[4] / w)};
+}
+
 /// Replays the events from the problem's initial inertial states to t_end.
 ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<Event>& events, double t_end,
                     const KeepBox* box, const std::array<Inertial, 2>* start = nullptr, double t_start = 0.0,
                     int holder0 = 0, std::vector<std::pair<double, double>>* along = nullptr,
-                    double sample_period = 0.0) {
+                    double sample_period = 0.0, std::vector<std::array<double, 3>>* shapes = nullptr) {
     const ExchangeProblem& p = sc.problem;
     const std::array<double, 2> mass{p.thrower.mass, p.catcher.mass};
     std::array<double, 2> cda{};
@@ -158,6 +168,10 @@ ReplayResult replay(const Scenario& sc, const TruthModel& m, const std::vector<E
             t = tk;
             if (box) out.worst_excess = std::max(out.worst_excess, excess(*box, local(y)));
             if (along) sample_along();
+            if (shapes) {
+                const auto [A, B] = sizes(y);
+                shapes->push_back({t, A, B});
+            }
             ++out.samples;
         }
     };
@@ -489,4 +503,66 @@ TEST(keep, a_long_reload_is_waited_for_and_the_first_failure_is_the_reason) {
         EXPECT_GE(x.t_e, last + k.min_gap - 1e-9);
         last = x.t_m;
     }
+}
+
+namespace {
+
+/// The bundled month replayed by the test's own integration: the largest relative departures of
+/// A and B from their values at the epoch, at 200 samples per revolution, and what keep() says.
+struct ShapeReplay {
+    double dev_A = 0.0, dev_B = 0.0;
+    KeepResult r;
+};
+
+ShapeReplay replay_shape() {
+    const Scenario sc = bundled();
+    const TruthModel m = truth_model(sc);
+    ShapeReplay out;
+    out.r = keep(m, sc.problem, *sc.campaign->keep);
+    std::vector<std::array<double, 3>> shapes;
+    (void)replay(sc, m, events_of(out.r), sc.problem.epoch + sc.campaign->keep->duration, nullptr, nullptr, 0.0, 0,
+                 nullptr, 0.0, &shapes);
+    // the epoch's sizes: the config's ellipse, 50 m radial and 50 m cross-track
+    Y y0{};
+    const Inertial x0 = cw_to_inertial(m.reference, sc.problem.epoch, sc.problem.thrower.state);
+    const Inertial x1 = cw_to_inertial(m.reference, sc.problem.epoch, sc.problem.catcher.state);
+    for (std::size_t i = 0; i < 6; ++i) {
+        y0[i] = x0[static_cast<Eigen::Index>(i)];
+        y0[6 + i] = x1[static_cast<Eigen::Index>(i)];
+    }
+    const auto [A0, B0] = sizes(y0);
+    EXPECT_NEAR(A0, 50.0, 0.5);
+    EXPECT_NEAR(B0, 50.0, 0.5);
+    for (const auto& [t, A, B] : shapes) {
+        out.dev_A = std::max(out.dev_A, std::abs(A - A0) / A0);
+        out.dev_B = std::max(out.dev_B, std::abs(B - B0) / B0);
+    }
+    std::cout << "shape over the month, the replay's: A within " << 100 * out.dev_A << " %, B within "
+              << 100 * out.dev_B << " % of the epoch's; keep() says " << 100 * out.r.shape_deviation.A << " %, "
+              << 100 * out.r.shape_deviation.B << " %\n";
+    return out;
+}
+
+} // namespace
+
+TEST(keep, the_reported_shape_is_the_replays) {
+    // keep() samples A, B once a revolution and after each catch, the replay 200 times a
+    // revolution: J2's short-period part of the osculating sizes, a few tenths of a per cent, is
+    // all that separates the two maxima
+    const ShapeReplay s = replay_shape();
+    EXPECT_EQ(bundled().campaign->keep->objective, Objective::closest) << "closest is the default";
+    EXPECT_NEAR(s.r.shape_deviation.A, s.dev_A, 0.02);
+    EXPECT_NEAR(s.r.shape_deviation.B, s.dev_B, 0.02);
+    EXPECT_LE(s.r.shape_deviation.A, s.dev_A + 1e-3);
+    EXPECT_LE(s.r.shape_deviation.B, s.dev_B + 1e-3);
+}
+
+// Issue 25's goal, not met yet: the closest keep (the CW optimum nearest the nominal A, B on the
+// one-parameter family of drift-stopping throws) brings A, B back near 50 m at each catch, but
+// truth's J2 turns the cross-track part of a throw into a growing B (a differential inclination
+// precesses the nodes apart: about 3 m a day after day 22), which no exchange of that family undoes.
+TEST(keep, DISABLED_the_bundled_keep_holds_A_and_B_within_ten_per_cent) {
+    const ShapeReplay s = replay_shape();
+    EXPECT_LE(s.dev_A, 0.10);
+    EXPECT_LE(s.dev_B, 0.10);
 }

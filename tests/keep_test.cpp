@@ -557,11 +557,10 @@ TEST(keep, the_reported_shape_is_the_replays) {
     EXPECT_LE(s.r.shape_deviation.B, s.dev_B + 1e-3);
 }
 
-// Issue 25's goal, not met yet: the closest keep (the CW optimum nearest the nominal A, B on the
-// one-parameter family of drift-stopping throws) brings A, B back near 50 m at each catch, but
-// truth's J2 turns the cross-track part of a throw into a growing B (a differential inclination
-// precesses the nodes apart: about 3 m a day after day 22), which no exchange of that family undoes.
-TEST(keep, DISABLED_the_bundled_keep_holds_A_and_B_within_ten_per_cent) {
+// Issue 25's goal: the closest keep holds A and B within 10 % of the epoch's for the month, in
+// the test's own integration (planted: aiming each exchange at B₀ itself, keep_cross_track_pull
+// = 1, gives 45 % and 65 %: J2 grows the B that a throw's cross-track part leaves).
+TEST(keep, the_bundled_keep_holds_A_and_B_within_ten_per_cent) {
     const ShapeReplay s = replay_shape();
     EXPECT_LE(s.dev_A, 0.10);
     EXPECT_LE(s.dev_B, 0.10);

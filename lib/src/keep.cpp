@@ -431,9 +431,11 @@ class Keeper {
         w.flight_lo = o_.flight_lo;
         w.flight_hi = o_.flight_hi;
         if (std::isfinite(o_.max_throw_speed)) w.max_throw_speed = o_.max_throw_speed;
-        // closest aims at the nominal orbit; thrower − catcher of this exchange is ±(satellite 0 − 1),
-        // and A, B do not depend on the sign
-        w.closest_target = nominal_;
+        // closest aims at the nominal A and part of the way back to the nominal B (keep.hpp,
+        // keep_cross_track_pull); thrower − catcher of this exchange is ±(satellite 0 − 1), and
+        // A, B do not depend on the sign
+        const double B_now = shape(thrower_constants(q) - catcher_constants(q)).B;
+        w.closest_target = ShapeTarget{nominal_.A, std::max(0.0, B_now + keep_cross_track_pull * (nominal_.B - B_now))};
         OptimizeResult opt;
         try {
             opt = optimize(q, o_.objective, w);

@@ -14,8 +14,8 @@
 ///     without the payload) at t, radius |r|, its orbit plane and argument of latitude; both
 ///     satellites' states mapped into it (inertial_to_cw);
 ///  2. the drift-stopping throws in CW: optimize (closest, the default: the one leaving the
-///     relative orbit's A, B nearest the formation's nominal ones, KeepResult::nominal; or
-///     min-dv: the cheapest) with t_e in one revolution from max(t, last catch + min_gap), the
+///     relative orbit's A nearest the formation's nominal one, KeepResult::nominal, and B nearest
+///     half-way back to it, keep_cross_track_pull; or min-dv: the cheapest) with t_e in one revolution from max(t, last catch + min_gap), the
 ///     flight window and the throw-speed limit (when the mechanism reloads beyond the coming
 ///     revolution, the plan waits for the revolution it reloads in);
 ///  3. each CW optimum in turn, best first (at most keep_max_candidates): retargeted in
@@ -59,6 +59,15 @@ inline constexpr int keep_lookahead_revs = 3;
 
 /// CW optima tried in truth per planned exchange, at most.
 inline constexpr std::size_t keep_max_candidates = 4;
+/// closest: each exchange aims at the nominal A and at B_now + keep_cross_track_pull (B₀ − B_now)
+/// (B_now: the relative orbit's B at the planning time). The targeting fixes a throw's
+/// cross-track part, so the drift-stopping throws reach a given B only with a cross-track
+/// velocity change that leaves a difference of inclination, and J2's nodal regression then grows
+/// B between the exchanges; half a step back at a time does not. Measured on the bundled month
+/// (docs/campaign.md), the largest departures of A and B: 44 % and 65 % with 1, 5.4 % and 8.0 %
+/// with 0.5, 5.5 % and 8.7 % with 0.6, 5.8 % and 9.6 % with 0.7, but 10 % and 53 % with 0.4 and
+/// 12 % and 11 % with 0: the month is sensitive to it (one exchange's branch changes the rest).
+inline constexpr double keep_cross_track_pull = 0.5;
 
 /// Longest keep, s (100 days: a 30-day keep at 500 km takes well under a second).
 inline constexpr double max_keep_duration = 100.0 * 86400.0;
@@ -89,7 +98,7 @@ struct KeepOptions {
     double max_throw_speed = std::numeric_limits<double>::infinity(); ///< m/s
     int drift_revs = 10;    ///< revolutions the truth drift after each catch is measured over
     /// How each exchange is chosen among the drift-stopping throws: closest (the default: the
-    /// one whose relative orbit after the catch has A, B nearest `nominal`) or min_dv (the
+    /// one whose relative orbit after the catch has A, B nearest `nominal`, keep_cross_track_pull) or min_dv (the
     /// cheapest throw, which lets each drift stop shrink the in-plane ellipse).
     Objective objective = Objective::closest;
     /// closest's target sizes, m; without them the formation's own at the epoch (KeepResult::nominal).

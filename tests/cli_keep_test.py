@@ -104,8 +104,8 @@ with tempfile.TemporaryDirectory() as d:
             at = (hi + deepest) if f[0] == "+" else (lo - deepest)
             check(re.search(rf"to change: campaign\.box\.{f[1:]}: .*beyond the \{f} face .*a face at {at:.3f} m",
                             c.stdout) is not None, f"what to change names campaign.box.{f[1:]} and the face at {at:.3f} m")
-    check(j["verdict"] == "violated" and j["met"] is False and all(
-        v["face"] in {s + a for s in "+-" for a in ("along_track", "cross_track", "radial")} for v in j["violations"]),
+    check(j.get("verdict") == "violated" and j["met"] is False and all(
+        v.get("face") in {s + a for s in "+-" for a in ("along_track", "cross_track", "radial")} for v in j["violations"]),
         "JSON: verdict violated, each violation with its face")
 
     # a keep whose flight window is too short: it stops, with no exchange after the stop, and says
@@ -120,10 +120,10 @@ with tempfile.TemporaryDirectory() as d:
     check(c.returncode == 1, f"a stopped keep exits 1 (got {c.returncode})")
     m = re.search(r"STOPPED at t = ([0-9.]+) s \(day [0-9.]+ of 5.00\)", c.stdout)
     check(m is not None and "NOT HELD" not in c.stdout, "the verdict reads 'stopped at t = ...'")
-    check(j["verdict"] == "stopped" and m is not None and abs(j["stopped_at"] - float(m[1])) < 0.05,
+    check(j.get("verdict") == "stopped" and m is not None and abs(j.get("stopped_at", -1) - float(m[1])) < 0.05,
           "JSON: verdict stopped, stopped_at as the text says")
-    check(all(x["t_e"] < j["stopped_at"] for x in j["sequence"]), "no exchange after the time the keep stopped at")
-    adv = [a for a in j["what_to_change"] if a["key"] == "campaign.flight_time"]
+    check(all(x["t_e"] < j.get("stopped_at", -1) for x in j["sequence"]), "no exchange after the time the keep stopped at")
+    adv = [a for a in j.get("what_to_change", []) if a["key"] == "campaign.flight_time"]
     fl = re.search(r"the cheapest flies ([0-9.]+) s", adv[0]["text"]) if adv else None
     check(fl is not None and not (300 <= float(fl[1]) <= 600),
           "what to change: campaign.flight_time, with a drift-stopping flight outside [300, 600] s")
@@ -134,20 +134,20 @@ with tempfile.TemporaryDirectory() as d:
     j = json.loads(run("campaign", keep_cfg, "--json").stdout)
     check(c.returncode == 0 and "HELD: no violation" in c.stdout and "to change" not in c.stdout,
           "the bundled keep is held with nothing to change")
-    check(j["verdict"] == "held" and j["what_to_change"] == [] and j["violations"] == [], "JSON: held")
+    check(j.get("verdict") == "held" and j.get("what_to_change", []) == [] and j["violations"] == [], "JSON: held")
     # the config's ellipse: 50 m radial (A) and 50 m cross-track (B), its description
-    check(abs(j["shape"]["nominal"]["A"] - 50) < 0.5 and abs(j["shape"]["nominal"]["B"] - 50) < 0.5,
-          f"the nominal A, B are the config's 50 m, 50 m ({j['shape']['nominal']})")
+    check(abs(j.get("shape", {}).get("nominal", {}).get("A", 0) - 50) < 0.5 and abs(j.get("shape", {}).get("nominal", {}).get("B", 0) - 50) < 0.5,
+          f"the nominal A, B are the config's 50 m, 50 m ({j.get('shape', {}).get('nominal')})")
     check(re.search(r"shape \(objective closest\): A [0-9.]+ to [0-9.]+ m, B [0-9.]+ to [0-9.]+ m", c.stdout) is not None,
           "the text gives A and B over the keep, closest by default")
     # the rate of change of the drift, against the drift measured at the end: the last catch's
     # drift plus its rate times the days since agrees with the final drift (two measurements)
     last = j["sequence"][-1]
     days = (j["final"]["t"] - last["t_m"]) / 86400
-    predicted = last["after"]["drift_per_rev"] + last["after"]["drift_rate_per_day"] * days
-    check(abs(last["after"]["drift_rate_per_day"]) > 1 and
+    predicted = last["after"]["drift_per_rev"] + last["after"].get("drift_rate_per_day", 0) * days
+    check(abs(last["after"].get("drift_rate_per_day", 0)) > 1 and
           abs(predicted - j["final"]["drift_per_rev"]) < 0.2 * abs(j["final"]["drift_per_rev"]),
-          f"with drag the drift changes by {last['after']['drift_rate_per_day']:.3f} m/rev per day: {predicted:.3f} "
+          f"with drag the drift changes by {last['after'].get('drift_rate_per_day', 0):.3f} m/rev per day: {predicted:.3f} "
           f"m/rev predicted at the end, {j['final']['drift_per_rev']:.3f} measured")
     check(re.search(r"after the keep .*drift .* m/rev, changing by [-+][0-9.e+-]+ m/rev per day", c.stdout) is not None,
           "the text gives the drift's rate of change")

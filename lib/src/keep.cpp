@@ -113,6 +113,164 @@ double drift_rate_per_day(const TruthDrift& d, double t0, double T) {
     return -2.0 * c[2] * 86400.0 / T;
 }
 
+/// Something the plans did that a later violation may be due to: (time, cause).
+struct PlanNote {
+    double t = 0.0;
+    std::string cause;
+};
+
+/// What the plans did, for the report: the notes a later violation's cause is taken from, what to
+/// change when the last plan failed, and the last reload that left the box unattended.
+struct KeepNotes {
+    std::vector<PlanNote> plan;
+    std::vector<KeepAdvice> failure_advice;
+    std::optional<std::pair<double, double>> reload; ///< the last catch and the exit a reload waited through
+};
+
+/// Violations: runs of samples outside the box, each with its face, the times it was left and
+/// re-entered (the face's excess interpolated linearly to zero) and its cause: the last thing
+/// the plans did before it.
+void find_violations(KeepResult& r, const KeepBox& box, const std::vector<PlanNote>& notes) {
+    const std::vector<KeepSample>& k = r.samples;
+    auto face_excess = [&](const KeepSample& x, const std::string& face) {
+        const double at = box.face_at(face);
+        const double v = face.find("along") != std::string::npos ? x.rho[0]
+                         : face.find("cross") != std::string::npos ? x.rho[1] : x.rho[2];
+        return face[0] == '+' ? v - at : at - v;
+    };
+    auto crossing = [&](const KeepSample& in, const KeepSample& out, const std::string& face) {
+        const double a = face_excess(in, face), b = face_excess(out, face);
+        return b > a ? out.t + (in.t - out.t) * b / (b - a) : out.t;
+    };
+    for (std::size_t i = 0; i < k.size(); ++i) {
+        const char *ax = "", *fc = "";
+        const double e = box.excess(k[i].rho, &ax, &fc);
+        if (e <= 0.0) continue;
+        const bool open = i > 0 && box.excess(k[i - 1].rho) > 0.0;
+        if (!open) {
+            KeepViolation v;
+            v.t_start = v.t_end = k[i].t;
+            v.left = i > 0 ? crossing(k[i - 1], k[i], fc) : k[i].t;
+            r.violations.push_back(v);
+        }
+        KeepViolation& v = r.violations.back();
+        v.t_end = k[i].t;
+        v.reentered = i + 1 < k.size() ? crossing(k[i + 1], k[i], fc) : k[i].t;
+        if (e > v.worst) v.worst = e, v.worst_t = k[i].t, v.axis = ax, v.face = fc;
+    }
+    for (KeepViolation& v : r.violations) {
+        v.face_at = box.face_at(v.face);
+        v.cause = "no check saw it coming";
+        for (const PlanNote& n : notes)
+            if (n.t <= v.t_start) v.cause = n.cause;
+    }
+}
+
+/// What to change, when the keep was not held: for a keep that stopped, what its last plan
+/// found; for violations, each face crossed and the reload that left it unattended.
+void advise(KeepResult& r, const KeepOptions& o_, const KeepNotes& notes) {
+    if (r.verdict == KeepVerdict::stopped) {
+        r.advice = notes.failure_advice;
+        return;
+    }
+    std::vector<std::string> faces;
+    for (const KeepViolation& v : r.violations) {
+        if (std::find(faces.begin(), faces.end(), v.face) != faces.end()) continue;
+        faces.push_back(v.face);
+        double worst = 0.0, when = 0.0;
+        for (const KeepViolation& u : r.violations)
+            if (u.face == v.face && u.worst > worst) worst = u.worst, when = u.worst_t;
+        const double to = v.face[0] == '+' ? v.face_at + worst : v.face_at - worst;
+        r.advice.push_back({"campaign.box." + v.axis,
+                            fmt::format("the samples reach {:.3f} m beyond the {} face at {} m (t = {:.1f} s): "
+                                        "a face at {:.3f} m would contain them", worst, v.face, v.face_at, when, to)});
+    }
+    if (notes.reload) {
+        const double gap = notes.reload->second - notes.reload->first;
+        r.advice.push_back({"campaign.min_gap",
+                            fmt::format("the box was left at t = {:.1f} s while the mechanism reloaded (min_gap "
+                                        "{} s after the catch at {:.1f} s): a throw before the exit needs a "
+                                        "min_gap below {:.1f} s", notes.reload->second, o_.min_gap, notes.reload->first, gap)});
+    }
+    r.advice.push_back({"campaign.flight_time, campaign.max_throw_speed",
+                        fmt::format("wider limits give each plan more drift-stopping throws to choose from ({} "
+                                    "CW optima are tried in truth per plan)", keep_max_candidates)});
+}
+
+/// The keep's figures from its samples, shapes and exchanges: A, B's range and departure, the
+/// violations, the verdict and what to change.
+void conclude(KeepResult& r, const KeepOptions& o, const KeepNotes& notes) {
+    r.shape_min = r.shape_max = {r.shapes.front().A, r.shapes.front().B};
+    for (const KeepShapeSample& k : r.shapes) {
+        r.shape_min = {std::min(r.shape_min.A, k.A), std::min(r.shape_min.B, k.B)};
+        r.shape_max = {std::max(r.shape_max.A, k.A), std::max(r.shape_max.B, k.B)};
+    }
+    auto dev = [](double v, double v0) { return v0 > 0.0 ? std::abs(v - v0) / v0 : 0.0; };
+    for (const KeepShapeSample& k : r.shapes)
+        r.shape_deviation = {std::max(r.shape_deviation.A, dev(k.A, r.nominal.A)),
+                             std::max(r.shape_deviation.B, dev(k.B, r.nominal.B))};
+    find_violations(r, o.box, notes.plan);
+    for (std::size_t i = 0; i < r.violations.size(); ++i) {
+        r.time_outside += r.violations[i].duration();
+        if (r.violations[i].worst > r.violations[r.worst_violation].worst) r.worst_violation = i;
+    }
+    if (r.verdict != KeepVerdict::stopped && !r.violations.empty()) {
+        const KeepViolation& v = r.violations.front();
+        r.verdict = KeepVerdict::violated;
+        r.reason = fmt::format("the relative motion leaves the box at t = {:.1f} s ({:.3f} m beyond the {} face): {}",
+                               v.left, v.worst, v.face, v.cause);
+    }
+    r.held = r.verdict == KeepVerdict::held;
+    if (!r.held) advise(r, o, notes);
+}
+
+/// What to change when the CW search at t finds no drift-stopping throw: the same search
+/// with each limit relaxed in turn (no speed limit; flights from 0 to two revolutions, or
+/// the window's end when longer; both), the cheapest throw each finds.
+[[nodiscard]] std::vector<KeepAdvice> relax(const ExchangeProblem& q, const SearchWindow& w, double t, const KeepOptions& o_,
+                                          double T_) {
+    std::vector<KeepAdvice> out;
+    auto cheapest = [&](SearchWindow v) -> std::optional<ExchangeResult> {
+        try {
+            const OptimizeResult o = optimize(q, Objective::min_dv, v);
+            if (o.status == OptimizeStatus::ok && !o.optima.empty()) return o.optima.front().exchange;
+        } catch (const std::invalid_argument&) {
+        }
+        return std::nullopt;
+    };
+    SearchWindow fast = w;
+    fast.max_throw_speed.reset();
+    SearchWindow wide = w;
+    wide.flight_lo = 0.0;
+    wide.flight_hi = std::max(w.flight_hi, 2.0 * T_);
+    SearchWindow both = wide;
+    both.max_throw_speed.reset();
+    const std::string flights = fmt::format("[{}, {}] s", o_.flight_lo, o_.flight_hi);
+    if (w.max_throw_speed)
+        if (const auto e = cheapest(fast))
+            out.push_back({"campaign.max_throw_speed",
+                           fmt::format("at t = {:.1f} s the cheapest drift-stopping throw with flights in {} needs "
+                                       "|dv| = {:.6f} m/s (the limit is {} m/s)", t, flights, e->thrown.dv.norm(),
+                                       o_.max_throw_speed)});
+    if (wide.flight_hi > w.flight_hi || w.flight_lo > 0.0)
+        if (const auto e = cheapest(wide))
+            out.push_back({"campaign.flight_time",
+                           fmt::format("at t = {:.1f} s drift-stopping throws exist with flights outside {}: the "
+                                       "cheapest flies {:.1f} s (|dv| = {:.6f} m/s)", t, flights, e->t_m - e->t_e,
+                                       e->thrown.dv.norm())});
+    if (out.empty() && w.max_throw_speed)
+        if (const auto e = cheapest(both))
+            out.push_back({"campaign.flight_time and campaign.max_throw_speed",
+                           fmt::format("at t = {:.1f} s only both relaxed give a drift-stopping throw: the cheapest "
+                                       "flies {:.1f} s with |dv| = {:.6f} m/s", t, e->t_m - e->t_e,
+                                       e->thrown.dv.norm())});
+    if (out.empty())
+        out.push_back({"campaign.flight_time",
+                       fmt::format("at t = {:.1f} s no drift-stopping throw exists in the coming revolution even "
+                                   "with flights in [0, {:.1f}] s and no speed limit", t, wide.flight_hi)});
+    return out;
+}
+
 class Keeper {
   public:
     Keeper(const TruthModel& m, const ExchangeProblem& p, const KeepOptions& o)
@@ -186,28 +344,7 @@ class Keeper {
         const TruthDrift fd = truth_drift(m_, bodies(s), 0, 1, t, o_.drift_revs);
         r.final_drift_per_rev = fd.drift_per_rev;
         r.final_drift_rate_per_day = drift_rate_per_day(fd, t, T_);
-        r.shape_min = r.shape_max = {r.shapes.front().A, r.shapes.front().B};
-        for (const KeepShapeSample& k : r.shapes) {
-            r.shape_min = {std::min(r.shape_min.A, k.A), std::min(r.shape_min.B, k.B)};
-            r.shape_max = {std::max(r.shape_max.A, k.A), std::max(r.shape_max.B, k.B)};
-        }
-        auto dev = [](double v, double v0) { return v0 > 0.0 ? std::abs(v - v0) / v0 : 0.0; };
-        for (const KeepShapeSample& k : r.shapes)
-            r.shape_deviation = {std::max(r.shape_deviation.A, dev(k.A, r.nominal.A)),
-                                 std::max(r.shape_deviation.B, dev(k.B, r.nominal.B))};
-        find_violations(r);
-        for (std::size_t i = 0; i < r.violations.size(); ++i) {
-            r.time_outside += r.violations[i].duration();
-            if (r.violations[i].worst > r.violations[r.worst_violation].worst) r.worst_violation = i;
-        }
-        if (r.verdict != KeepVerdict::stopped && !r.violations.empty()) {
-            const KeepViolation& v = r.violations.front();
-            r.verdict = KeepVerdict::violated;
-            r.reason = fmt::format("the relative motion leaves the box at t = {:.1f} s ({:.3f} m beyond the {} face): {}",
-                                   v.left, v.worst, v.face, v.cause);
-        }
-        r.held = r.verdict == KeepVerdict::held;
-        if (!r.held) advise(r);
+        conclude(r, o_, notes_);
         for (const KeepExchange& x : r.exchanges) {
             r.total_dv += x.dv.norm();
             r.satellite_dv[x.from] += x.dv_from.norm();
@@ -326,18 +463,12 @@ class Keeper {
     /// What a check's plan came to.
     enum class Planned { nothing, flown, waiting, failed, stop };
 
-    /// Something the plans did that a later violation may be due to: (time, cause).
-    struct PlanNote {
-        double t = 0.0;
-        std::string cause;
-    };
-
     /// A plan that found no exchange: recorded, with what to change when it is the keep's end.
     Planned failed(KeepResult& r, double t, double exit_at, std::string why, std::vector<KeepAdvice> advice,
                    Planned what = Planned::failed) {
         r.failures.push_back({t, exit_at, why, false});
-        notes_.push_back({t, "no exchange could be planned at t = " + fmt::format("{:.1f} s", t) + ": " + why});
-        failure_advice_ = std::move(advice);
+        notes_.plan.push_back({t, "no exchange could be planned at t = " + fmt::format("{:.1f} s", t) + ": " + why});
+        notes_.failure_advice = std::move(advice);
         return what;
     }
 
@@ -348,239 +479,10 @@ class Keeper {
         return {t, sh.A, sh.B};
     }
 
-    /// What to change when the CW search at t finds no drift-stopping throw: the same search
-    /// with each limit relaxed in turn (no speed limit; flights from 0 to two revolutions, or
-    /// the window's end when longer; both), the cheapest throw each finds.
-    [[nodiscard]] std::vector<KeepAdvice> relax(const ExchangeProblem& q, const SearchWindow& w, double t) const {
-        std::vector<KeepAdvice> out;
-        auto cheapest = [&](SearchWindow v) -> std::optional<ExchangeResult> {
-            try {
-                const OptimizeResult o = optimize(q, Objective::min_dv, v);
-                if (o.status == OptimizeStatus::ok && !o.optima.empty()) return o.optima.front().exchange;
-            } catch (const std::invalid_argument&) {
-            }
-            return std::nullopt;
-        };
-        SearchWindow fast = w;
-        fast.max_throw_speed.reset();
-        SearchWindow wide = w;
-        wide.flight_lo = 0.0;
-        wide.flight_hi = std::max(w.flight_hi, 2.0 * T_);
-        SearchWindow both = wide;
-        both.max_throw_speed.reset();
-        const std::string flights = fmt::format("[{}, {}] s", o_.flight_lo, o_.flight_hi);
-        if (w.max_throw_speed)
-            if (const auto e = cheapest(fast))
-                out.push_back({"campaign.max_throw_speed",
-                               fmt::format("at t = {:.1f} s the cheapest drift-stopping throw with flights in {} needs "
-                                           "|dv| = {:.6f} m/s (the limit is {} m/s)", t, flights, e->thrown.dv.norm(),
-                                           o_.max_throw_speed)});
-        if (wide.flight_hi > w.flight_hi || w.flight_lo > 0.0)
-            if (const auto e = cheapest(wide))
-                out.push_back({"campaign.flight_time",
-                               fmt::format("at t = {:.1f} s drift-stopping throws exist with flights outside {}: the "
-                                           "cheapest flies {:.1f} s (|dv| = {:.6f} m/s)", t, flights, e->t_m - e->t_e,
-                                           e->thrown.dv.norm())});
-        if (out.empty() && w.max_throw_speed)
-            if (const auto e = cheapest(both))
-                out.push_back({"campaign.flight_time and campaign.max_throw_speed",
-                               fmt::format("at t = {:.1f} s only both relaxed give a drift-stopping throw: the cheapest "
-                                           "flies {:.1f} s with |dv| = {:.6f} m/s", t, e->t_m - e->t_e,
-                                           e->thrown.dv.norm())});
-        if (out.empty())
-            out.push_back({"campaign.flight_time",
-                           fmt::format("at t = {:.1f} s no drift-stopping throw exists in the coming revolution even "
-                                       "with flights in [0, {:.1f}] s and no speed limit", t, wide.flight_hi)});
-        return out;
-    }
-
     /// Plans, retargets and flies an exchange at t (the pair s there). When one is flown, appends
     /// it and its samples to r, leaves s at its catch and `ahead` after it.
-    Planned plan(KeepResult& r, Pair& s, double t, double exit_at, double last_catch, std::vector<Node>& ahead) {
-        const int h = s.holder, c = 1 - h;
-        const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
-        if (r.exchanges.size() >= o_.max_exchanges)
-            return failed(r, t, exit_at,
-                          fmt::format("the keep needs more than max_exchanges = {} exchanges", o_.max_exchanges),
-                          {{"campaign.max_exchanges",
-                            fmt::format("{} exchanges were made by t = {:.1f} s (day {:.2f}) of {:.2f} days",
-                                        r.exchanges.size(), t, t / 86400.0, o_.duration / 86400.0)}},
-                          Planned::stop);
-        // the mechanism reloads: a throw allowed only beyond the coming revolution is planned
-        // later, from the states there (a CW plan made days ahead would not hold)
-        if (last_catch + o_.min_gap > t + T_) {
-            notes_.push_back({t, fmt::format("the mechanism reloads only at t = {:.1f} s (min_gap {} s after the catch "
-                                             "at {:.1f} s)", last_catch + o_.min_gap, o_.min_gap, last_catch)});
-            reload_ = {last_catch, exit_at};
-            return Planned::waiting;
-        }
-        ++r.plans;
-        const ReferenceOrbit local = reference_through(s.x[ci], t, m_.reference.mu);
-        ExchangeProblem q;
-        q.omega = local.omega();
-        q.epoch = t;
-        q.thrower = {mass_[hi], inertial_to_cw(local, t, s.x[hi])};
-        q.catcher = {mass_[ci], inertial_to_cw(local, t, s.x[ci])};
-        q.payload_mass = p_.payload_mass;
-        TruthModel mm = m_;
-        mm.reference = local;
-        if (m_.drag && h == 1) std::swap(mm.drag->thrower, mm.drag->catcher);
-        SearchWindow w;
-        w.te_lo = std::max(t, last_catch + o_.min_gap);
-        w.te_hi = w.te_lo + T_;
-        w.flight_lo = o_.flight_lo;
-        w.flight_hi = o_.flight_hi;
-        if (std::isfinite(o_.max_throw_speed)) w.max_throw_speed = o_.max_throw_speed;
-        // closest aims at the nominal A and part of the way back to the nominal B (keep.hpp,
-        // keep_cross_track_pull); thrower − catcher of this exchange is ±(satellite 0 − 1), and
-        // A, B do not depend on the sign
-        const double B_now = shape(thrower_constants(q) - catcher_constants(q)).B;
-        w.closest_target = ShapeTarget{nominal_.A, std::max(0.0, B_now + keep_cross_track_pull * (nominal_.B - B_now))};
-        OptimizeResult opt;
-        try {
-            opt = optimize(q, o_.objective, w);
-        } catch (const std::invalid_argument& e) { // a problem the search refuses (limits of exchange.hpp)
-            return failed(r, t, exit_at, fmt::format("no exchange can be planned: {}", e.what()), {});
-        }
-        if (opt.status != OptimizeStatus::ok || opt.optima.empty())
-            return failed(r, t, exit_at,
-                          fmt::format("no drift-stopping throw in CW ({}: {})", to_string(opt.status), opt.reason),
-                          relax(q, w, t));
-        std::optional<Flown> best;
-        const std::size_t n = std::min(keep_max_candidates, opt.optima.size());
-        std::string why, key = "campaign.flight_time";
-        for (std::size_t i = 0; i < n; ++i) {
-            const ExchangeResult& e = opt.optima[i].exchange;
-            ++r.retargets;
-            const Retarget rt = retarget(mm, q, e.t_e, e.t_m, e.thrown.dv, o_.drift_revs);
-            if (!rt.ok()) {
-                why = fmt::format("candidate {} at t_e = {:.1f} s: {}", i + 1, e.t_e, rt.reason);
-                continue;
-            }
-            // the retargeting moves t_m and δv: the limits hold for the plan that is flown, to
-            // the tolerances of every campaign's (check_exchange)
-            const double tau = rt.t_m - rt.t_e;
-            const CampaignLimits lim{0.0, o_.flight_lo, o_.flight_hi, INFINITY, o_.max_throw_speed};
-            const CampaignCheck lc = check_exchange(t, lim, std::nullopt, rt.t_e, rt.t_m, rt.dv.norm());
-            if (lc.flight_out > campaign_time_slack) {
-                why = fmt::format("candidate {}: retargeted, its flight time {:.3f} s leaves [{}, {}] s", i + 1, tau,
-                                  o_.flight_lo, o_.flight_hi);
-                key = "campaign.flight_time";
-                continue;
-            }
-            if (lc.speed_excess > 0.0) {
-                why = fmt::format("candidate {}: retargeted, its throw speed {:.6f} m/s exceeds {} m/s", i + 1,
-                                  rt.dv.norm(), o_.max_throw_speed);
-                key = "campaign.max_throw_speed";
-                continue;
-            }
-            Flown f = fly_exchange(mm, s, t, rt);
-            if (!f.x.caught) {
-                why = fmt::format("candidate {}: retargeted, its payload misses the catcher by {:.3e} m (capture "
-                                  "radius {} m) in the keep's flight", i + 1, f.x.miss_norm, o_.capture_radius);
-                key = "errors.capture_radius";
-                continue;
-            }
-            f.x.planned_at = t;
-            f.x.exit_at = exit_at;
-            f.x.dv_cw = e.thrown.dv;
-            f.x.candidate = i;
-            if (!best || f.x.excess < best->x.excess) best = std::move(f);
-            if (best->x.excess <= 0.0) break;
-        }
-        if (!best)
-            return failed(r, t, exit_at, fmt::format("no CW optimum could be flown in truth ({})", why),
-                          {{key, fmt::format("at t = {:.1f} s the {} CW optima tried could not be flown: the last, {}",
-                                             t, n, why)}});
-        KeepExchange& x = best->x;
-        // the drift's rate of change after the catch (drag makes it grow): the same drift
-        // samples as the retargeting's, flown from the catch
-        const Pair& after = best->flight.back().s;
-        x.drift_rate_per_day =
-            drift_rate_per_day(truth_drift(mm, bodies(after), static_cast<std::size_t>(x.from),
-                                           static_cast<std::size_t>(x.to), x.t_m, o_.drift_revs),
-                               x.t_m, period(mm.reference.omega()));
-        notes_.push_back({t, x.excess > 0.0
-                                 ? fmt::format("the best of the exchanges planned at t = {:.1f} s (of {} CW optima "
-                                               "tried) leaves the box by {:.3f} m", t, n, x.excess)
-                                 : fmt::format("it came sooner than the {} revolutions checked after the catch at "
-                                               "t = {:.1f} s", keep_lookahead_revs, x.t_m)});
-        for (const Node& k : best->flight) r.samples.push_back({k.t, k.rho});
-        s = after;
-        ahead = std::move(best->after);
-        r.exchanges.push_back(x);
-        return Planned::flown;
-    }
+    Planned plan(KeepResult& r, Pair& s, double t, double exit_at, double last_catch, std::vector<Node>& ahead);
 
-    /// Violations: runs of samples outside the box, each with its face, the times it was left and
-    /// re-entered (the face's excess interpolated linearly to zero) and its cause: the last thing
-    /// the plans did before it.
-    void find_violations(KeepResult& r) const {
-        const std::vector<KeepSample>& k = r.samples;
-        auto face_excess = [&](const KeepSample& x, const std::string& face) {
-            const double at = o_.box.face_at(face);
-            const double v = face.find("along") != std::string::npos ? x.rho[0]
-                             : face.find("cross") != std::string::npos ? x.rho[1] : x.rho[2];
-            return face[0] == '+' ? v - at : at - v;
-        };
-        auto crossing = [&](const KeepSample& in, const KeepSample& out, const std::string& face) {
-            const double a = face_excess(in, face), b = face_excess(out, face);
-            return b > a ? out.t + (in.t - out.t) * b / (b - a) : out.t;
-        };
-        for (std::size_t i = 0; i < k.size(); ++i) {
-            const char *ax = "", *fc = "";
-            const double e = o_.box.excess(k[i].rho, &ax, &fc);
-            if (e <= 0.0) continue;
-            const bool open = i > 0 && o_.box.excess(k[i - 1].rho) > 0.0;
-            if (!open) {
-                KeepViolation v;
-                v.t_start = v.t_end = k[i].t;
-                v.left = i > 0 ? crossing(k[i - 1], k[i], fc) : k[i].t;
-                r.violations.push_back(v);
-            }
-            KeepViolation& v = r.violations.back();
-            v.t_end = k[i].t;
-            v.reentered = i + 1 < k.size() ? crossing(k[i + 1], k[i], fc) : k[i].t;
-            if (e > v.worst) v.worst = e, v.worst_t = k[i].t, v.axis = ax, v.face = fc;
-        }
-        for (KeepViolation& v : r.violations) {
-            v.face_at = o_.box.face_at(v.face);
-            v.cause = "no check saw it coming";
-            for (const PlanNote& n : notes_)
-                if (n.t <= v.t_start) v.cause = n.cause;
-        }
-    }
-
-    /// What to change, when the keep was not held: for a keep that stopped, what its last plan
-    /// found; for violations, each face crossed and the reload that left it unattended.
-    void advise(KeepResult& r) const {
-        if (r.verdict == KeepVerdict::stopped) {
-            r.advice = failure_advice_;
-            return;
-        }
-        std::vector<std::string> faces;
-        for (const KeepViolation& v : r.violations) {
-            if (std::find(faces.begin(), faces.end(), v.face) != faces.end()) continue;
-            faces.push_back(v.face);
-            double worst = 0.0, when = 0.0;
-            for (const KeepViolation& u : r.violations)
-                if (u.face == v.face && u.worst > worst) worst = u.worst, when = u.worst_t;
-            const double to = v.face[0] == '+' ? v.face_at + worst : v.face_at - worst;
-            r.advice.push_back({"campaign.box." + v.axis,
-                                fmt::format("the samples reach {:.3f} m beyond the {} face at {} m (t = {:.1f} s): "
-                                            "a face at {:.3f} m would contain them", worst, v.face, v.face_at, when, to)});
-        }
-        if (reload_) {
-            const double gap = reload_->second - reload_->first;
-            r.advice.push_back({"campaign.min_gap",
-                                fmt::format("the box was left at t = {:.1f} s while the mechanism reloaded (min_gap "
-                                            "{} s after the catch at {:.1f} s): a throw before the exit needs a "
-                                            "min_gap below {:.1f} s", reload_->second, o_.min_gap, reload_->first, gap)});
-        }
-        r.advice.push_back({"campaign.flight_time, campaign.max_throw_speed",
-                            fmt::format("wider limits give each plan more drift-stopping throws to choose from ({} "
-                                        "CW optima are tried in truth per plan)", keep_max_candidates)});
-    }
 
     const TruthModel& m_;
     const ExchangeProblem& p_;
@@ -588,10 +490,126 @@ class Keeper {
     double T_, dt_, end_;
     std::array<double, 2> mass_{};
     ShapeTarget nominal_;
-    std::vector<PlanNote> notes_;
-    std::vector<KeepAdvice> failure_advice_;
-    std::optional<std::pair<double, double>> reload_; ///< the last catch and the exit a reload waited through
+    KeepNotes notes_;
 };
+
+Keeper::Planned Keeper::plan(KeepResult& r, Pair& s, double t, double exit_at, double last_catch,
+                              std::vector<Node>& ahead) {
+    const int h = s.holder, c = 1 - h;
+    const auto hi = static_cast<std::size_t>(h), ci = static_cast<std::size_t>(c);
+    if (r.exchanges.size() >= o_.max_exchanges)
+        return failed(r, t, exit_at,
+                      fmt::format("the keep needs more than max_exchanges = {} exchanges", o_.max_exchanges),
+                      {{"campaign.max_exchanges",
+                        fmt::format("{} exchanges were made by t = {:.1f} s (day {:.2f}) of {:.2f} days",
+                                    r.exchanges.size(), t, t / 86400.0, o_.duration / 86400.0)}},
+                      Planned::stop);
+    // the mechanism reloads: a throw allowed only beyond the coming revolution is planned
+    // later, from the states there (a CW plan made days ahead would not hold)
+    if (last_catch + o_.min_gap > t + T_) {
+        notes_.plan.push_back({t, fmt::format("the mechanism reloads only at t = {:.1f} s (min_gap {} s after the catch "
+                                         "at {:.1f} s)", last_catch + o_.min_gap, o_.min_gap, last_catch)});
+        notes_.reload = {last_catch, exit_at};
+        return Planned::waiting;
+    }
+    ++r.plans;
+    const ReferenceOrbit local = reference_through(s.x[ci], t, m_.reference.mu);
+    ExchangeProblem q;
+    q.omega = local.omega();
+    q.epoch = t;
+    q.thrower = {mass_[hi], inertial_to_cw(local, t, s.x[hi])};
+    q.catcher = {mass_[ci], inertial_to_cw(local, t, s.x[ci])};
+    q.payload_mass = p_.payload_mass;
+    TruthModel mm = m_;
+    mm.reference = local;
+    if (m_.drag && h == 1) std::swap(mm.drag->thrower, mm.drag->catcher);
+    SearchWindow w;
+    w.te_lo = std::max(t, last_catch + o_.min_gap);
+    w.te_hi = w.te_lo + T_;
+    w.flight_lo = o_.flight_lo;
+    w.flight_hi = o_.flight_hi;
+    if (std::isfinite(o_.max_throw_speed)) w.max_throw_speed = o_.max_throw_speed;
+    // closest aims at the nominal A and part of the way back to the nominal B (keep.hpp,
+    // keep_cross_track_pull); thrower − catcher of this exchange is ±(satellite 0 − 1), and
+    // A, B do not depend on the sign
+    const double B_now = shape(thrower_constants(q) - catcher_constants(q)).B;
+    w.closest_target = ShapeTarget{nominal_.A, std::max(0.0, B_now + keep_cross_track_pull * (nominal_.B - B_now))};
+    OptimizeResult opt;
+    try {
+        opt = optimize(q, o_.objective, w);
+    } catch (const std::invalid_argument& e) { // a problem the search refuses (limits of exchange.hpp)
+        return failed(r, t, exit_at, fmt::format("no exchange can be planned: {}", e.what()), {});
+    }
+    if (opt.status != OptimizeStatus::ok || opt.optima.empty())
+        return failed(r, t, exit_at,
+                      fmt::format("no drift-stopping throw in CW ({}: {})", to_string(opt.status), opt.reason),
+                      relax(q, w, t, o_, T_));
+    std::optional<Flown> best;
+    const std::size_t n = std::min(keep_max_candidates, opt.optima.size());
+    std::string why, key = "campaign.flight_time";
+    for (std::size_t i = 0; i < n; ++i) {
+        const ExchangeResult& e = opt.optima[i].exchange;
+        ++r.retargets;
+        const Retarget rt = retarget(mm, q, e.t_e, e.t_m, e.thrown.dv, o_.drift_revs);
+        if (!rt.ok()) {
+            why = fmt::format("candidate {} at t_e = {:.1f} s: {}", i + 1, e.t_e, rt.reason);
+            continue;
+        }
+        // the retargeting moves t_m and δv: the limits hold for the plan that is flown, to
+        // the tolerances of every campaign's (check_exchange)
+        const double tau = rt.t_m - rt.t_e;
+        const CampaignLimits lim{0.0, o_.flight_lo, o_.flight_hi, INFINITY, o_.max_throw_speed};
+        const CampaignCheck lc = check_exchange(t, lim, std::nullopt, rt.t_e, rt.t_m, rt.dv.norm());
+        if (lc.flight_out > campaign_time_slack) {
+            why = fmt::format("candidate {}: retargeted, its flight time {:.3f} s leaves [{}, {}] s", i + 1, tau,
+                              o_.flight_lo, o_.flight_hi);
+            key = "campaign.flight_time";
+            continue;
+        }
+        if (lc.speed_excess > 0.0) {
+            why = fmt::format("candidate {}: retargeted, its throw speed {:.6f} m/s exceeds {} m/s", i + 1,
+                              rt.dv.norm(), o_.max_throw_speed);
+            key = "campaign.max_throw_speed";
+            continue;
+        }
+        Flown f = fly_exchange(mm, s, t, rt);
+        if (!f.x.caught) {
+            why = fmt::format("candidate {}: retargeted, its payload misses the catcher by {:.3e} m (capture "
+                              "radius {} m) in the keep's flight", i + 1, f.x.miss_norm, o_.capture_radius);
+            key = "errors.capture_radius";
+            continue;
+        }
+        f.x.planned_at = t;
+        f.x.exit_at = exit_at;
+        f.x.dv_cw = e.thrown.dv;
+        f.x.candidate = i;
+        if (!best || f.x.excess < best->x.excess) best = std::move(f);
+        if (best->x.excess <= 0.0) break;
+    }
+    if (!best)
+        return failed(r, t, exit_at, fmt::format("no CW optimum could be flown in truth ({})", why),
+                      {{key, fmt::format("at t = {:.1f} s the {} CW optima tried could not be flown: the last, {}",
+                                         t, n, why)}});
+    KeepExchange& x = best->x;
+    // the drift's rate of change after the catch (drag makes it grow): the same drift
+    // samples as the retargeting's, flown from the catch
+    const Pair& after = best->flight.back().s;
+    x.drift_rate_per_day =
+        drift_rate_per_day(truth_drift(mm, bodies(after), static_cast<std::size_t>(x.from),
+                                       static_cast<std::size_t>(x.to), x.t_m, o_.drift_revs),
+                           x.t_m, period(mm.reference.omega()));
+    notes_.plan.push_back({t, x.excess > 0.0
+                             ? fmt::format("the best of the exchanges planned at t = {:.1f} s (of {} CW optima "
+                                           "tried) leaves the box by {:.3f} m", t, n, x.excess)
+                             : fmt::format("it came sooner than the {} revolutions checked after the catch at "
+                                           "t = {:.1f} s", keep_lookahead_revs, x.t_m)});
+    for (const Node& k : best->flight) r.samples.push_back({k.t, k.rho});
+    s = after;
+    ahead = std::move(best->after);
+    r.exchanges.push_back(x);
+    return Planned::flown;
+}
+
 
 } // namespace
 

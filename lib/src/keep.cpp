@@ -168,7 +168,7 @@ void find_violations(KeepResult& r, const KeepBox& box, const std::vector<PlanNo
 
 /// What to change, when the keep was not held: for a keep that stopped, what its last plan
 /// found; for violations, each face crossed and the reload that left it unattended.
-void advise(KeepResult& r, const KeepOptions& o_, const KeepNotes& notes) {
+void advise(KeepResult& r, const KeepOptions& opt, const KeepNotes& notes) {
     if (r.verdict == KeepVerdict::stopped) {
         r.advice = notes.failure_advice;
         return;
@@ -190,7 +190,7 @@ void advise(KeepResult& r, const KeepOptions& o_, const KeepNotes& notes) {
         r.advice.push_back({"campaign.min_gap",
                             fmt::format("the box was left at t = {:.1f} s while the mechanism reloaded (min_gap "
                                         "{} s after the catch at {:.1f} s): a throw before the exit needs a "
-                                        "min_gap below {:.1f} s", notes.reload->second, o_.min_gap, notes.reload->first, gap)});
+                                        "min_gap below {:.1f} s", notes.reload->second, opt.min_gap, notes.reload->first, gap)});
     }
     r.advice.push_back({"campaign.flight_time, campaign.max_throw_speed",
                         fmt::format("wider limits give each plan more drift-stopping throws to choose from ({} "
@@ -226,9 +226,9 @@ void conclude(KeepResult& r, const KeepOptions& o, const KeepNotes& notes) {
 
 /// What to change when the CW search at t finds no drift-stopping throw: the same search
 /// with each limit relaxed in turn (no speed limit; flights from 0 to two revolutions, or
-/// the window's end when longer; both), the cheapest throw each finds.
-[[nodiscard]] std::vector<KeepAdvice> relax(const ExchangeProblem& q, const SearchWindow& w, double t, const KeepOptions& o_,
-                                          double T_) {
+/// the window's end when longer; both), the cheapest throw each finds. T: the revolution, s.
+[[nodiscard]] std::vector<KeepAdvice> relax(const ExchangeProblem& q, const SearchWindow& w, double t, const KeepOptions& opt,
+                                          double T) {
     std::vector<KeepAdvice> out;
     auto cheapest = [&](SearchWindow v) -> std::optional<ExchangeResult> {
         try {
@@ -242,16 +242,16 @@ void conclude(KeepResult& r, const KeepOptions& o, const KeepNotes& notes) {
     fast.max_throw_speed.reset();
     SearchWindow wide = w;
     wide.flight_lo = 0.0;
-    wide.flight_hi = std::max(w.flight_hi, 2.0 * T_);
+    wide.flight_hi = std::max(w.flight_hi, 2.0 * T);
     SearchWindow both = wide;
     both.max_throw_speed.reset();
-    const std::string flights = fmt::format("[{}, {}] s", o_.flight_lo, o_.flight_hi);
+    const std::string flights = fmt::format("[{}, {}] s", opt.flight_lo, opt.flight_hi);
     if (w.max_throw_speed)
         if (const auto e = cheapest(fast))
             out.push_back({"campaign.max_throw_speed",
                            fmt::format("at t = {:.1f} s the cheapest drift-stopping throw with flights in {} needs "
                                        "|dv| = {:.6f} m/s (the limit is {} m/s)", t, flights, e->thrown.dv.norm(),
-                                       o_.max_throw_speed)});
+                                       opt.max_throw_speed)});
     if (wide.flight_hi > w.flight_hi || w.flight_lo > 0.0)
         if (const auto e = cheapest(wide))
             out.push_back({"campaign.flight_time",

@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <Eigen/SVD>
+
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -50,6 +53,15 @@ namespace {
 /// none: every ẏ reaches the catcher.
 constexpr double out_of_plane_tolerance = 1e-12;
 
+/// The largest singular value, squared, of the in-plane block of ω Φ_rv(τ),
+/// [[4s − 3u, −2(1 − c)], [2(1 − c), s]]: with σ_max σ_min = |det| = |Δ| and
+/// σ_max² + σ_min² = ‖m‖_F².
+double in_plane_smax2(double u, double s, double omc, double delta) {
+    const double a = 4.0 * s - 3.0 * u;
+    const double fro2 = a * a + s * s + 8.0 * omc * omc;
+    return 0.5 * (fro2 + std::sqrt(std::max(0.0, fro2 * fro2 - 4.0 * delta * delta)));
+}
+
 /// Solves Φ_rv(τ) v = w for v, or reports why it cannot.
 struct PositionFromVelocity {
     double u, s, omc, delta, w;
@@ -61,11 +73,7 @@ struct PositionFromVelocity {
         const double h = std::sin(0.5 * u);
         omc = 2.0 * h * h;
         delta = 3.0 * u * s - 8.0 * omc;
-        // in-plane block (times ω): [[4s − 3u, −2(1 − c)], [2(1 − c), s]]
-        // Its singular values: σ_max σ_min = |det| = |Δ|, σ_max² + σ_min² = ‖m‖_F².
-        const double a = 4.0 * s - 3.0 * u;
-        const double fro2 = a * a + s * s + 8.0 * omc * omc;
-        const double smax2 = 0.5 * (fro2 + std::sqrt(std::max(0.0, fro2 * fro2 - 4.0 * delta * delta)));
+        const double smax2 = in_plane_smax2(u, s, omc, delta);
         in_plane_ok = delta != 0.0 && std::abs(delta) > singular_tolerance * smax2;
         // out of plane the block is sin u: singular relative to the in-plane scale
         sin_ok = std::abs(s) > singular_tolerance * std::sqrt(smax2);
@@ -79,6 +87,35 @@ struct PositionFromVelocity {
 };
 
 } // namespace
+
+ThrowConditioning throw_conditioning(double flight_time, double omega, const Vec3& dv) {
+    check_mean_motion(omega, "throw_conditioning");
+    const double u = omega * flight_time;
+    if (!(u > 0.0) || !std::isfinite(u) || !dv.allFinite())
+        throw std::invalid_argument(fmt::format(
+            "throw_conditioning: the flight must be positive and finite and dv finite, got u = {}", u));
+    const double s = std::sin(u), c = std::cos(u);
+    const double h = std::sin(0.5 * u);
+    const double omc = 2.0 * h * h;
+    const double delta = 3.0 * u * s - 8.0 * omc;
+    const double in_max = std::sqrt(in_plane_smax2(u, s, omc, delta));
+    const double in_min = std::abs(delta) / in_max;
+    const double cross = std::abs(s);
+    ThrowConditioning k;
+    k.miss_per_dv = std::max(in_max, cross) / omega;
+    const double smin = std::min(in_min, cross) / omega;
+    k.dv_per_miss = smin > 0.0 ? 1.0 / smin : std::numeric_limits<double>::infinity();
+    k.condition_number = in_min > 0.0 ? in_max / in_min : std::numeric_limits<double>::infinity();
+    // Φ_vv(τ) (cw.hpp's stm): [[1 − 4(1 − c), 0, −2s], [0, c, 0], [2s, 0, c]]
+    k.miss_per_te = -Vec3((1.0 - 4.0 * omc) * dv[0] - 2.0 * s * dv[2], c * dv[1], 2.0 * s * dv[0] + c * dv[2]);
+    return k;
+}
+
+double miss_per_dv_rate(double flight_time, double omega) {
+    const Mat6 phi = stm(flight_time, omega);
+    const Eigen::JacobiSVD<Mat3> svd(phi.topRightCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+    return svd.matrixU().col(0).dot(phi.bottomRightCorner<3, 3>() * svd.matrixV().col(0));
+}
 
 ThrowSolution solve_throw(const State& thrower, const State& catcher, double flight_time,
                           double omega) {
@@ -149,6 +186,7 @@ ThrowSolution solve_throw(const State& thrower, const State& catcher, double fli
         bad.delta = sol.delta;
         return bad;
     }
+    sol.conditioning = throw_conditioning(flight_time, omega, sol.dv);
     return sol;
 }
 

@@ -38,6 +38,33 @@ inline constexpr double singular_tolerance = 1e-10;
 /// Shortest flight accepted, in radians of the reference orbit (u = ωτ).
 inline constexpr double min_flight_angle = 1e-9;
 
+/// How sensitive a throw is: what an execution error does to the catch, and how close the
+/// transfer is to singular. Φ_rv(τ) maps a δv error to the payload's position at t_m, so
+/// σ_max(Φ_rv) is the largest miss per unit δv error (paper §4.2 bounds ε by R/σ_max); solving
+/// the throw maps an aim point to δv by Φ_rv⁻¹, so 1/σ_min is the largest change of δv per
+/// metre the aim point (or the model's prediction of it) moves. Near Δ = 0 the in-plane block
+/// is nearly singular: its condition number σ_max/σ_min (in-plane) grows without bound, while
+/// σ_max stays of order 3τ. Frame: the paper's; units as stated.
+struct ThrowConditioning {
+    double miss_per_dv = 0.0;      ///< σ_max(Φ_rv(τ)), m per m/s
+    double dv_per_miss = 0.0;      ///< 1/σ_min(Φ_rv(τ)), m/s per m (all three axes)
+    double condition_number = 0.0; ///< σ_max/σ_min of Φ_rv's in-plane (x, z) block, ≥ 1
+    /// ∂miss/∂t_e with δv and t_m held (the throw made late from the thrower's state then):
+    /// −Φ_vv(τ) δv, m/s (error_budget's timing sensitivity)
+    Vec3 miss_per_te = Vec3::Zero();
+};
+
+/// The conditioning of a throw δv (paper frame, m/s) over a flight of τ s. σ_max, σ_min from the
+/// block structure: in-plane σ_max σ_min = |Δ|/ω², σ_max² + σ_min² = ‖Φ_rv,xz‖_F²; out of plane
+/// |sin u|/ω. Requires ω > 0 and τ > 0; a singular transfer gives +∞ for dv_per_miss and
+/// condition_number.
+[[nodiscard]] ThrowConditioning throw_conditioning(double flight_time, double omega, const Vec3& dv);
+
+/// dσ_max(Φ_rv(τ))/dτ (dimensionless): u₁ᵀ Φ_vv(τ) v₁ for the leading singular pair, since
+/// dΦ_rv/dτ = Φ_vv. Where two singular values tie (in-plane and cross-track) it is one of the two
+/// one-sided derivatives.
+[[nodiscard]] double miss_per_dv_rate(double flight_time, double omega);
+
 struct ThrowSolution {
     ThrowStatus status = ThrowStatus::ok;
     double u = 0.0;     ///< ω (t_m − t_e), rad
@@ -47,6 +74,7 @@ struct ThrowSolution {
     State arrival = State::Zero();        ///< payload state at t_m (position = catcher's)
     Vec3 ddv_dte = Vec3::Zero();          ///< ∂δv/∂t_e at fixed t_m, m/s²
     Vec3 ddv_dtm = Vec3::Zero();          ///< ∂δv/∂t_m at fixed t_e, m/s²
+    ThrowConditioning conditioning;       ///< of dv over the flight
 };
 
 /// Ejection velocity that makes the payload reach the catcher at t_m = t_e + flight_time,

@@ -13,9 +13,15 @@ is the first drift-stopping catch in that window of a throw at throw.t_e, unifor
 period (solve-drift-stop's
 first root, as truth --plan drift-stop takes it). For every case the script computes, by its own CW formulas in plain Python (no massx code), the
 singular values of the CW block Phi_rv(tau) over the plan's flight, the throw's |dv| and the
-miss per second of throw-time error |Phi_vv(tau) dv|, and prints them sorted by each
-candidate quantity with the retarget's outcome, so that one sees which quantity separates the
-failures. Deterministic for a seed.
+miss per second of throw-time error |Phi_vv(tau) dv|, and prints the best split of the
+failures by each candidate quantity, the failure rate by condition number, and the cases with
+the retarget's outcome. Deterministic for a seed.
+
+The default random plans almost all retarget; the failures of issue 25 item 11 are near the
+singular flight, which --near-singular samples. The figures of massx's
+ill_conditioned_threshold (throw.hpp, docs/physics.md) come from
+    scripts/conditioning_experiment.py --cases 400 --seed 25 --near-singular 0.05
+    scripts/conditioning_experiment.py --cases 400 --seed 26 --near-singular 0.3
 """
 
 import argparse
@@ -106,6 +112,8 @@ def main():
                          "log-uniform in [1e-4, REVS] periods from it, either side, and throw.t_e "
                          "where a drift-stopping flight lies in it (optimize min-time)")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON lines")
+    ap.add_argument("--threshold", type=float, default=1000.0,
+                    help="condition number at which the summary splits (massx's ill_conditioned_threshold)")
     a = ap.parse_args()
     rng = random.Random(a.seed)
     rows = []
@@ -179,6 +187,17 @@ def main():
                     best = (wrong, t, hi_fails)
         print(f"  {key:12s} retargeted {ok[0]:.4g} .. {ok[-1]:.4g}; failed {bad[0]:.4g} .. {bad[-1]:.4g}; "
               f"best split {'>=' if best[2] else '<='} {best[1]:.4g} fails: {best[0]} misclassified")
+    # the failure rate by condition number: what massx's ill_conditioned_threshold is chosen from
+    edges = [1.0, 100.0, 300.0, 1000.0, 3000.0, 10000.0, math.inf]
+    print("  retarget failures by condition number sigma_max/sigma_min (in-plane) of Phi_rv:")
+    for lo, hi in zip(edges, edges[1:]):
+        sel = [r for r in planned if lo <= r["cond"] < hi]
+        print(f"    [{lo:g}, {hi:g}): {sum(r['rc'] == 1 for r in sel)} of {len(sel)} not retargeted")
+    for lo, hi in ((1.0, a.threshold), (a.threshold, math.inf)):
+        sel = [r for r in planned if lo <= r["cond"] < hi]
+        nf = sum(r["rc"] == 1 for r in sel)
+        print(f"    cond {'<' if hi == a.threshold else '>='} {a.threshold:g}: {nf} of {len(sel)} not retargeted"
+              f" ({100.0 * nf / max(1, len(sel)):.0f}%)")
     print(f"  {'case':>4} {'rc':>2} {'rev':>7} {'|dv|':>9} {'smax':>10} {'smin':>10} {'cond':>10} "
           f"{'|dmiss/dte|':>11} {'|ddrift/dtm|':>12}  reason")
     for r in sorted(rows, key=lambda r: r.get("sigma_min", 0)):

@@ -142,6 +142,10 @@ DriftStopResult prepare(const ExchangeProblem& p, double t_e, const DriftStopOpt
     if (o.max_throw_speed && (!std::isfinite(*o.max_throw_speed) || !(*o.max_throw_speed > 0.0)))
         throw std::invalid_argument("solve_drift_stop: max_throw_speed must be positive and finite, "
                                     "got " + seconds(*o.max_throw_speed));
+    if (o.max_miss_sensitivity &&
+        (!std::isfinite(*o.max_miss_sensitivity) || !(*o.max_miss_sensitivity > 0.0)))
+        throw std::invalid_argument("solve_drift_stop: max_miss_sensitivity must be positive and finite, "
+                                    "got " + seconds(*o.max_miss_sensitivity));
     DriftStopResult res;
     res.flight_lo = o.flight_lo;
     res.flight_hi = hi;
@@ -176,6 +180,10 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, const DriftStopOpt
             ++res.rejected_speed;
             return false;
         }
+        if (o.max_miss_sensitivity && r.thrown.conditioning.miss_per_dv > *o.max_miss_sensitivity) {
+            ++res.rejected_sensitivity;
+            return false;
+        }
         res.solutions.push_back(std::move(r));
         return true;
     };
@@ -199,6 +207,11 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, const DriftStopOpt
             res.reason += fmt::format(" within max_throw_speed = {} m/s ({} faster root{} dropped)",
                                       seconds(*o.max_throw_speed), res.rejected_speed,
                                       res.rejected_speed == 1 ? "" : "s");
+        if (res.rejected_sensitivity > 0)
+            res.reason += fmt::format("{} within max_miss_sensitivity = {} m per m/s ({} more sensitive "
+                                      "root{} dropped)",
+                                      res.rejected_speed > 0 ? " and" : "", seconds(*o.max_miss_sensitivity),
+                                      res.rejected_sensitivity, res.rejected_sensitivity == 1 ? "" : "s");
     }
     return res;
 }

@@ -264,6 +264,7 @@ ExchangeResult exchange(const ExchangeProblem& p, double t_e, double t_m, const 
     release.tail<3>() = th.payload_velocity;
     th.arrival = propagate(release, t_m - t_e, p.omega);
     check_domain(th.arrival, t_m, "payload");
+    if (th.u > 0.0) th.conditioning = throw_conditioning(t_m - t_e, p.omega, dv);
     r.miss = th.arrival.head<3>() - catcher_state(p, t_m).head<3>();
     r.captured = r.miss.norm() <= capture_radius;
     finish_exchange(p, r);

@@ -64,6 +64,8 @@ void validate(const SearchWindow& w) {
         bad("max_throw_speed must be positive and finite");
     if (w.min_separation && (!std::isfinite(*w.min_separation) || !(*w.min_separation > 0.0)))
         bad("min_separation must be positive and finite");
+    if (w.max_miss_sensitivity && (!std::isfinite(*w.max_miss_sensitivity) || !(*w.max_miss_sensitivity > 0.0)))
+        bad("max_miss_sensitivity must be positive and finite");
     if (!(w.separation_revs > 0.0) || !(w.separation_revs <= max_safety_revs))
         bad(fmt::format("the separation horizon must be in (0, {}] revolutions, got {}", max_safety_revs,
                         w.separation_revs));
@@ -193,6 +195,10 @@ constexpr double nlp_c1_tol = 1e-12, nlp_speed_tol = 1e-12;
 /// difference good to ~1e-9 relative, so SLSQP's last steps land within 1e-11 of the bound.
 constexpr double nlp_separation_tol = 1e-11;
 
+/// σ_max(Φ_rv(τ)), m per m/s: the miss sensitivity search.max_miss_sensitivity bounds (it does
+/// not depend on δv).
+double miss_per_dv(double omega, double tau) { return throw_conditioning(tau, omega, Vec3::Zero()).miss_per_dv; }
+
 /// The thrower–catcher minimum s(t_e, τ) of a throw (safety.hpp, min_thrower_catcher) and its
 /// gradient in (t_e, τ), s⁻¹. Danskin's theorem: the derivative of a minimum over t is the
 /// derivative of the distance at the minimising time t*, where t* is held fixed when it is an
@@ -285,12 +291,13 @@ class DriftStopNlp final : public NlpProblem {
     }
     [[nodiscard]] std::size_t n_eq() const override { return 1; }
     [[nodiscard]] std::size_t n_ineq() const override {
-        return (w_.max_throw_speed ? 1 : 0) + (w_.min_separation ? 1 : 0);
+        return (w_.max_throw_speed ? 1 : 0) + (w_.min_separation ? 1 : 0) + (w_.max_miss_sensitivity ? 1 : 0);
     }
     [[nodiscard]] std::vector<double> tolerances() const override {
         std::vector<double> tol{nlp_c1_tol};
         if (w_.max_throw_speed) tol.push_back(nlp_speed_tol);
         if (w_.min_separation) tol.push_back(nlp_separation_tol);
+        if (w_.max_miss_sensitivity) tol.push_back(nlp_speed_tol);
         return tol;
     }
     [[nodiscard]] Fitness fitness(const double* x, bool) const override {
@@ -328,6 +335,12 @@ class DriftStopNlp final : public NlpProblem {
             fit.ineq.push_back(1.0 - s.value / d); // s.ok: the throw exists (ev.ok)
             fit.grad_ineq.push_back(-s.grad[0] / (d * omega_));
             fit.grad_ineq.push_back(-s.grad[1] / (d * omega_));
+        }
+        if (w_.max_miss_sensitivity) {
+            const double k = *w_.max_miss_sensitivity;
+            fit.ineq.push_back(miss_per_dv(omega_, tau) / k - 1.0);
+            fit.grad_ineq.push_back(0.0);
+            fit.grad_ineq.push_back(miss_per_dv_rate(tau, omega_) / (k * omega_));
         }
         return fit;
     }
@@ -389,6 +402,11 @@ class DriftStopCurve {
         return speed2 <= v * v * (1.0 + rel);
     }
 
+    /// Within the miss-sensitivity bound (to `rel`), or no bound.
+    [[nodiscard]] bool sensitivity_ok(double tau, double rel = 1e-9) const {
+        return !w_.max_miss_sensitivity || miss_per_dv(omega_, tau) <= *w_.max_miss_sensitivity * (1.0 + rel);
+    }
+
     /// Within the separation bound (to `rel`), or no bound; counts as an evaluation.
     [[nodiscard]] bool separation_ok(double t_e, double tau, double rel = 1e-9) {
         if (!w_.min_separation) return true;
@@ -400,7 +418,7 @@ class DriftStopCurve {
     Point make_point(double t_e, double tau) {
         const ThrowEvaluation ev = eval(t_e, tau);
         return {t_e, tau, ev.ok ? ev.value : std::numeric_limits<double>::infinity(),
-                ev.ok && speed_ok(ev.speed2) && separation_ok(t_e, tau)};
+                ev.ok && speed_ok(ev.speed2) && sensitivity_ok(tau) && separation_ok(t_e, tau)};
     }
 
     /// The point if it is feasible and inside the window (a last-bit excursion is snapped);
@@ -413,7 +431,8 @@ class DriftStopCurve {
         t_e = std::clamp(t_e, w_.te_lo, w_.te_hi);
         tau = std::clamp(tau, w_.flight_lo, w_.flight_hi);
         const ThrowEvaluation ev = eval(t_e, tau);
-        if (!ev.ok || !speed_ok(ev.speed2) || !separation_ok(t_e, tau)) return std::nullopt;
+        if (!ev.ok || !speed_ok(ev.speed2) || !sensitivity_ok(tau) || !separation_ok(t_e, tau))
+            return std::nullopt;
         // C̄1 = 0 to roundoff, allowing for the resolution of t_e as a double
         const double ulp = std::nextafter(std::abs(t_e), INFINITY) - std::abs(t_e);
         if (!(std::abs(ev.c1bar) <= c1_tolerance() + 4.0 * ulp * ev.d_c1bar.cwiseAbs().sum()))
@@ -735,6 +754,9 @@ void collect_optima(const DriftStopCurve& curve, const ExchangeProblem& p, const
             opt.active_bounds.emplace_back("max_throw_speed");
         if (w.min_separation && std::abs(sep - *w.min_separation) <= 1e-7 * *w.min_separation)
             opt.active_bounds.emplace_back("min_separation");
+        if (w.max_miss_sensitivity && std::abs(opt.exchange.thrown.conditioning.miss_per_dv - *w.max_miss_sensitivity) <=
+                                          1e-7 * *w.max_miss_sensitivity)
+            opt.active_bounds.emplace_back("max_miss_sensitivity");
         res.optima.push_back(std::move(opt));
     }
     if (res.optima.empty()) {
@@ -811,6 +833,8 @@ OptimizeResult optimize(const ExchangeProblem& p, Objective o, const SearchWindo
             res.reason += std::string(w.max_throw_speed ? " and" : "") +
                           " keeping the satellites at least " + num(*w.min_separation) + " m apart (over " +
                           num(w.separation_revs) + " revolutions after the catch)";
+        if (w.max_miss_sensitivity)
+            res.reason += " with a miss sensitivity of at most " + num(*w.max_miss_sensitivity) + " m per m/s";
         return counted(res);
     }
     collect_optima(curve, p, w, std::move(found), res);

@@ -64,6 +64,7 @@ json truth_json(const Scenario& sc, const TruthReport& r) {
     j["plan"] = {{"t_e", t.t_e}, {"t_m", t.t_m}, {"dv", vec(from_paper(ex.thrown.dv, sc.frame))},
                  {"dv_norm", ex.thrown.dv.norm()}, {"source", r.source}};
     if (ex.given) j["plan"]["aimed"] = false;
+    j["plan"]["conditioning"] = conditioning_json(sc, ex.thrown.conditioning);
     j["model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"mu", m.reference.mu},
                   {"earth_radius", m.earth_radius}, {"j2", m.j2 ? m.j2_coefficient : 0.0},
                   {"drag", drag_json(m)}, {"rtol", m.rtol},
@@ -92,7 +93,10 @@ json truth_json(const Scenario& sc, const TruthReport& r) {
                          {"dv_change_norm", change.norm()}, {"t_m_change", rt.t_m - t.t_m},
                          {"miss_norm", rt.miss_norm}, {"drift_per_rev", rt.drift_per_rev},
                          {"iterations", rt.iterations}, {"drift_iterations", rt.drift_iterations}};
-        if (!rt.ok()) j["retarget"]["reason"] = rt.reason;
+        if (!rt.ok()) {
+            j["retarget"]["reason"] = rt.reason;
+            j["retarget"]["ill_conditioned"] = rt.ill_conditioned;
+        }
     }
     j["flight"] = flight_json(sc, m, r.retargeted ? "retargeted" : "plan", r.flown, r.written());
     return j;
@@ -122,6 +126,7 @@ std::string truth_text(const Scenario& sc, const TruthReport& r) {
     if (!f.captured)
         text += "  the payload is lost: it flies on by itself; the truth drift is that of thrower and catcher "
                 "without it\n";
+    text += conditioning_text(ex.thrown.conditioning);
     text += safety_text(sc, r.safety);
     const Approach closest = *f.closest;
     text += fmt::format("    in truth: closest thrower-catcher {:.3f} m at t = {:.3f} s (the same horizon, the "

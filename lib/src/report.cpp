@@ -69,6 +69,7 @@ SatelliteDv satellite_dv(const Scenario& sc, const ExchangeResult& r) {
             from_paper(Vec3(r.catcher_after.tail<3>() - r.catcher_before.tail<3>()), sc.frame)};
 }
 
+
 json throw_json(const Scenario& sc, const ExchangeResult& r) {
     const Vec3 dv = from_paper(r.thrown.dv, sc.frame);
     json t{{"t_e", r.t_e},
@@ -86,6 +87,7 @@ json throw_json(const Scenario& sc, const ExchangeResult& r) {
         t["thrower_dv_norm"] = own.thrower.norm();
         t["catcher_dv"] = vec(own.catcher);
         t["catcher_dv_norm"] = own.catcher.norm();
+        t["conditioning"] = conditioning_json(sc, r.thrown.conditioning);
     }
     if (r.given) {
         t["aimed"] = false;
@@ -169,6 +171,7 @@ std::string exchange_text(const Scenario& sc, const ExchangeResult& r, const Saf
     out += fmt::format("  each satellite's velocity change: thrower (recoil) {} m/s, |{:.6f}|; "
                        "catcher (catch) {} m/s, |{:.6f}|\n",
                        v3(own.thrower), own.thrower.norm(), v3(own.catcher), own.catcher.norm());
+    out += conditioning_text(r.thrown.conditioning);
     out += safety_text(sc, safety);
     out += "  after the exchange (constants of eq. (4), paper frame):\n";
     out += orbit_line("thrower", r.thrower);
@@ -203,6 +206,27 @@ std::string exchange_csv_row(const Scenario& sc, const ExchangeResult& r, const 
 }
 
 } // namespace
+
+json conditioning_json(const Scenario& sc, const ThrowConditioning& k) {
+    // a singular transfer's infinities would print as null: they stay absent instead
+    json j{{"miss_per_dv", k.miss_per_dv},
+           {"miss_per_throw_time", vec(from_paper(k.miss_per_te, sc.frame))},
+           {"miss_per_throw_time_norm", k.miss_per_te.norm()}};
+    if (std::isfinite(k.dv_per_miss)) j["dv_per_miss"] = k.dv_per_miss;
+    if (std::isfinite(k.condition_number)) j["condition_number"] = k.condition_number;
+    j["ill_conditioned"] = k.ill_conditioned();
+    j["ill_conditioned_threshold"] = ill_conditioned_threshold;
+    return j;
+}
+
+std::string conditioning_text(const ThrowConditioning& k) {
+    return fmt::format("  conditioning: 1 mm/s of dv error moves the catch by up to {:.4g} m, 1 s of throw-time "
+                       "error by {:.4g} m; 1 cm of aim error needs up to {:.4g} mm/s; condition number "
+                       "{:.4g}{}\n",
+                       1e-3 * k.miss_per_dv, k.miss_per_te.norm(), 10.0 * k.dv_per_miss, k.condition_number,
+                       k.ill_conditioned() ? fmt::format(" (ILL-CONDITIONED: above {:g})", ill_conditioned_threshold)
+                                           : "");
+}
 
 json safety_json(const Safety& s) {
     // no nulls (a NaN prints as null): an approach that does not happen is {"found": false}
@@ -372,11 +396,16 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopReport& rep, Fo
             wj["max_throw_speed"] = *q.options.max_throw_speed;
             wj["max_throw_speed_source"] = q.speed_source;
         }
+        if (q.options.max_miss_sensitivity) {
+            wj["max_miss_sensitivity"] = *q.options.max_miss_sensitivity;
+            wj["max_miss_sensitivity_source"] = q.sensitivity_source;
+        }
         j["window"] = std::move(wj);
         j["requested"] = r.requested;
         j["found"] = found;
         j["rejected_singular"] = r.rejected_singular;
         j["rejected_speed"] = r.rejected_speed;
+        j["rejected_sensitivity"] = r.rejected_sensitivity;
         if (!r.reason.empty()) j["reason"] = r.reason;
         json arr = json::array();
         for (std::size_t i = 0; i < r.solutions.size(); ++i) {
@@ -401,11 +430,18 @@ std::string render_drift_stop(const Scenario& sc, const DriftStopReport& rep, Fo
         sc.name, both_closed ? "close both orbits (paper 2.2)" : "stop the relative drift (paper 2.1)",
         frame_name(sc.frame), r.flight_lo, r.flight_hi, lo_src, hi_src);
     out += q.options.max_throw_speed
-               ? fmt::format(", |dv| <= {} m/s (from {})\n", *q.options.max_throw_speed, q.speed_source)
-               : std::string(", no speed limit\n");
+               ? fmt::format(", |dv| <= {} m/s (from {})", *q.options.max_throw_speed, q.speed_source)
+               : std::string(", no speed limit");
+    out += q.options.max_miss_sensitivity
+               ? fmt::format(", miss sensitivity <= {} m per m/s (from {})\n", *q.options.max_miss_sensitivity,
+                             q.sensitivity_source)
+               : std::string("\n");
     if (r.rejected_speed > 0)
         out += fmt::format("  {} root{} dropped: |dv| above max_throw_speed\n", r.rejected_speed,
                            r.rejected_speed == 1 ? "" : "s");
+    if (r.rejected_sensitivity > 0)
+        out += fmt::format("  {} root{} dropped: miss sensitivity above max_miss_sensitivity\n",
+                           r.rejected_sensitivity, r.rejected_sensitivity == 1 ? "" : "s");
     if (r.status != DriftStopStatus::ok) return out + "  no solution: " + r.reason + "\n";
     for (std::size_t i = 0; i < r.solutions.size(); ++i) {
         out += fmt::format("root {}:\n", i + 1);
@@ -597,6 +633,7 @@ json window_json(const SearchWindow& w, std::string_view source) {
     json j{{"t_e", json::array({w.te_lo, w.te_hi})},
            {"flight_time", json::array({w.flight_lo, w.flight_hi})}};
     if (w.max_throw_speed) j["max_throw_speed"] = *w.max_throw_speed; // absent: no limit
+    if (w.max_miss_sensitivity) j["max_miss_sensitivity"] = *w.max_miss_sensitivity;
     if (w.min_separation) {
         j["min_separation"] = *w.min_separation;
         j["separation_revs"] = w.separation_revs;
@@ -678,6 +715,7 @@ std::string render_optimize(const Scenario& sc, const OptimizeReport& rep, Forma
                        window_source, w.te_lo, w.te_hi, w.flight_lo, w.flight_hi);
     out += w.max_throw_speed ? fmt::format(", |dv| <= {} m/s", *w.max_throw_speed)
                              : std::string(", no speed limit");
+    if (w.max_miss_sensitivity) out += fmt::format(", miss sensitivity <= {} m per m/s", *w.max_miss_sensitivity);
     out += w.min_separation ? fmt::format(", separation >= {} m until {:g} revolutions after the catch\n",
                                           *w.min_separation, w.separation_revs)
                             : std::string("\n");

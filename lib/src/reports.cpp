@@ -50,6 +50,10 @@ DriftStopRequest drift_stop_request(const Scenario& sc, std::size_t roots,
         q.options.max_throw_speed = sc.search.max_throw_speed;
         q.speed_source = "search.max_throw_speed";
     }
+    if (sc.search.max_miss_sensitivity) {
+        q.options.max_miss_sensitivity = sc.search.max_miss_sensitivity;
+        q.sensitivity_source = "search.max_miss_sensitivity";
+    }
     return q;
 }
 
@@ -65,6 +69,7 @@ SearchWindow scenario_window(const Scenario& sc) {
     }
     w.max_throw_speed = sc.search.max_throw_speed;
     w.min_separation = sc.search.min_separation;
+    w.max_miss_sensitivity = sc.search.max_miss_sensitivity;
     return w;
 }
 

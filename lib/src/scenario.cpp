@@ -186,8 +186,8 @@ constexpr std::array<std::string_view, 6> relative_orbit_keys{"drift_per_rev", "
                                                               "B", "phi_deg", "psi_deg"};
 constexpr std::array<std::string_view, 1> payload_keys{"mass"};
 constexpr std::array<std::string_view, 3> throw_keys{"t_e", "t_m", "dv"};
-constexpr std::array<std::string_view, 4> search_keys{"t_e", "flight_time", "max_throw_speed",
-                                                     "min_separation"};
+constexpr std::array<std::string_view, 5> search_keys{"t_e", "flight_time", "max_throw_speed",
+                                                     "min_separation", "max_miss_sensitivity"};
 
 json parse_json(std::string_view text, const std::string& source) {
     // Rejects duplicate keys and deep nesting while parsing, and keeps the path of the value being
@@ -730,6 +730,7 @@ void read_search(const Reader& top, Scenario& sc, double per) {
     }
     if (se.has("max_throw_speed")) sc.search.max_throw_speed = se.positive("max_throw_speed");
     if (se.has("min_separation")) sc.search.min_separation = se.positive("min_separation");
+    if (se.has("max_miss_sensitivity")) sc.search.max_miss_sensitivity = se.positive("max_miss_sensitivity");
 }
 
 /// errors.throw_velocity_covariance: a symmetric positive semi-definite 3x3 matrix, (m/s)², in

@@ -111,6 +111,16 @@ ThrowConditioning throw_conditioning(double flight_time, double omega, const Vec
     return k;
 }
 
+std::string ill_conditioned_message(const ThrowConditioning& k, const std::string& label) {
+    return fmt::format("{}the throw is ill-conditioned: 1 mm/s of dv error moves the catch by up to {:.3g} m, "
+                       "and 1 cm of error in where the catcher will be needs up to {:.3g} mm/s more dv "
+                       "(condition number {:.4g} of the CW map from dv to the catch, above {:g}: the flight "
+                       "is close to a singular one, 3u sin u = 8(1 - cos u)); a model error there can "
+                       "defeat the re-targeting in truth",
+                       label, 1e-3 * k.miss_per_dv, 10.0 * k.dv_per_miss, k.condition_number,
+                       ill_conditioned_threshold);
+}
+
 double miss_per_dv_rate(double flight_time, double omega) {
     const Mat6 phi = stm(flight_time, omega);
     const Eigen::JacobiSVD<Mat3> svd(phi.topRightCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);

@@ -216,6 +216,19 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
         }
         return false;
     };
+    // why a failure is likely: the plan's own conditioning (CW, over the plan's flight)
+    auto fail = [&](RetargetStatus st, std::string reason) {
+        out.status = st;
+        out.reason = std::move(reason);
+        if (!(t_m > t_e)) return out;
+        const ThrowConditioning k = throw_conditioning(t_m - t_e, p.omega, dv0);
+        if (!k.ill_conditioned()) return out;
+        out.ill_conditioned = true;
+        out.reason += fmt::format("; the cause is likely the conditioning of the plan: {} (choose another flight "
+                                  "time: search.flight_time)",
+                                  ill_conditioned_message(k));
+        return out;
+    };
     Vec3 dv = dv0;
     double miss = 0.0;
     auto drift_at = [&](double tm, Vec3& d, bool& ok) {
@@ -224,12 +237,10 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     };
     bool ok = false;
     double t0 = t_m, d0 = drift_at(t0, dv, ok);
-    if (!ok) {
-        out.status = RetargetStatus::no_convergence_hit;
-        out.reason = fmt::format("Newton on dv did not bring the miss below {} m in 20 steps (miss {} m){}",
-                                 retarget_miss_tol, miss, out.reason.empty() ? "" : ": " + out.reason);
-        return out;
-    }
+    if (!ok)
+        return fail(RetargetStatus::no_convergence_hit,
+                    fmt::format("Newton on dv did not bring the miss below {} m in 20 steps (miss {} m){}",
+                                retarget_miss_tol, miss, out.reason.empty() ? "" : ": " + out.reason));
     Vec3 dv_best = dv;
     double t_best = t0, d_best = d0, miss_best = miss;
     if (std::abs(d0) >= retarget_drift_tol) {
@@ -260,11 +271,10 @@ Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e, dou
     out.dv = dv_best;
     out.miss_norm = miss_best;
     out.drift_per_rev = d_best;
-    if (!(std::abs(d_best) < retarget_drift_tol)) {
-        out.status = RetargetStatus::no_convergence_drift;
-        out.reason = fmt::format("the drift after the catch stays at {} m/rev (tolerance {} m/rev)",
-                                 d_best, retarget_drift_tol);
-    }
+    if (!(std::abs(d_best) < retarget_drift_tol))
+        return fail(RetargetStatus::no_convergence_drift,
+                    fmt::format("the drift after the catch stays at {} m/rev (tolerance {} m/rev)", d_best,
+                                retarget_drift_tol));
     return out;
 }
 

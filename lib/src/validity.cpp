@@ -67,6 +67,9 @@ std::vector<Warning> cw_validity(const ExchangeProblem& p, const ExchangeResult&
                        fmt::format("{}the throw speed {:.6g} m/s is more than {:g}% of the orbital "
                                    "speed ({:.6g} m/s): the linear (CW) model does not hold for it",
                                    label, v, 100 * cw_max_speed_fraction, vmax / cw_max_speed_fraction)});
+    if (const ThrowConditioning& k = r.thrown.conditioning; k.ill_conditioned())
+        out.push_back({"ill_conditioned_throw", k.condition_number, ill_conditioned_threshold,
+                       ill_conditioned_message(k, label)});
     return out;
 }
 

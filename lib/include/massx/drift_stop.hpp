@@ -107,6 +107,9 @@ struct DriftStopOptions {
     std::optional<double> flight_hi;       ///< s; none: up to max_window_periods, stopping at
                                            ///< the end of the period holding the last root wanted
     std::optional<double> max_throw_speed; ///< m/s: a root with a faster throw is not a solution
+    /// m per m/s: a root whose throw has a larger σ_max(Φ_rv) (ThrowConditioning::miss_per_dv,
+    /// throw.hpp) is not a solution
+    std::optional<double> max_miss_sensitivity;
 };
 
 struct DriftStopResult {
@@ -118,6 +121,7 @@ struct DriftStopResult {
     std::size_t requested = 0;          ///< max_roots asked for
     std::size_t rejected_singular = 0;  ///< zeros of g dropped as singular throws
     std::size_t rejected_speed = 0;     ///< roots dropped because |δv| > max_throw_speed
+    std::size_t rejected_sensitivity = 0; ///< roots dropped because miss_per_dv > max_miss_sensitivity
     std::vector<ExchangeResult> solutions; ///< strictly increasing t_m
 };
 

@@ -52,6 +52,9 @@ struct SearchWindow {
     /// after the catch (safety.hpp, min_thrower_catcher), m.
     std::optional<double> min_separation;
     double separation_revs = default_safety_revs; ///< the horizon of min_separation
+    /// σ_max(Φ_rv(τ)) ≤ this (throw.hpp's ThrowConditioning::miss_per_dv: the largest miss per
+    /// unit δv error), m per m/s; a function of τ alone, so it bounds the flight time
+    std::optional<double> max_miss_sensitivity;
 };
 
 /// One orbital period from the epoch for t_e, (0, one period] for τ, no speed or separation
@@ -82,7 +85,9 @@ struct ThrowEvaluation {
 ///          {1 − s / d} with a separation bound d (w.min_separation; s the thrower–catcher
 ///          minimum, safety.hpp; its gradient by Danskin's theorem: the derivative of the
 ///          distance at the minimising time, that time held fixed or moving with the event it
-///          sits on, by central differences),
+///          sits on, by central differences), then
+///          {σ_max(τ) / k − 1} with a miss-sensitivity bound k (w.max_miss_sensitivity; its
+///          gradient miss_per_dv_rate, throw.hpp),
 /// gradients with respect to the solver's variables x = ω (t_e − w.te_lo, τ) (dimensionless,
 /// bounds [0, ω (w.te_hi − w.te_lo)] × [ω w.flight_lo, ω w.flight_hi]). Where no throw exists
 /// (a singular flight) f and every constraint are a large penalty with zero gradients.

@@ -34,6 +34,12 @@ enum class Format { text, json, csv };
 [[nodiscard]] nlohmann::ordered_json safety_json(const Safety& s);
 [[nodiscard]] std::string safety_text(const Scenario& sc, const Safety& s);
 
+/// The "conditioning" JSON object of a throw (throw.hpp's ThrowConditioning: miss_per_dv m per
+/// m/s, miss_per_throw_time m/s in the scenario's frame and its norm, dv_per_miss m/s per m,
+/// condition_number, ill_conditioned) and its text line.
+[[nodiscard]] nlohmann::ordered_json conditioning_json(const Scenario& sc, const ThrowConditioning& k);
+[[nodiscard]] std::string conditioning_text(const ThrowConditioning& k);
+
 // Every JSON report has a "warnings" array (empty when there is none), after the header. Every
 // exchange reported (exchange, each drift-stop root, each optimum) has each satellite's velocity
 // change and a "safety" block (the report's, reports.hpp).

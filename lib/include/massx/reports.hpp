@@ -25,10 +25,11 @@ namespace massx {
 
 /// A drift-stop search as the command line asks it: the scenario's search block (flight-time
 /// bounds, max_throw_speed) and --window over its upper bound, with where each came from
-/// ("search.flight_time", "--window", "search.max_throw_speed"; empty: the default).
+/// ("search.flight_time", "--window", "search.max_throw_speed", "search.max_miss_sensitivity";
+/// empty: the default).
 struct DriftStopRequest {
     DriftStopOptions options;
-    std::string lo_source, hi_source, speed_source;
+    std::string lo_source, hi_source, speed_source, sensitivity_source;
 };
 
 /// Throws std::invalid_argument when `window` is not a positive finite number of seconds, ends

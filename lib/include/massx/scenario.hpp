@@ -13,7 +13,7 @@
 ///   throw        {"t_e" [s], "t_m" [s], "dv" [m/s] ×3}, all optional (dv: the throw flown as
 ///                given, the payload's velocity relative to the thrower, instead of aiming it)
 ///   search       {"t_e": [lo, hi] s, "flight_time": [lo, hi] s, "max_throw_speed": m/s,
-///                 "min_separation": m (optimize only)}
+///                 "min_separation": m (optimize only), "max_miss_sensitivity": m per m/s}
 ///   errors       {"capture_radius" m (default 1), "throw_time_sigma" s,
 ///                 "throw_velocity_sigma" [3] m/s or "throw_velocity_covariance" [[3]×3] (m/s)²,
 ///                 "release_position_sigma" [3] m, "catch_offset_sigma" [3] m, "samples",
@@ -52,6 +52,8 @@ struct SearchSpec {
     std::optional<Window> flight_time;  ///< t_m − t_e window, s
     std::optional<double> max_throw_speed; ///< |δv| bound, m/s
     std::optional<double> min_separation;  ///< optimize: thrower–catcher distance bound, m
+    /// σ_max(Φ_rv) bound (throw.hpp's ThrowConditioning::miss_per_dv), m per m/s
+    std::optional<double> max_miss_sensitivity;
 };
 
 struct ThrowSpec {

@@ -11,6 +11,7 @@
 
 #include "massx/cw.hpp"
 
+#include <string>
 #include <string_view>
 
 namespace massx {
@@ -38,6 +39,17 @@ inline constexpr double singular_tolerance = 1e-10;
 /// Shortest flight accepted, in radians of the reference orbit (u = ωτ).
 inline constexpr double min_flight_angle = 1e-9;
 
+/// Condition number σ_max/σ_min of Φ_rv's in-plane block above which a throw is reported as
+/// ill-conditioned (a warning "ill_conditioned_throw"; truth --retarget names it as the cause
+/// of a failure). Measured by scripts/conditioning_experiment.py (--cases 400, seed 25 with
+/// --near-singular 0.05 and seed 26 with --near-singular 0.3 periods; docs/physics.md,
+/// "Conditioning of a throw"): of the drift-stop plans with a condition number below 1000, 10
+/// of 215 (5%) could not be retargeted in truth; at or above it 63 of 186 (34%), about a third
+/// in each of the bins [1e3, 3e3), [3e3, 1e4) and above 1e4. σ_max itself does not separate
+/// them: it depends on the flight time alone (about 3τ for long flights) and was 1.9e4–3.3e4 m
+/// per m/s for the failed and the retargeted plans alike.
+inline constexpr double ill_conditioned_threshold = 1000.0;
+
 /// How sensitive a throw is: what an execution error does to the catch, and how close the
 /// transfer is to singular. Φ_rv(τ) maps a δv error to the payload's position at t_m, so
 /// σ_max(Φ_rv) is the largest miss per unit δv error (paper §4.2 bounds ε by R/σ_max); solving
@@ -52,6 +64,8 @@ struct ThrowConditioning {
     /// ∂miss/∂t_e with δv and t_m held (the throw made late from the thrower's state then):
     /// −Φ_vv(τ) δv, m/s (error_budget's timing sensitivity)
     Vec3 miss_per_te = Vec3::Zero();
+    /// condition_number > ill_conditioned_threshold
+    [[nodiscard]] bool ill_conditioned() const { return condition_number > ill_conditioned_threshold; }
 };
 
 /// The conditioning of a throw δv (paper frame, m/s) over a flight of τ s. σ_max, σ_min from the
@@ -59,6 +73,10 @@ struct ThrowConditioning {
 /// |sin u|/ω. Requires ω > 0 and τ > 0; a singular transfer gives +∞ for dv_per_miss and
 /// condition_number.
 [[nodiscard]] ThrowConditioning throw_conditioning(double flight_time, double omega, const Vec3& dv);
+
+/// The warning of an ill-conditioned throw, prefixed by `label`: "the throw is ill-conditioned:
+/// 1 mm/s of dv error moves the catch by X m; ..." with 1/σ_min and the condition number.
+[[nodiscard]] std::string ill_conditioned_message(const ThrowConditioning& k, const std::string& label = "");
 
 /// dσ_max(Φ_rv(τ))/dτ (dimensionless): u₁ᵀ Φ_vv(τ) v₁ for the leading singular pair, since
 /// dΦ_rv/dτ = Φ_vv. Where two singular values tie (in-plane and cross-track) it is one of the two
@@ -74,7 +92,7 @@ struct ThrowSolution {
     State arrival = State::Zero();        ///< payload state at t_m (position = catcher's)
     Vec3 ddv_dte = Vec3::Zero();          ///< ∂δv/∂t_e at fixed t_m, m/s²
     Vec3 ddv_dtm = Vec3::Zero();          ///< ∂δv/∂t_m at fixed t_e, m/s²
-    ThrowConditioning conditioning;       ///< of dv over the flight
+    ThrowConditioning conditioning;       ///< of dv over the flight (set when status is ok)
 };
 
 /// Ejection velocity that makes the payload reach the catcher at t_m = t_e + flight_time,

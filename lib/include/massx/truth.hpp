@@ -139,6 +139,9 @@ struct Retarget {
     double miss_norm = 0.0, drift_per_rev = 0.0;
     int iterations = 0;        ///< truth flights of the payload (Newton steps), all told
     int drift_iterations = 0;  ///< steps of the 1-D solve on t_m
+    /// Not converged, and the plan's throw is ill-conditioned (throw.hpp): the likely cause,
+    /// which the reason then names.
+    bool ill_conditioned = false;
     [[nodiscard]] bool ok() const { return status == RetargetStatus::ok; }
 };
 
@@ -148,7 +151,9 @@ inline constexpr double retarget_drift_tol = 1e-3; ///< m per revolution
 
 /// Corrects the plan so that it works in truth: Newton on δv with the truth STM until the miss
 /// is below retarget_miss_tol, then a secant solve on t_m (t_e held), re-hitting at every
-/// step, until the drift after the catch is below retarget_drift_tol.
+/// step, until the drift after the catch is below retarget_drift_tol. When it does not converge
+/// and the CW throw (t_e, t_m, dv) is ill-conditioned (throw_conditioning), the reason says so.
+/// p gives ω.
 [[nodiscard]] Retarget retarget(const TruthModel& m, const ExchangeProblem& p, double t_e,
                                 double t_m, const Vec3& dv, int revs);
 

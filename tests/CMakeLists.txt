@@ -58,6 +58,9 @@ add_test(NAME cli.quickstart COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURC
          $<TARGET_FILE_DIR:massx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.workflow COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_workflow_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
+# Issue 25 item 11: the conditioning of throws, its bound and the retarget's cause.
+add_test(NAME cli.conditioning COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_conditioning_test.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.flight COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_flight_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 

@@ -126,8 +126,10 @@ with tempfile.TemporaryDirectory() as tmp:
           f"optimize min-dv with max_miss_sensitivity {bound:.6g} (half the free optimum's {fs:.6g}): "
           f"sigma_max {bs:.6g} on it (an active bound), |dv| no better")
     c = run("optimize", "min-dv", with_search(p3, "tiny.json", max_miss_sensitivity=1e-3))
-    check(c.returncode == 1 and "miss sensitivity of at most 0.001 m per m/s" in c.stdout + c.stderr,
-          "optimize with an unreachable bound: exit 1 naming it")
+    out = c.stdout + c.stderr
+    check(c.returncode == 1 and "miss sensitivity of at most 0.001 m per m/s" in out
+          and "the miss sensitivity binds" in out and "raise search.max_miss_sensitivity to at least" in out,
+          "optimize with an unreachable bound: exit 1, that bound binds, the key to raise")
 
     # 3. truth --retarget that fails says when conditioning is the cause
     c = run("truth", ILL, "--plan", "drift-stop", "--retarget", "--json")

@@ -615,3 +615,20 @@ def test_exchange_dv_is_the_cli():
     got = massx.exchange(sc, dv=dv)
     assert got == json.loads(c.stdout)
     assert got["throw"]["aimed"] is False and got["throw"]["payload"] == "lost"
+
+
+def test_every_reported_throw_carries_its_conditioning():
+    """Issue 25 item 11: Python's reports carry the conditioning block (sigma_max of Phi_rv by
+    numpy's SVD of the closed-form CW block, paper frame) and the ill-conditioned warning."""
+    path = os.path.join(ROOT, "tests", "data", "conditioning", "ill_conditioned.json")
+    sc = massx.Scenario.load(path)
+    rep = massx.solve_drift_stop(sc, roots=1)
+    root, w = rep["solutions"][0], rep["mean_motion"]
+    u = w * root["flight_time"]
+    s, c = np.sin(u), np.cos(u)
+    rv = np.array([[4 * s - 3 * u, 0, -2 * (1 - c)], [0, s, 0], [2 * (1 - c), 0, s]]) / w
+    sv = np.linalg.svd(rv, compute_uv=False)
+    assert root["conditioning"]["miss_per_dv"] == pytest.approx(sv[0], rel=1e-9)
+    assert root["conditioning"]["ill_conditioned"] is True
+    assert any(x["quantity"] == "ill_conditioned_throw" for x in rep["warnings"])
+    assert massx.truth(sc, plan="drift-stop")["plan"]["conditioning"]["ill_conditioned"] is True

@@ -19,7 +19,7 @@ the retarget's outcome. Deterministic for a seed.
 
 The default random plans almost all retarget; the failures of issue 25 item 11 are near the
 singular flight, which --near-singular samples. The figures of massx's
-ill_conditioned_threshold (throw.hpp, docs/physics.md) come from
+ill_conditioned_threshold (throw.hpp, docs/conditioning.md) come from
     scripts/conditioning_experiment.py --cases 400 --seed 25 --near-singular 0.05
     scripts/conditioning_experiment.py --cases 400 --seed 26 --near-singular 0.3
 """

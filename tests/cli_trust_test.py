@@ -197,15 +197,21 @@ d, err = run_json("solve-drift-stop", leo, "--window", 100000, "--roots", 1)
 d_leo_tm = d["solutions"][0]["t_m"]
 q = {w["quantity"]: w for w in d["warnings"]}
 r_orbit, v_orbit = 6878137.0, math.sqrt(3.986004418e14 / 6878137.0)
-check(set(q) == {"max_distance_from_reference", "throw_speed"}, f"leo: warnings {list(q)}")
+# the flight is near the singular one (|dv| 624 m/s for 300 m): ill-conditioned as well (issue 25 item 11)
+check(set(q) == {"max_distance_from_reference", "throw_speed", "ill_conditioned_throw"}, f"leo: warnings {list(q)}")
 if "throw_speed" in q:
     check(abs(q["throw_speed"]["value"] - d["solutions"][0]["dv_norm"]) < 1e-9
           and abs(q["throw_speed"]["threshold"] - 0.01 * v_orbit) < 1e-6, f"throw speed warning {q['throw_speed']}")
 if "max_distance_from_reference" in q:
     check(abs(q["max_distance_from_reference"]["threshold"] - 0.01 * r_orbit) < 1e-6,
           f"distance threshold {q['max_distance_from_reference']}")
-check(err.count("warning: root 1:") == 2, f"leo: two warning lines on stderr: {err}")
-for cmd in (["solve-drift-stop", P21], ["exchange", P21], ["optimize", "min-dv", P3],
+check(err.count("warning: root 1:") == 3, f"leo: three warning lines on stderr: {err}")
+# paper-2.1's second root (2.45 revolutions, near the second singular flight) is ill-conditioned
+d, err = run_json("solve-drift-stop", P21)
+check([w["quantity"] for w in d["warnings"]] == ["ill_conditioned_throw"]
+      and d["warnings"][0]["message"].startswith("root 2: the throw is ill-conditioned")
+      and err.count("warning:") == 1, f"solve-drift-stop paper-2.1: only root 2's conditioning, got {d['warnings']}")
+for cmd in (["exchange", P21], ["optimize", "min-dv", P3],
             ["error-budget", P21, "--plan", "drift-stop"]):
     d, err = run_json(*cmd)
     check(d["warnings"] == [] and "warning" not in err, f"{' '.join(cmd)}: no warning expected, got {d['warnings']}")
@@ -217,7 +223,8 @@ rows2 = os.path.join(TMP, "rows2.jsonl")
 rc, _, err = run("sweep", grid, "--out", rows2)
 with open(rows2) as f:
     row = json.loads(f.readline())
-check({w["quantity"] for w in row.get("warnings", [])} == {"max_distance_from_reference", "throw_speed"},
+check({w["quantity"] for w in row.get("warnings", [])} == {"max_distance_from_reference", "throw_speed",
+                                                          "ill_conditioned_throw"},
       f"sweep row warnings: {row}")
 # deg/s mean motion: a warning naming the value (0.0667 deg/s is a 5400 s period)
 degs = scenario("p21-degs", lambda d: (d.update(orbit={"mean_motion": 0.0667}), d.pop("search")))

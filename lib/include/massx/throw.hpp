@@ -42,8 +42,8 @@ inline constexpr double min_flight_angle = 1e-9;
 /// Condition number σ_max/σ_min of Φ_rv's in-plane block above which a throw is reported as
 /// ill-conditioned (a warning "ill_conditioned_throw"; truth --retarget names it as the cause
 /// of a failure). Measured by scripts/conditioning_experiment.py (--cases 400, seed 25 with
-/// --near-singular 0.05 and seed 26 with --near-singular 0.3 periods; docs/physics.md,
-/// "Conditioning of a throw"): of the drift-stop plans with a condition number below 1000, 10
+/// --near-singular 0.05 and seed 26 with --near-singular 0.3 periods; table in
+/// docs/conditioning.md): of the drift-stop plans with a condition number below 1000, 10
 /// of 215 (5%) could not be retargeted in truth; at or above it 63 of 186 (34%), about a third
 /// in each of the bins [1e3, 3e3), [3e3, 1e4) and above 1e4. σ_max itself does not separate
 /// them: it depends on the flight time alone (about 3τ for long flights) and was 1.9e4–3.3e4 m

@@ -63,6 +63,9 @@ add_test(NAME cli.workflow COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_
 # Issue 25 item 2: the keep report's verdict, faces, what to change, exit codes.
 add_test(NAME cli.keep COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_keep_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
+# Issue 25 item 11: the conditioning of throws, its bound and the retarget's cause.
+add_test(NAME cli.conditioning COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_conditioning_test.py
+         $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.flight COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_flight_test.py
          $<TARGET_FILE:massx> ${PROJECT_SOURCE_DIR}/configs)
 

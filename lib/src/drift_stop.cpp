@@ -146,6 +146,10 @@ DriftStopResult prepare(const ExchangeProblem& p, double t_e, const DriftStopOpt
     if (o.max_throw_speed && (!std::isfinite(*o.max_throw_speed) || !(*o.max_throw_speed > 0.0)))
         throw std::invalid_argument("solve_drift_stop: max_throw_speed must be positive and finite, "
                                     "got " + seconds(*o.max_throw_speed));
+    if (o.max_miss_sensitivity &&
+        (!std::isfinite(*o.max_miss_sensitivity) || !(*o.max_miss_sensitivity > 0.0)))
+        throw std::invalid_argument("solve_drift_stop: max_miss_sensitivity must be positive and finite, "
+                                    "got " + seconds(*o.max_miss_sensitivity));
     DriftStopResult res;
     res.flight_lo = o.flight_lo;
     res.flight_hi = hi;
@@ -188,6 +192,10 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, const DriftStopOpt
             if (!res.slowest_dropped_speed || v < *res.slowest_dropped_speed) res.slowest_dropped_speed = v;
             return false;
         }
+        if (o.max_miss_sensitivity && r->thrown.conditioning.miss_per_dv > *o.max_miss_sensitivity) {
+            ++res.rejected_sensitivity;
+            return false;
+        }
         res.solutions.push_back(std::move(*r));
         return true;
     };
@@ -212,7 +220,14 @@ DriftStopResult collect(const ExchangeProblem& p, double t_e, const DriftStopOpt
                                       "slowest needs |dv| = {} m/s: raise search.max_throw_speed to at least that)",
                                       seconds(*o.max_throw_speed), res.rejected_speed,
                                       res.rejected_speed == 1 ? "" : "s", seconds(*res.slowest_dropped_speed));
-        } else {
+        }
+        if (res.rejected_sensitivity > 0) {
+            res.reason += fmt::format("{} within max_miss_sensitivity = {} m per m/s ({} more sensitive "
+                                      "root{} dropped: raise search.max_miss_sensitivity)",
+                                      res.rejected_speed > 0 ? " and" : "", seconds(*o.max_miss_sensitivity),
+                                      res.rejected_sensitivity, res.rejected_sensitivity == 1 ? "" : "s");
+        }
+        if (res.rejected_speed == 0 && res.rejected_sensitivity == 0) {
             // the window binds: the nearest drift-stopping flights outside it, within two
             // periods (no speed limit applies to them: none was dropped for speed)
             auto is_root = [&](double u) { return verified(u).has_value(); };

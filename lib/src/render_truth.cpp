@@ -64,6 +64,7 @@ json truth_json(const Scenario& sc, const TruthReport& r) {
     j["plan"] = {{"t_e", t.t_e}, {"t_m", t.t_m}, {"dv", vec(from_paper(ex.thrown.dv, sc.frame))},
                  {"dv_norm", ex.thrown.dv.norm()}, {"source", r.source}};
     if (ex.given) j["plan"]["aimed"] = false;
+    j["plan"]["conditioning"] = conditioning_json(sc, ex.thrown.conditioning);
     j["model"] = {{"gravity", m.j2 ? "j2" : "two-body"}, {"mu", m.reference.mu},
                   {"earth_radius", m.earth_radius}, {"j2", m.j2 ? m.j2_coefficient : 0.0},
                   {"drag", drag_json(m)}, {"rtol", m.rtol},
@@ -94,6 +95,10 @@ json truth_json(const Scenario& sc, const TruthReport& r) {
                          {"iterations", rt.iterations}, {"drift_iterations", rt.drift_iterations}};
         if (r.retargeted) j["retarget"]["drift_rate_per_day"] = r.retargeted->drift_rate_per_day;
         if (!rt.ok()) j["retarget"]["reason"] = rt.reason;
+        if (!rt.ok()) {
+            j["retarget"]["reason"] = rt.reason;
+            j["retarget"]["ill_conditioned"] = rt.ill_conditioned;
+        }
     }
     j["flight"] = flight_json(sc, m, r.retargeted ? "retargeted" : "plan", r.flown, r.written());
     return j;
@@ -125,6 +130,7 @@ std::string truth_text(const Scenario& sc, const TruthReport& r) {
                 "without it\n";
     if (m.drag)
         text += fmt::format("  with drag the truth drift changes by {:+.3e} m/rev per day\n", f.drift_rate_per_day);
+    text += conditioning_text(ex.thrown.conditioning);
     text += safety_text(sc, r.safety);
     const Approach closest = *f.closest;
     text += fmt::format("    in truth: closest thrower-catcher {:.3f} m at t = {:.3f} s (the same horizon, the "

@@ -61,6 +61,9 @@ struct SearchWindow {
     /// closest: the A, B that Φ1 measures from (finite, >= 0); without it the initial relative
     /// orbit's (paper §3). A keep aims at its formation's starting sizes (keep.hpp).
     std::optional<ShapeTarget> closest_target;
+    /// σ_max(Φ_rv(τ)) ≤ this (throw.hpp's ThrowConditioning::miss_per_dv: the largest miss per
+    /// unit δv error), m per m/s; a function of τ alone, so it bounds the flight time
+    std::optional<double> max_miss_sensitivity;
 };
 
 /// One orbital period from the epoch for t_e, (0, one period] for τ, no speed or separation
@@ -92,7 +95,9 @@ struct ThrowEvaluation {
 ///          {1 − s / d} with a separation bound d (w.min_separation; s the thrower–catcher
 ///          minimum, safety.hpp; its gradient by Danskin's theorem: the derivative of the
 ///          distance at the minimising time, that time held fixed or moving with the event it
-///          sits on, by central differences),
+///          sits on, by central differences), then
+///          {σ_max(τ) / k − 1} with a miss-sensitivity bound k (w.max_miss_sensitivity; its
+///          gradient miss_per_dv_rate, throw.hpp),
 /// gradients with respect to the solver's variables x = ω (t_e − w.te_lo, τ) (dimensionless,
 /// bounds [0, ω (w.te_hi − w.te_lo)] × [ω w.flight_lo, ω w.flight_hi]). Where no throw exists
 /// (a singular flight) f and every constraint are a large penalty with zero gradients.
@@ -122,7 +127,7 @@ struct Infeasibility {
     /// What binds, in order: "t_e" (no throw time of the window has a drift-stopping flight
     /// within the flight horizon), "flight_time" (the window's flights hold none, flights
     /// outside it do), "max_throw_speed", "min_separation" (each alone, or both together when
-    /// neither alone does). Empty: none does (the roots found did not verify to precision).
+    /// neither alone does), "max_miss_sensitivity". Empty: none does (the roots found did not verify to precision).
     std::vector<std::string> binding;
     /// The flight window relaxed to (0, horizon]: the nearest drift-stopping flights below
     /// flight_lo and above flight_hi from throws in the t_e window (sampled on the slices of
@@ -141,13 +146,17 @@ struct Infeasibility {
     /// by a real throw.
     std::optional<double> widest_separation;
     bool widest_within_speed = false; ///< widest_separation honours max_throw_speed
+    /// The least σ_max(Φ_rv) of the sampled drift-stopping flights of the window, m per m/s;
+    /// above max_miss_sensitivity, binding holds "max_miss_sensitivity" (checked first).
+    std::optional<double> least_miss_sensitivity;
 };
 
 /// The scenario keys a no-answer message names (the campaign's differ from search's; an empty
 /// t_e: the throw times are not the user's).
 struct BoundNames {
     std::string t_e = "search.t_e", flight_time = "search.flight_time",
-                max_throw_speed = "search.max_throw_speed", min_separation = "search.min_separation";
+                max_throw_speed = "search.max_throw_speed", min_separation = "search.min_separation",
+                max_miss_sensitivity = "search.max_miss_sensitivity";
 };
 
 /// The one-line reason of an infeasible search over w: what binds, the reachable values, and

@@ -129,6 +129,22 @@ check(c.returncode == 1 and "the closest found ends at A = " in c.stdout and "dr
 check("2 free times cannot meet 3 conditions; searched only for the closest sequence" in c.stdout
       and "not tried" not in c.stdout, "one exchange: the note says it was searched for the closest only")
 
+# the miss ellipsoid's axes have directions, the JSON's, in the scenario's frame (issue 25, item 10)
+import re
+eb = os.path.join(ROOT, "configs", "paper-2.1.json")
+t = run("error-budget", eb, "--plan", "drift-stop", "--samples", "1000").stdout
+j = json.loads(run("error-budget", eb, "--plan", "drift-stop", "--samples", "1000", "--json").stdout)
+m = re.search(r"miss ellipsoid \(1 sigma, axes in the paper frame\): (.*) m along \((.*)\), (.*) m along \((.*)\), "
+              r"(.*) m along \((.*)\)", t)
+el = j["velocity"]["miss_ellipsoid"]
+ok = m is not None
+if ok:
+    for i in range(3):
+        sig, ax = float(m[1 + 2 * i]), [float(x) for x in m[2 + 2 * i].split(",")]
+        ok = ok and abs(sig - el["sigma"][i]) <= 1e-5 * el["sigma"][0] and all(
+            abs(a - b) <= 1e-4 for a, b in zip(ax, el["axes"][i]))
+check(ok, "error-budget text: the miss ellipsoid's axes with their directions, as the JSON's")
+
 # a long Monte Carlo shows its progress at a terminal, and nothing elsewhere (issue 25, item 10)
 import pty
 mfd, sfd = pty.openpty()

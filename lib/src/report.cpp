@@ -538,8 +538,10 @@ std::string render_error_budget(const Scenario& sc, const ErrorBudgetReport& rep
                        v.worst_direction_bound, v3(fv(v.best_direction), 4),
                        bnd(v.best_direction_bound, "m/s"));
     if (el)
-        out += fmt::format("  miss ellipsoid (1 sigma): {:.6g}, {:.6g}, {:.6g} m\n", el->sigma[0],
-                           el->sigma[1], el->sigma[2]);
+        out += fmt::format("  miss ellipsoid (1 sigma, axes in the {} frame): {:.6g} m along {}, {:.6g} m along {}, "
+                           "{:.6g} m along {}\n",
+                           frame_name(sc.frame), el->sigma[0], v3(fv(el->axes.col(0)), 4), el->sigma[1],
+                           v3(fv(el->axes.col(1)), 4), el->sigma[2], v3(fv(el->axes.col(2)), 4));
     out += fmt::format("off-centre catch (4.3): centre of mass shift <= {:.6g} m, |dC1bar| <= {:.6g} m, "
                        "drift <= {:.6g} m per revolution (radial offset)\n",
                        o.com_shift, o.max_delta_c1, o.max_drift_per_rev);

@@ -432,7 +432,7 @@ class Keeper {
     enum class Planned { nothing, flown, waiting, failed, stop };
 
     /// A plan that found no exchange: recorded, with what to change when it is the keep's end.
-    Planned failed(KeepResult& r, double t, double exit_at, std::string why, std::vector<KeepAdvice> advice,
+    Planned failed(KeepResult& r, double t, double exit_at, const std::string& why, std::vector<KeepAdvice> advice,
                    Planned what = Planned::failed) {
         r.failures.push_back({t, exit_at, why, false});
         notes_.plan.push_back({t, "no exchange could be planned at t = " + fmt::format("{:.1f} s", t) + ": " + why});

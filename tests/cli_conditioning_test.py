@@ -10,25 +10,13 @@ paper's frame, in plane [[4s - 3u, -2(1 - c)], [2(1 - c), s]] / w, out of plane 
 import json
 import math
 import os
-import subprocess
-import sys
 import tempfile
 
-MASSX, ROOT = sys.argv[1], sys.argv[2]
+from cli_util import MASSX, ROOT, check, failures, finish, run  # noqa: E402
 DATA = os.path.join(ROOT, "tests", "data", "conditioning")
 ILL = os.path.join(DATA, "ill_conditioned.json")
 WELL_FAILS = os.path.join(DATA, "well_conditioned_retarget_fails.json")
-failures = []
 
-
-def run(*args):
-    return subprocess.run([MASSX, *map(str, args)], capture_output=True, text=True)
-
-
-def check(ok, what):
-    if not ok:
-        failures.append(what)
-    print(("ok   " if ok else "FAIL ") + what)
 
 
 def singular_values(tau, w):
@@ -142,5 +130,4 @@ with tempfile.TemporaryDirectory() as tmp:
     check(c.returncode == 1 and "conditioning" not in c.stderr and j.get("retarget", {}).get("ill_conditioned") is False,
           "well-conditioned plan whose retarget fails: conditioning is not blamed")
 
-print(f"{len(failures)} failure(s)")
-sys.exit(1 if failures else 0)
+finish()

@@ -12,22 +12,10 @@ drift (another path than the root finder's).
 """
 import json
 import os
-import subprocess
-import sys
 import tempfile
 
-MASSX, ROOT = sys.argv[1], sys.argv[2]
-failures = []
+from cli_util import MASSX, ROOT, check, failures, finish, run  # noqa: E402
 
-
-def run(*args):
-    return subprocess.run([MASSX, *map(str, args)], capture_output=True, text=True)
-
-
-def check(ok, what):
-    if not ok:
-        failures.append(what)
-    print(("ok   " if ok else "FAIL ") + what)
 
 
 PAIR = {
@@ -167,6 +155,4 @@ with tempfile.TemporaryDirectory() as d:
     check(c.returncode == 1 and "the flight window binds" in out and "widen campaign.flight_time" in out,
           "keep with a 600 s flight window: the window binds, campaign.flight_time named")
 
-for f in failures:
-    print("FAILED:", f)
-sys.exit(1 if failures else 0)
+finish()

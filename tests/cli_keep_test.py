@@ -11,22 +11,10 @@ import csv
 import json
 import os
 import re
-import subprocess
-import sys
 import tempfile
 
-MASSX, ROOT = sys.argv[1], sys.argv[2]
-failures = []
+from cli_util import MASSX, ROOT, check, failures, finish, run  # noqa: E402
 
-
-def run(*args):
-    return subprocess.run([MASSX, *map(str, args)], capture_output=True, text=True)
-
-
-def check(ok, what):
-    if not ok:
-        failures.append(what)
-    print(("ok   " if ok else "FAIL ") + what)
 
 
 def box_of(s):
@@ -160,5 +148,4 @@ with tempfile.TemporaryDirectory() as d:
     c = run("campaign", bad)
     check(c.returncode == 2 and "flight_time" in c.stderr, f"flight_time [600, 300] exits 2 naming the key: {c.stderr.strip()}")
 
-print(f"{len(failures)} failure(s)")
-sys.exit(1 if failures else 0)
+finish()

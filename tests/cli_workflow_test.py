@@ -8,22 +8,11 @@ message; expected values come from the definitions (R_E = 6378136.3 m), not from
 import json
 import os
 import subprocess
-import sys
 import tempfile
 
-MASSX, ROOT = sys.argv[1], sys.argv[2]
+from cli_util import MASSX, ROOT, check, failures, finish, run  # noqa: E402
 R_E = 6378136.3
-failures = []
 
-
-def run(*args):
-    return subprocess.run([MASSX, *map(str, args)], capture_output=True, text=True)
-
-
-def check(ok, what):
-    if not ok:
-        failures.append(what)
-    print(("ok   " if ok else "FAIL ") + what)
 
 
 base = json.load(open(os.path.join(ROOT, "configs", "paper-2.1-iss.json")))
@@ -168,6 +157,4 @@ check(proc.returncode == 0 and b"Monte Carlo, 10000000 of 10000000 samples" in t
 c = run("error-budget", cfg, "--samples", "1e7", "--threads", "1")
 check(c.returncode == 0 and "samples   " not in c.stderr, "error-budget not at a terminal shows none")
 
-if failures:
-    print(f"{len(failures)} failed")
-    sys.exit(1)
+finish()

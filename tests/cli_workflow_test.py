@@ -136,24 +136,37 @@ check(ok, "error-budget text: the miss ellipsoid's axes with their directions, a
 
 # a long Monte Carlo shows its progress at a terminal, and nothing elsewhere (issue 25, item 10)
 import pty
-mfd, sfd = pty.openpty()
-proc = subprocess.Popen([MASSX, "error-budget", cfg, "--samples", "1e7", "--threads", "1"],
-                        stdout=subprocess.PIPE, stderr=sfd)
-os.close(sfd)
-tty = b""
-while True:
+
+
+def at_a_terminal(*args):
+    """Runs massx with standard error on a pseudo-terminal: its exit code, stdout and what the
+    terminal received; None where this machine has no pseudo-terminal."""
     try:
-        chunk = os.read(mfd, 4096)
-    except OSError:  # the child closed its end
-        break
-    if not chunk:
-        break
-    tty += chunk
-out = proc.stdout.read()
-proc.wait()
-os.close(mfd)
-check(proc.returncode == 0 and b"Monte Carlo, 10000000 of 10000000 samples" in tty and b"Monte Carlo" in out,
-      "error-budget --samples 1e7 at a terminal shows its progress")
+        mfd, sfd = pty.openpty()
+    except OSError as e:
+        print(f"skip: no pseudo-terminal here ({e})")
+        return None
+    proc = subprocess.Popen([MASSX, *args], stdout=subprocess.PIPE, stderr=sfd)
+    os.close(sfd)
+    tty = b""
+    while True:
+        try:
+            chunk = os.read(mfd, 4096)
+        except OSError:  # the child closed its end
+            break
+        if not chunk:
+            break
+        tty += chunk
+    out = proc.stdout.read()
+    proc.wait()
+    os.close(mfd)
+    return proc.returncode, out, tty
+
+
+r = at_a_terminal("error-budget", cfg, "--samples", "1e7", "--threads", "1")
+if r is not None:
+    check(r[0] == 0 and b"Monte Carlo, 10000000 of 10000000 samples" in r[2] and b"Monte Carlo" in r[1],
+          "error-budget --samples 1e7 at a terminal shows its progress")
 c = run("error-budget", cfg, "--samples", "1e7", "--threads", "1")
 check(c.returncode == 0 and "samples   " not in c.stderr, "error-budget not at a terminal shows none")
 

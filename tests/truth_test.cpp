@@ -32,6 +32,15 @@ TruthModel model(bool j2, double rtol = 1e-12) {
     return m;
 }
 
+/// Cannonball drag with c_d = 2.2 on 0.04 m² satellites and a 0.01 m² payload (docs/truth.md's
+/// case: the differential drag is the payload's).
+DragModel payload_drag() {
+    DragModel d;
+    d.thrower = d.catcher = {2.2, 0.04};
+    d.payload = {2.2, 0.01};
+    return d;
+}
+
 /// The J2 potential (negative of the potential energy per unit mass), as in Vallado eq. 8-...:
 /// U = μ/r · [1 − J2 (R/r)² (3 sin²φ − 1)/2].
 double potential(const Vec3& r, bool j2) {
@@ -298,10 +307,7 @@ TEST(truth, extended_precision_flies_the_plan_as_double_does) {
     // to the integration's error at rtol 1e-12 (measured: ≤ 3e-7 m; the step sequences differ),
     // far below the 1e-4 m and 1e-3 m/rev the re-targeting works to, J2 and drag included
     TruthModel m = model(true);
-    DragModel d;
-    d.thrower = d.catcher = {2.2, 0.04};
-    d.payload = {2.2, 0.01};
-    m.drag = d;
+    m.drag = payload_drag();
     ExchangeProblem p = test::paper21();
     p.omega = m.reference.omega();
     const ExchangeResult ex = exchange(p, 0.0, 8070.0);
@@ -488,12 +494,7 @@ TEST(truth, drift_rate_is_a_parabola_exactly_and_the_drift_change_of_a_real_flig
     // flight (middles 30 T apart), each window's drift by the test's own fit
     for (const bool drag : {false, true}) {
         TruthModel m = model(true);
-        if (drag) {
-            DragModel d;
-            d.thrower = d.catcher = {2.2, 0.04};
-            d.payload = {2.2, 0.01};
-            m.drag = d;
-        }
+        if (drag) m.drag = payload_drag();
         ExchangeProblem p = test::paper21();
         p.omega = m.reference.omega();
         const Retarget rt = retarget(m, p, 0.0, 8070.0, exchange(p, 0.0, 8070.0).thrown.dv, 10);

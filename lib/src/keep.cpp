@@ -218,8 +218,7 @@ void conclude(KeepResult& r, const KeepOptions& o, const KeepNotes& notes) {
 [[nodiscard]] std::vector<KeepAdvice> advice_for(const Infeasibility& d, double t, const KeepOptions& opt) {
     std::vector<KeepAdvice> out;
     const std::string flights = fmt::format("[{}, {}] s", opt.flight_lo, opt.flight_hi);
-    auto binds = [&](std::string_view what) { return std::find(d.binding.begin(), d.binding.end(), what) != d.binding.end(); };
-    if (binds("flight_time") && !binds("t_e")) {
+    if (d.binds("flight_time") && !d.binds("t_e")) {
         std::vector<std::string> near;
         if (d.flight_below) near.push_back(fmt::format("the longest below it is {:.1f} s", *d.flight_below));
         if (d.flight_above) near.push_back(fmt::format("the shortest above it is {:.1f} s", *d.flight_above));
@@ -227,11 +226,11 @@ void conclude(KeepResult& r, const KeepOptions& o, const KeepNotes& notes) {
                        fmt::format("at t = {:.1f} s no drift-stopping throw of the coming revolution has its flight "
                                    "in {}; {}", t, flights, fmt::join(near, " and "))});
     }
-    if (binds("t_e"))
+    if (d.binds("t_e"))
         out.push_back({"campaign.flight_time",
                        fmt::format("at t = {:.1f} s no drift-stopping throw of the coming revolution has a flight up "
                                    "to {:.1f} s", t, d.flight_horizon)});
-    if (binds("max_throw_speed") && d.cheapest_speed)
+    if (d.binds("max_throw_speed") && d.cheapest_speed)
         out.push_back({"campaign.max_throw_speed",
                        fmt::format("at t = {:.1f} s the cheapest drift-stopping throw with flights in {} needs "
                                    "|dv| = {:.6f} m/s (the limit is {} m/s)", t, flights, *d.cheapest_speed,

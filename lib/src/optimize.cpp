@@ -908,10 +908,6 @@ Infeasibility diagnose_window(const ExchangeProblem& p, const SearchWindow& w) {
     return d;
 }
 
-bool binds(const Infeasibility& d, std::string_view what) {
-    return std::find(d.binding.begin(), d.binding.end(), what) != d.binding.end();
-}
-
 /// The key to change, or without one (not the user's) what it bounds.
 std::string key_or(const std::string& key, const std::string& what) { return key.empty() ? what : key; }
 
@@ -926,14 +922,14 @@ std::string describe(const Infeasibility& d, const SearchWindow& w, const BoundN
                " revolutions after the catch)";
     if (w.max_miss_sensitivity)
         out += " with a miss sensitivity of at most " + num(*w.max_miss_sensitivity) + " m per m/s";
-    if (binds(d, "max_miss_sensitivity") && d.least_miss_sensitivity)
+    if (d.binds("max_miss_sensitivity") && d.least_miss_sensitivity)
         return out + ": the miss sensitivity binds (the least of the drift-stopping throws found in the window "
                      "is " + num(*d.least_miss_sensitivity) + " m per m/s: raise " +
                key_or(names.max_miss_sensitivity, "the sensitivity bound") + " to at least that, or allow shorter "
                "flights)";
     const std::string flights = "[" + num(w.flight_lo) + ", " + num(w.flight_hi) + "] s";
     const std::string throws = "[" + num(w.te_lo) + ", " + num(w.te_hi) + "] s";
-    if (binds(d, "flight_time") && !binds(d, "t_e")) {
+    if (d.binds("flight_time") && !d.binds("t_e")) {
         out += ": the flight window binds";
         if (w.max_throw_speed || w.min_separation)
             out += std::string(", not the ") +
@@ -948,7 +944,7 @@ std::string describe(const Infeasibility& d, const SearchWindow& w, const BoundN
                key_or(names.flight_time, "the flight window") + " to include it";
         return out;
     }
-    if (binds(d, "t_e")) {
+    if (d.binds("t_e")) {
         out += ": no throw time in " + throws + " has a drift-stopping flight up to " +
                num(d.flight_horizon) + " s";
         if (d.t_e_from)
@@ -956,7 +952,7 @@ std::string describe(const Infeasibility& d, const SearchWindow& w, const BoundN
                    key_or(names.t_e, "the throw window");
         return out;
     }
-    const bool speed = binds(d, "max_throw_speed"), sep = binds(d, "min_separation");
+    const bool speed = d.binds("max_throw_speed"), sep = d.binds("min_separation");
     std::vector<std::string> parts;
     if (speed && d.cheapest_speed)
         parts.push_back("the cheapest drift-stopping throw in the window" +

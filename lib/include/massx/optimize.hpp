@@ -28,6 +28,7 @@
 #include "massx/nlp.hpp"
 #include "massx/safety.hpp"
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -129,6 +130,10 @@ struct Infeasibility {
     /// outside it do), "max_throw_speed", "min_separation" (each alone, or both together when
     /// neither alone does), "max_miss_sensitivity". Empty: none does (the roots found did not verify to precision).
     std::vector<std::string> binding;
+    /// Whether `what` ("t_e", "flight_time", ...) is among `binding`.
+    [[nodiscard]] bool binds(std::string_view what) const {
+        return std::find(binding.begin(), binding.end(), what) != binding.end();
+    }
     /// The flight window relaxed to (0, horizon]: the nearest drift-stopping flights below
     /// flight_lo and above flight_hi from throws in the t_e window (sampled on the slices of
     /// constant t_e: each is a real throw), s.
